@@ -1,0 +1,153 @@
+#include "app/info.h"
+
+#include "renderer/mesh/dataset.h"
+#include "renderer/mesh/progress.h"
+#include "renderer/mesh/topology.h"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+
+namespace sm {
+namespace {
+
+const char* const type_names[SM_ELEMENT_TYPES] = {"tetra", "pyramid", "wedge", "hexahedron"};
+
+nlohmann::json memory_json(const MemoryReport& m) {
+    return {{"vertices_bytes", m.vertices},
+            {"scalars_bytes", m.scalars},
+            {"connectivity_bytes", m.connectivity},
+            {"shell_bytes", m.shell},
+            {"elements_compact_bytes", m.elements_compact},
+            {"elements_uncompacted_bytes", m.elements_uncompacted}};
+}
+
+nlohmann::json cells_json(const std::array<uint64_t, SM_ELEMENT_TYPES>& cells) {
+    nlohmann::json j;
+    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) j[type_names[t]] = cells[t];
+    return j;
+}
+
+std::string bytes_text(uint64_t b) {
+    char s[32];
+    if (b >= (1ull << 20)) std::snprintf(s, sizeof s, "%.2f MiB", double(b) / double(1ull << 20));
+    else std::snprintf(s, sizeof s, "%.1f KiB", double(b) / 1024.0);
+    return s;
+}
+
+}  // namespace
+
+int run_info(const InfoOptions& options) {
+    Progress progress(!options.quiet);
+    auto t0 = std::chrono::steady_clock::now();
+    Dataset ds = load_dataset(options.path, options.load, progress);
+    auto t1 = std::chrono::steady_clock::now();
+
+    nlohmann::json clusters = nlohmann::json::array();
+    MemoryReport total;
+    std::array<uint64_t, SM_ELEMENT_TYPES> total_cells{};
+    uint64_t total_points = 0, total_shell = 0, nonmanifold = 0;
+    for (size_t i = 0; i < ds.clusters.size(); ++i) {
+        const Cluster& c = ds.clusters[i];
+        progress.stage("connectivity and shell, cluster " + std::to_string(i + 1) + " of " + std::to_string(ds.clusters.size()));
+        ClusterTopology topo = build_topology(c);
+        progress.update(double(i + 1) / double(ds.clusters.size()));
+        MemoryReport m = memory_report(c, topo);
+        total += m;
+        std::array<uint64_t, SM_ELEMENT_TYPES> cells{};
+        for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
+            cells[t] = c.cell_count(t);
+            total_cells[t] += cells[t];
+        }
+        total_points += c.points.size();
+        total_shell += topo.shell.size();
+        nonmanifold += topo.nonmanifold_faces;
+        clusters.push_back({{"name", c.name},
+                            {"cells", cells_json(cells)},
+                            {"points", c.points.size()},
+                            {"shell_triangles", topo.shell.size()},
+                            {"shell_quad_triangles", topo.shell_quad_triangles},
+                            {"nonmanifold_faces", topo.nonmanifold_faces},
+                            {"memory", memory_json(m)}});
+    }
+    progress.done();
+    auto t2 = std::chrono::steady_clock::now();
+    double load_s = std::chrono::duration<double>(t1 - t0).count();
+    double topology_s = std::chrono::duration<double>(t2 - t1).count();
+
+    nlohmann::json fields = nlohmann::json::array();
+    for (const Field& f : ds.fields) {
+        fields.push_back({{"name", f.name},
+                          {"array", f.array},
+                          {"source", f.source == FieldSource::Point ? "point" : "cell, converted to point"},
+                          {"components", f.components},
+                          {"magnitude", f.components > 1},
+                          {"range", {f.range[0], f.range[1]}}});
+    }
+    uint64_t cell_total = total_cells[0] + total_cells[1] + total_cells[2] + total_cells[3];
+    nlohmann::json j = {{"file", ds.path},
+                        {"pieces", ds.piece_count},
+                        {"clusters", clusters},
+                        {"cells", cells_json(total_cells)},
+                        {"cell_count", cell_total},
+                        {"points", total_points},
+                        {"shell_triangles", total_shell},
+                        {"fields", fields},
+                        {"timesteps", ds.times.size()},
+                        {"times", ds.times},
+                        {"skipped_cells", ds.report.skipped_cells},
+                        {"nonmanifold_faces", nonmanifold},
+                        {"inverted_cells", ds.report.inverted_cells},
+                        {"degenerate_cells", ds.report.degenerate_cells},
+                        {"duplicate_points", ds.report.duplicate_points},
+                        {"memory", memory_json(total)},
+                        {"timing", {{"load_s", load_s}, {"topology_s", topology_s}}}};
+    if (options.json) {
+        std::cout << j.dump(2) << "\n";
+        return 0;
+    }
+
+    std::printf("%s\n", ds.path.c_str());
+    std::printf("  pieces %u, clusters %zu, timesteps %zu", ds.piece_count, ds.clusters.size(), ds.times.size());
+    if (ds.times.size() > 1) std::printf(" (t = %g to %g)", ds.times.front(), ds.times.back());
+    std::printf("\n  cells %llu:", (unsigned long long)cell_total);
+    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
+        if (total_cells[t]) std::printf(" %llu %s", (unsigned long long)total_cells[t], type_names[t]);
+    std::printf("\n  points %llu (summed over clusters), shell triangles %llu\n", (unsigned long long)total_points,
+                (unsigned long long)total_shell);
+    std::printf("  skipped 0-3D cells %llu, non-manifold faces %llu, inverted cells %llu (reoriented), degenerate cells %llu, duplicate points %llu\n",
+                (unsigned long long)ds.report.skipped_cells, (unsigned long long)nonmanifold,
+                (unsigned long long)ds.report.inverted_cells, (unsigned long long)ds.report.degenerate_cells,
+                (unsigned long long)ds.report.duplicate_points);
+    std::printf("\nfields\n");
+    for (const Field& f : ds.fields) {
+        std::printf("  %-24s %-26s [%g, %g]\n", f.name.c_str(),
+                    f.source == FieldSource::Point ? (f.components > 1 ? "point, vector magnitude" : "point")
+                                                   : (f.components > 1 ? "cell->point, vector magnitude" : "cell->point"),
+                    f.range[0], f.range[1]);
+    }
+    std::printf("\nclusters\n  %-40s %9s %9s %9s %9s %9s %10s\n", "name", "tetra", "pyramid", "wedge", "hexa", "points", "shell tris");
+    for (const auto& c : clusters) {
+        std::string name = c["name"];
+        if (name.size() > 40) name = "..." + name.substr(name.size() - 37);
+        std::printf("  %-40s %9llu %9llu %9llu %9llu %9llu %10llu\n", name.c_str(),
+                    (unsigned long long)c["cells"]["tetra"], (unsigned long long)c["cells"]["pyramid"],
+                    (unsigned long long)c["cells"]["wedge"], (unsigned long long)c["cells"]["hexahedron"],
+                    (unsigned long long)c["points"], (unsigned long long)c["shell_triangles"]);
+    }
+    std::printf("\nmemory (device buffers; scalars for one field at one timestep)\n");
+    std::printf("  vertices              %s\n", bytes_text(total.vertices).c_str());
+    std::printf("  scalars               %s\n", bytes_text(total.scalars).c_str());
+    std::printf("  connectivity          %s\n", bytes_text(total.connectivity).c_str());
+    std::printf("  shell triangles       %s\n", bytes_text(total.shell).c_str());
+    double saved = total.elements_uncompacted ? 100.0 * (1.0 - double(total.elements_compact) / double(total.elements_uncompacted)) : 0.0;
+    std::printf("  elements, compacted   %s (%.1f%% smaller than uncompacted %s)\n", bytes_text(total.elements_compact).c_str(),
+                saved, bytes_text(total.elements_uncompacted).c_str());
+    std::printf("\npreprocessing: read %.2f s, connectivity+shell+compaction %.2f s (%.0f cells/s)\n", load_s, topology_s,
+                topology_s > 0 ? double(cell_total) / topology_s : 0.0);
+    return 0;
+}
+
+}  // namespace sm

@@ -1,0 +1,339 @@
+#include "renderer/mesh/dataset.h"
+
+#include "renderer/mesh/cells.h"
+#include "renderer/mesh/partition.h"
+#include "renderer/mesh/progress.h"
+#include "renderer/mesh/vtk_io.h"
+
+#include <vtkCellData.h>
+#include <vtkCellDataToPointData.h>
+#include <vtkCellType.h>
+#include <vtkCellTypes.h>
+#include <vtkDataArray.h>
+#include <vtkGenericCell.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <set>
+
+namespace sm {
+namespace {
+
+// Topological dimension of a VTK cell type, -1 for a type VTK does not know.
+int cell_dimension(int type) {
+    static std::map<int, int> known;
+    auto it = known.find(type);
+    if (it != known.end()) return it->second;
+    vtkSmartPointer<vtkCell> cell;
+    cell.TakeReference(vtkGenericCell::InstantiateCell(type));
+    int dimension = (cell && (type == VTK_EMPTY_CELL || cell->GetCellType() == type)) ? cell->GetCellDimension() : -1;
+    known[type] = dimension;
+    return dimension;
+}
+
+std::string cell_type_name(int type) {
+    const char* name = vtkCellTypes::GetClassNameFromTypeId(type);
+    return (name && *name) ? std::string(name) + " (VTK type " + std::to_string(type) + ")"
+                           : "unknown VTK cell type " + std::to_string(type);
+}
+
+// The piece as one cluster over all of its points, cells in VTK order, voxels as hexahedra.
+Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
+    vtkUnstructuredGrid* grid = piece.grid;
+    Cluster c;
+    c.name = piece.name;
+    c.piece = index;
+    vtkIdType npoints = grid->GetNumberOfPoints();
+    if (npoints > vtkIdType(std::numeric_limits<uint>::max()))
+        throw InputError(piece.name + ": " + std::to_string(npoints) + " points; shellmarch takes up to 2^32 - 1 per piece");
+    c.points.resize(size_t(npoints));
+    for (vtkIdType i = 0; i < npoints; ++i) {
+        double p[3];
+        grid->GetPoint(i, p);
+        c.points[size_t(i)] = glm::vec3(float(p[0]), float(p[1]), float(p[2]));
+    }
+    uint64_t skipped = 0;
+    vtkIdType ncells = grid->GetNumberOfCells();
+    for (vtkIdType i = 0; i < ncells; ++i) {
+        int vtk_type = grid->GetCellType(i);
+        uint type;
+        switch (vtk_type) {
+            case VTK_TETRA: type = SM_TET; break;
+            case VTK_PYRAMID: type = SM_PYR; break;
+            case VTK_WEDGE: type = SM_WED; break;
+            case VTK_VOXEL:
+            case VTK_HEXAHEDRON: type = SM_HEX; break;
+            default: {
+                int dimension = cell_dimension(vtk_type);
+                if (dimension >= 0 && dimension < 3) {
+                    ++skipped;
+                    continue;
+                }
+                throw InputError(piece.name + ": cell " + std::to_string(i) + " is a " + cell_type_name(vtk_type) +
+                                 "; shellmarch renders tetrahedra, pyramids, wedges, hexahedra and voxels");
+            }
+        }
+        vtkIdType n;
+        const vtkIdType* ids;
+        grid->GetCellPoints(i, n, ids);
+        if (n != vtkIdType(SM_VERTEX_COUNT[type]))
+            throw InputError(piece.name + ": cell " + std::to_string(i) + " is a " + cell_type_name(vtk_type) + " with " +
+                             std::to_string(n) + " points");
+        uint v[8];
+        for (vtkIdType k = 0; k < n; ++k) {
+            if (ids[k] < 0 || ids[k] >= npoints)
+                throw InputError(piece.name + ": cell " + std::to_string(i) + " refers to point " + std::to_string(ids[k]) +
+                                 " but the piece has " + std::to_string(npoints) + " points");
+            v[k] = uint(ids[k]);
+        }
+        if (vtk_type == VTK_VOXEL) {
+            std::swap(v[2], v[3]);
+            std::swap(v[6], v[7]);
+        }
+        c.cells[type].insert(c.cells[type].end(), v, v + n);
+    }
+    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
+        if (c.cell_count(t) > SM_MAX_ELEMENT_INDEX + 1)
+            throw InputError(piece.name + ": too many cells of one type for a 30-bit element index");
+    }
+    if (skipped > 0)
+        Progress::warn(piece.name + ": skipped " + std::to_string(skipped) + " 0-D, 1-D or 2-D cells (shellmarch renders volume cells)");
+    report.skipped_cells += skipped;
+    return c;
+}
+
+uint64_t count_duplicate_points(const std::vector<glm::vec3>& points) {
+    std::vector<uint> order(points.size());
+    std::iota(order.begin(), order.end(), 0u);
+    auto less = [&](uint a, uint b) {
+        const glm::vec3 &p = points[a], &q = points[b];
+        return std::tie(p.x, p.y, p.z) < std::tie(q.x, q.y, q.z);
+    };
+    std::sort(order.begin(), order.end(), less);
+    uint64_t duplicates = 0;
+    for (size_t i = 1; i < order.size(); ++i) duplicates += points[order[i]] == points[order[i - 1]];
+    return duplicates;
+}
+
+// Cluster ids from a cell array: one cluster per distinct value, in increasing order of value.
+std::vector<uint> labels_from_array(const Piece& piece, const std::string& name, uint& count) {
+    vtkCellData* cd = piece.grid->GetCellData();
+    vtkDataArray* array = cd->GetArray(name.c_str());
+    if (!array) {
+        std::string names;
+        for (int i = 0; i < cd->GetNumberOfArrays(); ++i)
+            names += std::string(i ? ", " : "") + (cd->GetArrayName(i) ? cd->GetArrayName(i) : "?");
+        throw InputError(piece.name + ": no cell array '" + name + "' to take clusters from (cell arrays: " +
+                         (names.empty() ? "none" : names) + ")");
+    }
+    // Labels follow the cells as convert_piece stores them: by type, then in file order.
+    std::array<std::vector<double>, SM_ELEMENT_TYPES> by_type;
+    for (vtkIdType i = 0; i < piece.grid->GetNumberOfCells(); ++i) {
+        int t = piece.grid->GetCellType(i);
+        double value = array->GetComponent(i, 0);
+        if (t == VTK_TETRA) by_type[SM_TET].push_back(value);
+        else if (t == VTK_PYRAMID) by_type[SM_PYR].push_back(value);
+        else if (t == VTK_WEDGE) by_type[SM_WED].push_back(value);
+        else if (t == VTK_HEXAHEDRON || t == VTK_VOXEL) by_type[SM_HEX].push_back(value);
+    }
+    std::map<double, uint> ids;
+    for (const auto& values : by_type)
+        for (double v : values) ids.emplace(v, 0u);
+    uint next = 0;
+    for (auto& [value, id] : ids) id = next++;
+    count = next;
+    std::vector<uint> labels;
+    for (const auto& values : by_type)
+        for (double v : values) labels.push_back(ids[v]);
+    return labels;
+}
+
+bool offered(const char* name) {
+    // VTK's bookkeeping arrays are not fields.
+    return name && *name && std::string(name).rfind("vtk", 0) != 0;
+}
+
+void add_arrays(vtkFieldData* data, FieldSource source, std::vector<Field>& fields) {
+    for (int i = 0; i < data->GetNumberOfArrays(); ++i) {
+        vtkDataArray* a = data->GetArray(i);
+        if (!a || !offered(a->GetName())) continue;
+        Field f;
+        f.array = a->GetName();
+        f.name = f.array;
+        f.source = source;
+        f.components = a->GetNumberOfComponents();
+        fields.push_back(f);
+    }
+}
+
+// The fields every piece has. A cell array whose name a point array has is offered as "NAME (cell)".
+std::vector<Field> list_fields(const std::vector<Piece>& pieces) {
+    std::vector<Field> fields;
+    add_arrays(pieces[0].grid->GetPointData(), FieldSource::Point, fields);
+    std::vector<Field> cell_fields;
+    add_arrays(pieces[0].grid->GetCellData(), FieldSource::Cell, cell_fields);
+    for (Field& f : cell_fields) {
+        bool taken = std::any_of(fields.begin(), fields.end(), [&](const Field& g) { return g.name == f.name; });
+        if (taken) f.name += " (cell)";
+        fields.push_back(f);
+    }
+    std::vector<Field> common;
+    for (const Field& f : fields) {
+        bool everywhere = true;
+        for (const Piece& p : pieces) {
+            vtkFieldData* data = f.source == FieldSource::Point ? static_cast<vtkFieldData*>(p.grid->GetPointData())
+                                                                : static_cast<vtkFieldData*>(p.grid->GetCellData());
+            vtkDataArray* a = data->GetArray(f.array.c_str());
+            if (!a || a->GetNumberOfComponents() != f.components) {
+                Progress::warn(p.name + " has no " + std::to_string(f.components) + "-component array '" + f.array +
+                               "': field '" + f.name + "' is not offered");
+                everywhere = false;
+                break;
+            }
+        }
+        if (everywhere) common.push_back(f);
+    }
+    return common;
+}
+
+// A field's values at every point of a piece: vectors as magnitudes, cell data averaged to the
+// points the way ParaView's Cell Data to Point Data filter does.
+std::vector<float> piece_values(const Piece& piece, const Field& field) {
+    vtkSmartPointer<vtkDataArray> array;
+    if (field.source == FieldSource::Point) {
+        array = piece.grid->GetPointData()->GetArray(field.array.c_str());
+    } else {
+        auto filter = vtkSmartPointer<vtkCellDataToPointData>::New();
+        filter->SetInputData(piece.grid);
+        filter->ProcessAllArraysOff();
+        filter->AddCellDataArray(field.array.c_str());
+        filter->Update();
+        array = filter->GetOutput()->GetPointData()->GetArray(field.array.c_str());
+    }
+    if (!array || array->GetNumberOfComponents() != field.components)
+        throw InputError(piece.name + ": no " + std::to_string(field.components) + "-component array '" + field.array + "'");
+    vtkIdType n = array->GetNumberOfTuples();
+    std::vector<float> values(static_cast<size_t>(n));
+    for (vtkIdType i = 0; i < n; ++i) {
+        double sum = 0.0;
+        for (int k = 0; k < field.components; ++k) {
+            double c = array->GetComponent(i, k);
+            sum += c * c;
+        }
+        values[size_t(i)] = float(field.components == 1 ? array->GetComponent(i, 0) : std::sqrt(sum));
+    }
+    return values;
+}
+
+// What must not change from one timestep to the next.
+struct Shape {
+    vtkIdType points, cells;
+    uint64_t hash;
+    bool operator==(const Shape& o) const { return points == o.points && cells == o.cells && hash == o.hash; }
+};
+
+Shape shape_of(vtkUnstructuredGrid* grid) {
+    uint64_t h = 1469598103934665603ull;  // FNV-1a over cell types and point ids
+    auto mix = [&](uint64_t x) { h = (h ^ x) * 1099511628211ull; };
+    for (vtkIdType i = 0; i < grid->GetNumberOfCells(); ++i) {
+        mix(uint64_t(grid->GetCellType(i)));
+        vtkIdType n;
+        const vtkIdType* ids;
+        grid->GetCellPoints(i, n, ids);
+        for (vtkIdType k = 0; k < n; ++k) mix(uint64_t(ids[k]));
+    }
+    return {grid->GetNumberOfPoints(), grid->GetNumberOfCells(), h};
+}
+
+}  // namespace
+
+Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress) {
+    if (!options.cluster_array.empty() && options.partition > 1)
+        throw InputError("--cluster-array and --partition both choose the clusters; give one of them");
+    Series series = open_series(path);
+    std::vector<Piece> first = read_step(series, 0, progress);
+
+    Dataset ds;
+    ds.path = path;
+    ds.times = series.times;
+    ds.piece_count = uint(first.size());
+    std::vector<Shape> shapes;
+    for (uint i = 0; i < first.size(); ++i) {
+        progress.stage("preparing " + first[i].name);
+        shapes.push_back(shape_of(first[i].grid));
+        Cluster whole = convert_piece(first[i], i, ds.report);
+        ds.report.duplicate_points += count_duplicate_points(whole.points);
+        orient_cells(whole, ds.report);
+        std::vector<uint> labels;
+        uint parts = 1;
+        if (!options.cluster_array.empty()) {
+            labels = labels_from_array(first[i], options.cluster_array, parts);
+        } else if (options.partition > 1) {
+            parts = uint(options.partition);
+            labels = metis_labels(whole, parts);
+        } else {
+            labels.assign(whole.cell_count(), 0u);
+        }
+        std::vector<Cluster> clusters = split_cluster(whole, labels, parts);
+        if (whole.cell_count() == 0) Progress::warn(first[i].name + " has no volume cells");
+        for (Cluster& c : clusters) {
+            canonicalize_cells(c);
+            ds.clusters.push_back(std::move(c));
+        }
+    }
+    progress.done();
+    if (ds.clusters.empty()) throw InputError(path + ": no volume cells (tetrahedra, pyramids, wedges or hexahedra)");
+
+    ds.fields = list_fields(first);
+    if (!options.field.empty()) {
+        auto it = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == options.field; });
+        if (it == ds.fields.end()) {
+            std::string names;
+            for (const Field& f : ds.fields) names += (names.empty() ? "" : ", ") + f.name;
+            throw InputError(path + ": no field '" + options.field + "' (fields: " + (names.empty() ? "none" : names) + ")");
+        }
+        ds.fields = {*it};
+    }
+
+    for (Field& f : ds.fields) {
+        f.range[0] = std::numeric_limits<double>::infinity();
+        f.range[1] = -std::numeric_limits<double>::infinity();
+    }
+    for (size_t step = 0; step < ds.times.size(); ++step) {
+        std::vector<Piece> pieces = step == 0 ? first : read_step(series, step, progress);
+        if (step > 0) {
+            if (pieces.size() != first.size())
+                throw InputError(path + ": timestep " + std::to_string(step) + " has " + std::to_string(pieces.size()) +
+                                 " pieces but timestep 0 has " + std::to_string(first.size()) +
+                                 "; every timestep must have the same topology");
+            for (size_t i = 0; i < pieces.size(); ++i) {
+                Shape s = shape_of(pieces[i].grid);
+                if (!(s == shapes[i]))
+                    throw InputError(path + ": timestep " + std::to_string(step) + " (" + pieces[i].name + ": " +
+                                     std::to_string(s.points) + " points, " + std::to_string(s.cells) +
+                                     " cells) does not have the topology of timestep 0 (" + std::to_string(shapes[i].points) +
+                                     " points, " + std::to_string(shapes[i].cells) + " cells); every timestep must have the same topology");
+            }
+        }
+        progress.stage("field ranges, timestep " + std::to_string(step + 1) + " of " + std::to_string(ds.times.size()));
+        for (Field& f : ds.fields) {
+            for (const Piece& p : pieces) {
+                for (float v : piece_values(p, f)) {
+                    if (std::isnan(v)) continue;
+                    f.range[0] = std::min(f.range[0], double(v));
+                    f.range[1] = std::max(f.range[1], double(v));
+                }
+            }
+        }
+        progress.update(double(step + 1) / double(ds.times.size()));
+    }
+    progress.done();
+    return ds;
+}
+
+}  // namespace sm

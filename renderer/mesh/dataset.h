@@ -1,0 +1,72 @@
+// A loaded volume dataset: its clusters (topology and points), its fields and its timesteps.
+#pragma once
+
+#include "shaders/shared/elements.h"
+
+#include <glm/vec3.hpp>
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sm {
+
+class Progress;
+
+// A problem with the user's input. The message names the file and says what is wrong.
+struct InputError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// The cells one BLAS will cover. Clusters need not be convex or connected.
+struct Cluster {
+    std::string name;                                     // where it came from, for messages
+    std::vector<glm::vec3> points;                        // world units; only those its cells use
+    std::array<std::vector<uint>, SM_ELEMENT_TYPES> cells;  // vertex ids in VTK order, per type
+    uint piece = 0;                                       // the input piece its points come from
+    std::vector<uint> piece_points;                       // per point: its index in that piece
+
+    uint cell_count(uint type) const { return uint(cells[type].size() / SM_VERTEX_COUNT[type]); }
+    uint64_t cell_count() const;
+};
+
+enum class FieldSource { Point, Cell };
+
+struct Field {
+    std::string name;     // what --field takes
+    std::string array;    // the VTK array it is computed from
+    FieldSource source;   // cell data are offered converted to point data
+    int components = 1;   // more than one: the field is the vector's magnitude
+    double range[2] = {0, 0};  // over every timestep and every point of the input
+};
+
+// What the readers met that did not stop them.
+struct InputReport {
+    uint64_t skipped_cells = 0;     // 0-D, 1-D and 2-D cells
+    uint64_t inverted_cells = 0;    // negative volume, reoriented
+    uint64_t degenerate_cells = 0;  // (near) zero volume
+    uint64_t duplicate_points = 0;  // points at the same position as an earlier point of a piece
+};
+
+struct Dataset {
+    std::string path;
+    std::vector<double> times;          // one per timestep
+    std::vector<Field> fields;
+    std::vector<Cluster> clusters;
+    uint piece_count = 0;               // native pieces or blocks in the input
+    InputReport report;
+};
+
+struct LoadOptions {
+    std::string cluster_array;  // a cell array of partition ids: one cluster per value
+    int partition = 0;          // > 1: split each piece into this many clusters with METIS
+    std::string field;          // when set, the only field listed; an error if it is missing
+};
+
+// Reads the file's first timestep for topology, scans every timestep for field ranges and
+// checks that the topology stays the same. Throws InputError on bad input.
+Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress);
+
+}  // namespace sm

@@ -1,0 +1,73 @@
+#include "renderer/mesh/partition.h"
+
+#include <metis.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace sm {
+
+std::vector<uint> metis_labels(const Cluster& whole, uint parts) {
+    uint64_t ne = whole.cell_count();
+    if (parts > ne)
+        throw InputError(whole.name + ": cannot split " + std::to_string(ne) + " cells into " + std::to_string(parts) + " clusters");
+    std::vector<idx_t> eptr{0}, eind;
+    eind.reserve(whole.cells[0].size() + whole.cells[1].size() + whole.cells[2].size() + whole.cells[3].size());
+    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
+        for (uint id : whole.cells[t]) eind.push_back(idx_t(id));
+        for (uint i = 0; i < whole.cell_count(t); ++i) eptr.push_back(eptr.back() + idx_t(SM_VERTEX_COUNT[t]));
+    }
+    idx_t n_elements = idx_t(ne), n_nodes = idx_t(whole.points.size()), ncommon = 3, nparts = idx_t(parts), objval = 0;
+    idx_t options[METIS_NOPTIONS];
+    METIS_SetDefaultOptions(options);
+    options[METIS_OPTION_NUMBERING] = 0;
+    std::vector<idx_t> epart(ne), npart(whole.points.size());
+    int status = METIS_PartMeshDual(&n_elements, &n_nodes, eptr.data(), eind.data(), nullptr, nullptr, &ncommon,
+                                    &nparts, nullptr, options, &objval, epart.data(), npart.data());
+    if (status != METIS_OK)
+        throw std::runtime_error(whole.name + ": METIS could not partition the mesh (status " + std::to_string(status) + ")");
+    return std::vector<uint>(epart.begin(), epart.end());
+}
+
+std::vector<Cluster> split_cluster(const Cluster& whole, const std::vector<uint>& labels, uint parts) {
+    if (labels.size() != whole.cell_count()) throw std::logic_error("split_cluster: one label per cell expected");
+    // Cells of each part in their original order, by a counting sort on the label.
+    std::vector<uint64_t> start(parts + 1, 0);
+    for (uint l : labels) ++start[l + 1];
+    std::partial_sum(start.begin(), start.end(), start.begin());
+    std::vector<uint64_t> order(labels.size()), fill(start.begin(), start.end() - 1);
+    for (uint64_t g = 0; g < labels.size(); ++g) order[fill[labels[g]]++] = g;
+    std::array<uint64_t, SM_ELEMENT_TYPES + 1> type_start{};
+    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) type_start[t + 1] = type_start[t] + whole.cell_count(t);
+
+    std::vector<Cluster> clusters;
+    std::vector<uint> remap(whole.points.size(), SM_NO_ELEMENT);
+    for (uint p = 0; p < parts; ++p) {
+        if (start[p] == start[p + 1]) continue;
+        Cluster c;
+        std::vector<uint> used;  // ids in whole, to reset remap
+        c.name = parts == 1 ? whole.name : whole.name + " part " + std::to_string(p);
+        c.piece = whole.piece;
+        for (uint64_t k = start[p]; k < start[p + 1]; ++k) {
+            uint64_t g = order[k];
+            uint t = 0;
+            while (g >= type_start[t + 1]) ++t;
+            const uint* ids = &whole.cells[t][(g - type_start[t]) * SM_VERTEX_COUNT[t]];
+            for (uint v = 0; v < SM_VERTEX_COUNT[t]; ++v) {
+                uint& local = remap[ids[v]];
+                if (local == SM_NO_ELEMENT) {
+                    local = uint(c.points.size());
+                    used.push_back(ids[v]);
+                    c.points.push_back(whole.points[ids[v]]);
+                    c.piece_points.push_back(whole.piece_points.empty() ? ids[v] : whole.piece_points[ids[v]]);
+                }
+                c.cells[t].push_back(local);
+            }
+        }
+        for (uint id : used) remap[id] = SM_NO_ELEMENT;
+        clusters.push_back(std::move(c));
+    }
+    return clusters;
+}
+
+}  // namespace sm

@@ -1,0 +1,303 @@
+#include "renderer/mesh/vtk_io.h"
+
+#include "renderer/mesh/dataset.h"
+#include "renderer/mesh/progress.h"
+
+#include <vtkCallbackCommand.h>
+#include <vtkCommand.h>
+#include <vtkCompositeDataIterator.h>
+#include <vtkExodusIIReader.h>
+#include <vtkInformation.h>
+#include <vtkLogger.h>
+#include <vtkMultiBlockDataSet.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
+#include <vtkUnstructuredGridReader.h>
+#include <vtkXMLDataElement.h>
+#include <vtkXMLDataParser.h>
+#include <vtkXMLMultiBlockDataReader.h>
+#include <vtkXMLPUnstructuredGridReader.h>
+#include <vtkXMLUnstructuredGridReader.h>
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <map>
+#include <set>
+
+namespace fs = std::filesystem;
+
+namespace sm {
+namespace {
+
+// VTK reports reader failures on its output window, not to the caller. This window keeps them
+// so that a failure becomes an InputError that names the file.
+class CapturingWindow : public vtkOutputWindow {
+public:
+    static CapturingWindow* New();
+    vtkTypeMacro(CapturingWindow, vtkOutputWindow);
+    void DisplayText(const char* text) override { warnings.emplace_back(text); }
+    void DisplayErrorText(const char* text) override { errors.emplace_back(text); }
+    void DisplayWarningText(const char* text) override { warnings.emplace_back(text); }
+    void DisplayGenericWarningText(const char* text) override { warnings.emplace_back(text); }
+    void DisplayDebugText(const char*) override {}
+    std::vector<std::string> errors;
+    std::vector<std::string> warnings;
+};
+vtkStandardNewMacro(CapturingWindow);
+
+CapturingWindow& vtk_messages() {
+    static vtkSmartPointer<CapturingWindow> window = [] {
+        auto w = vtkSmartPointer<CapturingWindow>::New();
+        vtkOutputWindow::SetInstance(w);
+        // The logger would print the same messages again, unasked, in its own format.
+        vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+        return w;
+    }();
+    return *window;
+}
+
+// VTK's messages start with the source file and the object's address; keep what it says.
+std::string vtk_text(const std::string& message) {
+    std::string text = message;
+    size_t at = text.rfind("): ");
+    if (at != std::string::npos) text = text.substr(at + 3);
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+    std::replace(text.begin(), text.end(), '\n', ' ');
+    return text;
+}
+
+void begin_read() {
+    vtk_messages().errors.clear();
+    vtk_messages().warnings.clear();
+}
+
+void end_read(const std::string& file) {
+    CapturingWindow& w = vtk_messages();
+    std::set<std::string> seen;
+    for (const std::string& warning : w.warnings) {
+        std::string text = vtk_text(warning);
+        // Files written by other VTK programs name information keys of modules we do not link
+        // (vtkMultiBlockPLOT3DReader::INTERMEDIATE_RESULT); the data is unaffected.
+        if (text.find("Could not locate key") != std::string::npos) continue;
+        if (seen.insert(text).second) Progress::warn(file + ": " + text);
+    }
+    if (!w.errors.empty()) throw InputError(file + ": " + vtk_text(w.errors.front()));
+}
+
+void on_progress(vtkObject* caller, unsigned long, void* client, void*) {
+    static_cast<Progress*>(client)->update(static_cast<vtkAlgorithm*>(caller)->GetProgress());
+}
+
+void observe(vtkAlgorithm* reader, Progress& progress) {
+    auto callback = vtkSmartPointer<vtkCallbackCommand>::New();
+    callback->SetCallback(on_progress);
+    callback->SetClientData(&progress);
+    reader->AddObserver(vtkCommand::ProgressEvent, callback);
+}
+
+std::string lower_extension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    return ext;
+}
+
+Format format_of(const std::string& path) {
+    std::string ext = lower_extension(path);
+    if (ext == ".vtu") return Format::Vtu;
+    if (ext == ".vtk") return Format::LegacyVtk;
+    if (ext == ".pvtu") return Format::Pvtu;
+    if (ext == ".vtm") return Format::Vtm;
+    if (ext == ".pvd") return Format::Pvd;
+    if (ext == ".e" || ext == ".ex2" || ext == ".exo" || ext == ".g") return Format::Exodus;
+    throw InputError(path + ": unknown format '" + ext +
+                     "'; shellmarch reads .vtu, .vtk (legacy), .pvtu, .vtm, .pvd and Exodus II (.e, .ex2, .exo, .g)");
+}
+
+void check_file(const std::string& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
+    if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, not a mesh file");
+    if (fs::file_size(path, ec) == 0) throw InputError(path + ": the file is empty");
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> keep(vtkUnstructuredGrid* output) {
+    auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+    grid->ShallowCopy(output);
+    return grid;
+}
+
+// The unstructured-grid leaves of a multiblock tree; other leaves are skipped with a warning.
+void add_leaves(vtkMultiBlockDataSet* tree, const std::string& file, std::vector<Piece>& pieces) {
+    vtkSmartPointer<vtkCompositeDataIterator> it;
+    it.TakeReference(tree->NewIterator());
+    uint block = 0;
+    for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem(), ++block) {
+        vtkDataObject* leaf = it->GetCurrentDataObject();
+        std::string name = file + " block " + std::to_string(block);
+        if (vtkInformation* meta = it->GetCurrentMetaData(); meta && meta->Has(vtkCompositeDataSet::NAME())) {
+            name = file + " block '" + meta->Get(vtkCompositeDataSet::NAME()) + "'";
+        }
+        if (auto* grid = vtkUnstructuredGrid::SafeDownCast(leaf)) {
+            pieces.push_back({name, keep(grid)});
+        } else if (leaf) {
+            Progress::warn(name + " is a " + leaf->GetClassName() + ", not an unstructured grid: skipped");
+        }
+    }
+}
+
+std::vector<Piece> read_file(const std::string& path, Format format, size_t exodus_step, Progress& progress) {
+    check_file(path);
+    std::string file = fs::path(path).filename().string();
+    progress.stage("reading " + file);
+    std::vector<Piece> pieces;
+    begin_read();
+    switch (format) {
+        case Format::Vtu: {
+            auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+            observe(reader, progress);
+            reader->SetFileName(path.c_str());
+            reader->Update();
+            end_read(path);
+            pieces.push_back({file, keep(reader->GetOutput())});
+            break;
+        }
+        case Format::LegacyVtk: {
+            auto reader = vtkSmartPointer<vtkUnstructuredGridReader>::New();
+            observe(reader, progress);
+            reader->SetFileName(path.c_str());
+            if (!reader->IsFileUnstructuredGrid()) {
+                end_read(path);
+                throw InputError(path + ": not a legacy VTK unstructured grid (shellmarch needs DATASET UNSTRUCTURED_GRID)");
+            }
+            reader->Update();
+            end_read(path);
+            pieces.push_back({file, keep(reader->GetOutput())});
+            break;
+        }
+        case Format::Pvtu: {
+            auto reader = vtkSmartPointer<vtkXMLPUnstructuredGridReader>::New();
+            observe(reader, progress);
+            reader->SetFileName(path.c_str());
+            reader->UpdateInformation();
+            end_read(path);
+            int n = reader->GetNumberOfPieces();
+            if (n <= 0) throw InputError(path + ": the file lists no pieces");
+            for (int i = 0; i < n; ++i) {
+                begin_read();
+                reader->UpdatePiece(i, n, 0);
+                end_read(path + " piece " + std::to_string(i));
+                pieces.push_back({file + " piece " + std::to_string(i), keep(reader->GetOutput())});
+            }
+            break;
+        }
+        case Format::Vtm: {
+            auto reader = vtkSmartPointer<vtkXMLMultiBlockDataReader>::New();
+            observe(reader, progress);
+            reader->SetFileName(path.c_str());
+            reader->Update();
+            end_read(path);
+            auto* tree = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
+            if (!tree) throw InputError(path + ": not a multiblock dataset");
+            add_leaves(tree, file, pieces);
+            break;
+        }
+        case Format::Exodus: {
+            auto reader = vtkSmartPointer<vtkExodusIIReader>::New();
+            observe(reader, progress);
+            reader->SetFileName(path.c_str());
+            reader->UpdateInformation();
+            end_read(path);
+            reader->SetAllArrayStatus(vtkExodusIIReader::NODAL, 1);
+            reader->SetAllArrayStatus(vtkExodusIIReader::ELEM_BLOCK, 1);
+            reader->GenerateObjectIdCellArrayOff();
+            reader->GenerateGlobalElementIdArrayOff();
+            reader->GenerateGlobalNodeIdArrayOff();
+            reader->SetTimeStep(int(exodus_step));
+            begin_read();
+            reader->Update();
+            end_read(path);
+            auto* tree = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
+            if (!tree) throw InputError(path + ": the Exodus reader returned no blocks");
+            add_leaves(tree, file, pieces);
+            break;
+        }
+        case Format::Pvd:
+            throw InputError(path + ": a .pvd may not list another .pvd");
+    }
+    progress.done();
+    if (pieces.empty()) throw InputError(path + ": holds no unstructured grid");
+    return pieces;
+}
+
+Series open_pvd(const std::string& path) {
+    auto parser = vtkSmartPointer<vtkXMLDataParser>::New();
+    parser->SetFileName(path.c_str());
+    begin_read();
+    int ok = parser->Parse();
+    vtk_messages().warnings.clear();
+    end_read(path);
+    vtkXMLDataElement* root = parser->GetRootElement();
+    if (!ok || !root) throw InputError(path + ": not a readable XML file");
+    vtkXMLDataElement* collection = root->FindNestedElementWithName("Collection");
+    if (!collection) throw InputError(path + ": no <Collection> element: not a .pvd time series");
+    std::map<double, std::vector<std::string>> steps;
+    fs::path dir = fs::path(path).parent_path();
+    for (int i = 0; i < collection->GetNumberOfNestedElements(); ++i) {
+        vtkXMLDataElement* entry = collection->GetNestedElement(i);
+        if (std::string(entry->GetName()) != "DataSet") continue;
+        const char* file = entry->GetAttribute("file");
+        if (!file) throw InputError(path + ": <DataSet> entry " + std::to_string(i) + " has no file attribute");
+        double time = 0.0;
+        entry->GetScalarAttribute("timestep", time);
+        std::string step_file = (dir / file).string();
+        if (format_of(step_file) == Format::Pvd) throw InputError(path + ": a .pvd may not list another .pvd");
+        steps[time].push_back(step_file);
+    }
+    if (steps.empty()) throw InputError(path + ": the collection lists no datasets");
+    Series series{path, Format::Pvd, {}, {}};
+    for (auto& [time, files] : steps) {
+        series.times.push_back(time);
+        series.files.push_back(files);
+    }
+    return series;
+}
+
+std::vector<double> exodus_times(const std::string& path) {
+    auto reader = vtkSmartPointer<vtkExodusIIReader>::New();
+    reader->SetFileName(path.c_str());
+    begin_read();
+    reader->UpdateInformation();
+    end_read(path);
+    vtkInformation* info = reader->GetOutputInformation(0);
+    std::vector<double> times;
+    if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS())) {
+        const double* t = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+        times.assign(t, t + info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
+    }
+    if (times.empty()) times.push_back(0.0);
+    return times;
+}
+
+}  // namespace
+
+Series open_series(const std::string& path) {
+    Format format = format_of(path);
+    check_file(path);
+    if (format == Format::Pvd) return open_pvd(path);
+    if (format == Format::Exodus) return {path, format, exodus_times(path), {}};
+    return {path, format, {0.0}, {}};
+}
+
+std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress) {
+    if (series.format != Format::Pvd) return read_file(series.path, series.format, step, progress);
+    std::vector<Piece> pieces;
+    for (const std::string& file : series.files[step]) {
+        std::vector<Piece> more = read_file(file, format_of(file), 0, progress);
+        pieces.insert(pieces.end(), more.begin(), more.end());
+    }
+    return pieces;
+}
+
+}  // namespace sm

@@ -1,0 +1,34 @@
+// VTK readers behind one interface: a file is a series of timesteps, each a list of pieces.
+#pragma once
+
+#include <vtkSmartPointer.h>
+#include <vtkUnstructuredGrid.h>
+
+#include <string>
+#include <vector>
+
+namespace sm {
+
+class Progress;
+
+enum class Format { Vtu, LegacyVtk, Pvtu, Vtm, Pvd, Exodus };
+
+struct Series {
+    std::string path;
+    Format format;
+    std::vector<double> times;                     // one per timestep
+    std::vector<std::vector<std::string>> files;   // .pvd: the files of each timestep
+};
+
+// Checks that the file exists, is not empty and has a format we read; lists its timesteps.
+Series open_series(const std::string& path);
+
+struct Piece {
+    std::string name;  // file, piece or block, for messages
+    vtkSmartPointer<vtkUnstructuredGrid> grid;
+};
+
+// Every piece of one timestep. Throws InputError with VTK's message when a reader fails.
+std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress);
+
+}  // namespace sm

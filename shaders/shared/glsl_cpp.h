@@ -1,0 +1,37 @@
+// Lets one header compile as GLSL 4.60 and as C++17. Only what the shared headers use.
+#ifndef SM_GLSL_CPP_H
+#define SM_GLSL_CPP_H
+
+#ifdef __cplusplus
+#include <algorithm>
+#include <cstdint>
+namespace sm {
+using uint = std::uint32_t;
+using std::max;
+using std::min;
+}
+#define SM_BEGIN namespace sm {
+#define SM_END }
+#define SM_CONST constexpr
+#define SM_INLINE inline
+// Array initialisers: GLSL writes T[N](...), C++ writes {...}.
+#define SM_ARRAY(T, N) {
+#define SM_ARRAY_END }
+#define SM_OUT(T) T&
+#define SM_INOUT(T) T&
+#define SM_IN_ARRAY(T, name, N) const T(&name)[N]
+#define SM_OUT_ARRAY(T, name, N) T(&name)[N]
+#else
+#define SM_BEGIN
+#define SM_END
+#define SM_CONST const
+#define SM_INLINE
+#define SM_ARRAY(T, N) T[N](
+#define SM_ARRAY_END )
+#define SM_OUT(T) out T
+#define SM_INOUT(T) inout T
+#define SM_IN_ARRAY(T, name, N) T name[N]
+#define SM_OUT_ARRAY(T, name, N) out T name[N]
+#endif
+
+#endif
