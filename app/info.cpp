@@ -117,7 +117,7 @@ int run_info(const InfoOptions& options) {
         if (total_cells[t]) std::printf(" %llu %s", (unsigned long long)total_cells[t], type_names[t]);
     std::printf("\n  points %llu (summed over clusters), shell triangles %llu\n", (unsigned long long)total_points,
                 (unsigned long long)total_shell);
-    std::printf("  skipped 0-3D cells %llu, non-manifold faces %llu, inverted cells %llu (reoriented), degenerate cells %llu, duplicate points %llu\n",
+    std::printf("  skipped 0-3D cells %llu, non-manifold faces %llu, inverted cells %llu, degenerate cells %llu, duplicate points %llu\n",
                 (unsigned long long)ds.report.skipped_cells, (unsigned long long)nonmanifold,
                 (unsigned long long)ds.report.inverted_cells, (unsigned long long)ds.report.degenerate_cells,
                 (unsigned long long)ds.report.duplicate_points);

@@ -3,6 +3,7 @@ include(GoogleTest)
 
 set(SHELLMARCH_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "the shared real datasets")
 
+# Unit tests run in both builds; app tests drive the shellmarch binary.
 function(shellmarch_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE shellmarch_renderer shellmarch_mpi GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -14,3 +15,15 @@ function(shellmarch_test name label)
 endfunction()
 
 shellmarch_test(test_elements unit unit/test_elements.cpp)
+shellmarch_test(test_topology unit unit/test_topology.cpp unit/mesh_builder.cpp)
+shellmarch_test(test_xor_real_meshes unit unit/test_xor_real_meshes.cpp)
+shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cpp)
+shellmarch_test(test_assignment unit unit/test_assignment.cpp)
+shellmarch_test(test_info_cli app app/test_info_cli.cpp)
+add_dependencies(test_info_cli shellmarch)
+
+# The shared headers must stay valid GLSL: compile a shader that uses them.
+add_test(NAME shared_headers_compile_as_glsl
+  COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR} -o ${CMAKE_CURRENT_BINARY_DIR}/shared_headers.spv
+          ${CMAKE_CURRENT_SOURCE_DIR}/unit/shared_headers.comp)
+set_tests_properties(shared_headers_compile_as_glsl PROPERTIES LABELS unit)

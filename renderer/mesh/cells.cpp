@@ -67,20 +67,27 @@ void canonicalize(uint type, uint* ids) {
 void orient_cells(Cluster& cluster, InputReport& report) {
     // Below this fraction of its size cubed an element has no volume to speak of.
     constexpr double degenerate_ratio = 1e-9;
+    uint64_t inverted = 0, degenerate = 0, cells = cluster.cell_count();
     for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
         uint nv = SM_VERTEX_COUNT[t];
         for (size_t i = 0; i < cluster.cells[t].size(); i += nv) {
-            uint* ids = &cluster.cells[t][i];
+            const uint* ids = &cluster.cells[t][i];
             double v = signed_volume(t, ids, cluster.points);
             double s = element_size(t, ids, cluster.points);
-            if (std::abs(v) <= degenerate_ratio * s * s * s) {
-                ++report.degenerate_cells;
-            } else if (v < 0.0) {
-                ++report.inverted_cells;
-                mirror(t, ids);
-            }
+            if (std::abs(v) <= degenerate_ratio * s * s * s) ++degenerate;
+            else if (v < 0.0) ++inverted;
         }
     }
+    // A mesh written in the mirrored convention is inverted as a whole and is relabelled as a
+    // whole. A few inverted cells in an otherwise positive mesh are folded, not mislabelled:
+    // relabelling them alone would break the agreement between neighbours on shared faces.
+    if (2 * inverted > cells) {
+        for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
+            for (size_t i = 0; i < cluster.cells[t].size(); i += SM_VERTEX_COUNT[t]) mirror(t, &cluster.cells[t][i]);
+        inverted = cells - inverted - degenerate;
+    }
+    report.inverted_cells += inverted;
+    report.degenerate_cells += degenerate;
 }
 
 void canonicalize_cells(Cluster& cluster) {

@@ -20,7 +20,7 @@ void mirror(uint type, uint* ids);
 // when v0 > v2. Only relabels; the cell and its interpolation stay the same.
 void canonicalize(uint type, uint* ids);
 
-// Reorients inverted elements and counts them and degenerate ones.
+// Relabels a piece written in the mirrored convention; counts inverted and degenerate cells.
 void orient_cells(Cluster& cluster, InputReport& report);
 
 // Canonicalizes every element. Vertex ids decide the order, so this comes after any renumbering.

@@ -20,6 +20,15 @@ void outward_face(const uint* v, uint type, uint face, uint (&q)[4], uint& n) {
 
 }  // namespace
 
+TetRecord tet_record(const uint* v) { return {v[0] ^ v[1] ^ v[2] ^ v[3]}; }
+PyrRecord pyr_record(const uint* v) { return {v[0] ^ v[2], {v[1], v[3]}, v[4]}; }
+WedRecord wed_record(const uint* v) { return {{v[2] ^ v[3], v[1] ^ v[5]}, {v[0], v[4]}}; }
+HexRecord hex_record(const uint* v) {
+    HexRecord h;
+    std::copy(v, v + 8, h.v);
+    return h;
+}
+
 ClusterTopology build_topology(const Cluster& cluster) {
     ClusterTopology topo;
     std::vector<FaceKey> keys;
@@ -76,20 +85,10 @@ ClusterTopology build_topology(const Cluster& cluster) {
     topo.shell.insert(topo.shell.end(), triangles.begin(), triangles.end());
 
     const auto& c = cluster.cells;
-    for (size_t i = 0; i < c[SM_TET].size(); i += 4) topo.tets.push_back({c[SM_TET][i] ^ c[SM_TET][i + 1] ^ c[SM_TET][i + 2] ^ c[SM_TET][i + 3]});
-    for (size_t i = 0; i < c[SM_PYR].size(); i += 5) {
-        const uint* v = &c[SM_PYR][i];
-        topo.pyramids.push_back({v[0] ^ v[2], {v[1], v[3]}, v[4]});
-    }
-    for (size_t i = 0; i < c[SM_WED].size(); i += 6) {
-        const uint* v = &c[SM_WED][i];
-        topo.wedges.push_back({{v[2] ^ v[3], v[1] ^ v[5]}, {v[0], v[4]}});
-    }
-    for (size_t i = 0; i < c[SM_HEX].size(); i += 8) {
-        HexRecord h;
-        std::copy(&c[SM_HEX][i], &c[SM_HEX][i] + 8, h.v);
-        topo.hexes.push_back(h);
-    }
+    for (size_t i = 0; i < c[SM_TET].size(); i += 4) topo.tets.push_back(tet_record(&c[SM_TET][i]));
+    for (size_t i = 0; i < c[SM_PYR].size(); i += 5) topo.pyramids.push_back(pyr_record(&c[SM_PYR][i]));
+    for (size_t i = 0; i < c[SM_WED].size(); i += 6) topo.wedges.push_back(wed_record(&c[SM_WED][i]));
+    for (size_t i = 0; i < c[SM_HEX].size(); i += 8) topo.hexes.push_back(hex_record(&c[SM_HEX][i]));
     return topo;
 }
 

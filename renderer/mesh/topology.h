@@ -25,6 +25,12 @@ struct ClusterTopology {
 
 ClusterTopology build_topology(const Cluster& cluster);
 
+// The XOR records of one element from its ids in VTK order (canonicalized, see cells.h).
+TetRecord tet_record(const uint* v);
+PyrRecord pyr_record(const uint* v);
+WedRecord wed_record(const uint* v);
+HexRecord hex_record(const uint* v);
+
 // Bytes each structure takes on the device; scalars are one field at one timestep.
 struct MemoryReport {
     uint64_t vertices = 0;

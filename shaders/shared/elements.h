@@ -9,8 +9,8 @@
 //   hex      v0..v3 the bottom quad, v4..v7 above them in the same order
 // Faces are VTK's (vtkTetra::GetFaceArray and siblings), in VTK's face and vertex order; a test
 // checks them against VTK. For a well-formed cell every face's right-hand normal points out of
-// the cell. That is what "positively oriented" means here: the preprocessor relabels inverted
-// cells as their mirror images, so every element the marcher sees has outward faces.
+// the cell. A piece written in the mirrored convention is relabelled as a whole, so neighbours
+// always list a shared face in opposite orders, which the reconstruction below relies on.
 #ifndef SM_ELEMENTS_H
 #define SM_ELEMENTS_H
 

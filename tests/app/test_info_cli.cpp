@@ -1,0 +1,966 @@
+// `shellmarch info` driven as a subprocess: its counts against VTK's own readers, its shell against
+// an independent face count, clusters from --partition and --cluster-array, and the way it fails
+// on bad input (exit 1, a message naming the file and the problem, no signal, no hang).
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <vtkCellData.h>
+#include <vtkCellType.h>
+#include <vtkCompositeDataIterator.h>
+#include <vtkDataArray.h>
+#include <vtkExodusIIReader.h>
+#include <vtkInformation.h>
+#include <vtkIntArray.h>
+#include <vtkMultiBlockDataSet.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkSmartPointer.h>
+#include <vtkStreamingDemandDrivenPipeline.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkUnstructuredGridReader.h>
+#include <vtkXMLPUnstructuredGridReader.h>
+#include <vtkXMLUnstructuredGridReader.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <map>
+#include <regex>
+#include <set>
+#include <signal.h>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+using Grid = vtkSmartPointer<vtkUnstructuredGrid>;
+
+namespace {
+
+const std::string binary = SHELLMARCH_BINARY;
+const fs::path shared = SHELLMARCH_SHARED_DATA;
+
+// ---------------------------------------------------------------------------------------------
+// Running the binary
+
+struct RunResult {
+    std::string command;
+    bool exited = false;   // exited normally (not killed by a signal, not timed out)
+    int code = -1;         // exit status when exited
+    int signal = 0;        // the signal that killed it, if one did
+    bool timed_out = false;
+    std::string out, err;
+
+    std::string status_text() const {
+        if (timed_out) return "timed out (killed)";
+        if (signal) return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
+        if (exited) return "exit status " + std::to_string(code);
+        return "did not run";
+    }
+    // Everything a failing check should show.
+    std::string describe() const {
+        return "\n  command: " + command + "\n  result:  " + status_text() + "\n  stderr:\n" + err +
+               (err.empty() || err.back() == '\n' ? "" : "\n") + "  (end of stderr)";
+    }
+};
+
+std::string quote(const std::string& s) {
+    if (!s.empty() && s.find_first_of(" \t'\"\\$&|;<>()*?") == std::string::npos) return s;
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::string temp_file(const char* tag) {
+    std::string tmpl = (fs::temp_directory_path() / (std::string("shellmarch_test_") + tag + "_XXXXXX")).string();
+    int fd = mkstemp(tmpl.data());
+    if (fd < 0) throw std::runtime_error("mkstemp failed for " + tmpl);
+    close(fd);
+    return tmpl;
+}
+
+// Runs `shellmarch ARGS...` with stdin from /dev/null, stdout and stderr captured separately,
+// killed after timeout_s seconds.
+RunResult run(const std::vector<std::string>& args, int timeout_s = 120) {
+    RunResult r;
+    std::vector<std::string> argv_s{binary};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    for (const std::string& a : argv_s) r.command += (r.command.empty() ? "" : " ") + quote(a);
+
+    std::string out_path = temp_file("out"), err_path = temp_file("err");
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+
+    std::fflush(nullptr);
+    pid_t pid = fork();
+    if (pid < 0) {
+        r.err = std::string("fork failed: ") + std::strerror(errno);
+        return r;
+    }
+    if (pid == 0) {
+        int in = open("/dev/null", O_RDONLY);
+        int out = open(out_path.c_str(), O_WRONLY | O_TRUNC);
+        int err = open(err_path.c_str(), O_WRONLY | O_TRUNC);
+        if (in < 0 || out < 0 || err < 0) _exit(126);
+        dup2(in, STDIN_FILENO);
+        dup2(out, STDOUT_FILENO);
+        dup2(err, STDERR_FILENO);
+        execv(argv[0], argv.data());
+        std::fprintf(stderr, "exec %s: %s\n", argv[0], std::strerror(errno));
+        _exit(127);
+    }
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+    int status = 0;
+    for (;;) {
+        pid_t w = waitpid(pid, &status, WNOHANG);
+        if (w == pid) break;
+        if (w < 0 && errno != EINTR) break;
+        if (std::chrono::steady_clock::now() > deadline) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            r.timed_out = true;
+            break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!r.timed_out) {
+        if (WIFEXITED(status)) {
+            r.exited = true;
+            r.code = WEXITSTATUS(status);
+        } else if (WIFSIGNALED(status)) {
+            r.signal = WTERMSIG(status);
+        }
+    }
+    r.out = slurp(out_path);
+    r.err = slurp(err_path);
+    if (r.timed_out) r.err += "\n[test: killed after " + std::to_string(timeout_s) + " s]\n";
+    fs::remove(out_path);
+    fs::remove(err_path);
+    return r;
+}
+
+::testing::AssertionResult exits_with(const RunResult& r, int code) {
+    if (r.exited && r.code == code) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "expected exit status " << code << r.describe();
+}
+
+::testing::AssertionResult exits_nonzero(const RunResult& r) {
+    if (r.exited && r.code != 0) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "expected a non-zero exit status (and no signal)" << r.describe();
+}
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
+// stderr holds every one of these (case-insensitive).
+::testing::AssertionResult err_has_all(const RunResult& r, std::initializer_list<std::string> needles) {
+    std::string text = lower(r.err);
+    for (const std::string& n : needles)
+        if (text.find(lower(n)) == std::string::npos)
+            return ::testing::AssertionFailure() << "stderr lacks '" << n << "'" << r.describe();
+    return ::testing::AssertionSuccess();
+}
+
+// stderr holds at least one of these (case-insensitive).
+::testing::AssertionResult err_has_any(const RunResult& r, std::initializer_list<std::string> needles) {
+    std::string text = lower(r.err);
+    std::string list;
+    for (const std::string& n : needles) {
+        if (text.find(lower(n)) != std::string::npos) return ::testing::AssertionSuccess();
+        list += (list.empty() ? "'" : ", '") + n + "'";
+    }
+    return ::testing::AssertionFailure() << "stderr has none of " << list << r.describe();
+}
+
+// A bad input: exit 1 (no signal, no hang) with shellmarch's error line naming the file.
+::testing::AssertionResult rejects(const RunResult& r, const std::string& file_name) {
+    if (!(r.exited && r.code == 1)) return ::testing::AssertionFailure() << "expected exit status 1" << r.describe();
+    if (r.err.find("shellmarch: error: ") == std::string::npos)
+        return ::testing::AssertionFailure() << "stderr lacks 'shellmarch: error: '" << r.describe();
+    if (r.err.find(file_name) == std::string::npos)
+        return ::testing::AssertionFailure() << "stderr does not name the file '" << file_name << "'" << r.describe();
+    return ::testing::AssertionSuccess();
+}
+
+// Runs `info ARGS... --json -q`, expects exit 0 and one JSON object on stdout.
+bool info_json(const std::vector<std::string>& args, json& j, RunResult* run_out = nullptr, int timeout_s = 120) {
+    std::vector<std::string> a{"info"};
+    a.insert(a.end(), args.begin(), args.end());
+    a.push_back("--json");
+    a.push_back("-q");
+    RunResult r = run(a, timeout_s);
+    if (run_out) *run_out = r;
+    EXPECT_TRUE(exits_with(r, 0));
+    if (!(r.exited && r.code == 0)) return false;
+    try {
+        j = json::parse(r.out);
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "stdout is not JSON (" << e.what() << ")" << r.describe() << "\n  stdout:\n" << r.out;
+        return false;
+    }
+    if (!j.is_object()) {
+        ADD_FAILURE() << "stdout is not a JSON object" << r.describe() << "\n  stdout:\n" << r.out;
+        return false;
+    }
+    return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Test inputs
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        std::string tmpl = (fs::temp_directory_path() / "shellmarch_info_cli_XXXXXX").string();
+        if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
+        path = tmpl;
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+void write_vtu(vtkUnstructuredGrid* grid, const std::string& path) {
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    writer->SetInputData(grid);
+    writer->SetFileName(path.c_str());
+    writer->SetDataModeToAscii();
+    if (writer->Write() != 1) throw std::runtime_error("could not write " + path);
+}
+
+void write_text(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error("could not write " + path);
+}
+
+void write_first_half(const fs::path& from, const std::string& to) {
+    std::string bytes = slurp(from.string());
+    ASSERT_GT(bytes.size(), 2u) << from;
+    write_text(to, bytes.substr(0, bytes.size() / 2));
+}
+
+Grid grid_with_points(const std::vector<std::array<double, 3>>& pts) {
+    auto g = Grid::New();
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    for (const auto& p : pts) points->InsertNextPoint(p.data());
+    g->SetPoints(points);
+    g->Allocate(16);
+    return g;
+}
+
+// Two tetrahedra sharing a face (5 points) or one (4 points).
+Grid tets(int count) {
+    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}});
+    vtkIdType a[4] = {0, 1, 2, 3}, b[4] = {1, 2, 3, 4};
+    g->InsertNextCell(VTK_TETRA, 4, a);
+    if (count > 1) g->InsertNextCell(VTK_TETRA, 4, b);
+    if (count == 1) {
+        // Drop the unused fifth point.
+        auto points = vtkSmartPointer<vtkPoints>::New();
+        for (int i = 0; i < 4; ++i) points->InsertNextPoint(g->GetPoint(i));
+        g->SetPoints(points);
+    }
+    return g;
+}
+
+// nx*ny*nz hexahedra on a unit lattice, x index fastest, with the cell array "part" = x / 2.
+Grid hex_block(int nx, int ny, int nz) {
+    std::vector<std::array<double, 3>> pts;
+    for (int k = 0; k <= nz; ++k)
+        for (int j = 0; j <= ny; ++j)
+            for (int i = 0; i <= nx; ++i) pts.push_back({double(i), double(j), double(k)});
+    Grid g = grid_with_points(pts);
+    auto id = [&](int i, int j, int k) { return vtkIdType((k * (ny + 1) + j) * (nx + 1) + i); };
+    auto part = vtkSmartPointer<vtkIntArray>::New();
+    part->SetName("part");
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                vtkIdType v[8] = {id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
+                                  id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
+                g->InsertNextCell(VTK_HEXAHEDRON, 8, v);
+                part->InsertNextValue(i / 2);
+            }
+    g->GetCellData()->AddArray(part);
+    return g;
+}
+
+std::string pvd(const std::vector<std::pair<double, std::string>>& steps) {
+    std::string s = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n";
+    for (const auto& [t, file] : steps) {
+        char line[512];
+        std::snprintf(line, sizeof line, "    <DataSet timestep=\"%g\" part=\"0\" file=\"%s\"/>\n", t, file.c_str());
+        s += line;
+    }
+    return s + "  </Collection>\n</VTKFile>\n";
+}
+
+// ---------------------------------------------------------------------------------------------
+// The oracle: the file read with VTK's own readers
+
+const char* const type_keys[4] = {"tetra", "pyramid", "wedge", "hexahedron"};
+
+// Index into type_keys of a 3-D cell type shellmarch renders, -1 otherwise.
+int type_slot(int vtk_type) {
+    switch (vtk_type) {
+        case VTK_TETRA: return 0;
+        case VTK_PYRAMID: return 1;
+        case VTK_WEDGE: return 2;
+        case VTK_VOXEL:
+        case VTK_HEXAHEDRON: return 3;
+        default: return -1;
+    }
+}
+
+struct PieceCount {
+    std::array<uint64_t, 4> cells{};
+    uint64_t points = 0;  // distinct point ids that the 3-D cells use
+    uint64_t other = 0;   // every other cell
+};
+
+PieceCount count_piece(vtkUnstructuredGrid* g) {
+    PieceCount c;
+    std::vector<char> used(size_t(g->GetNumberOfPoints()), 0);
+    for (vtkIdType i = 0; i < g->GetNumberOfCells(); ++i) {
+        int slot = type_slot(g->GetCellType(i));
+        if (slot < 0) {
+            ++c.other;
+            continue;
+        }
+        ++c.cells[size_t(slot)];
+        vtkIdType n;
+        const vtkIdType* ids;
+        g->GetCellPoints(i, n, ids);
+        for (vtkIdType k = 0; k < n; ++k)
+            if (ids[k] >= 0 && size_t(ids[k]) < used.size()) used[size_t(ids[k])] = 1;
+    }
+    for (char u : used) c.points += uint64_t(u);
+    return c;
+}
+
+std::string extension(const std::string& path) { return lower(fs::path(path).extension().string()); }
+
+bool is_exodus(const std::string& path) {
+    std::string e = extension(path);
+    return e == ".e" || e == ".ex2" || e == ".exo" || e == ".g";
+}
+
+// A .pvd's datasets grouped by timestep, in increasing time; paths resolved against its folder.
+std::map<double, std::vector<std::string>> pvd_steps(const std::string& path) {
+    std::string text = slurp(path);
+    std::map<double, std::vector<std::string>> steps;
+    std::regex dataset("<DataSet\\b[^>]*>"), timestep("timestep\\s*=\\s*\"([^\"]*)\""), file("file\\s*=\\s*\"([^\"]*)\"");
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), dataset); it != std::sregex_iterator(); ++it) {
+        std::string element = it->str();
+        std::smatch t, f;
+        double time = 0.0;
+        if (std::regex_search(element, t, timestep)) time = std::stod(t[1].str());
+        if (std::regex_search(element, f, file)) steps[time].push_back((fs::path(path).parent_path() / f[1].str()).string());
+    }
+    return steps;
+}
+
+Grid keep(vtkUnstructuredGrid* output) {
+    auto g = Grid::New();
+    g->ShallowCopy(output);
+    return g;
+}
+
+std::vector<double> vtk_times(const std::string& path) {
+    std::string e = extension(path);
+    if (e == ".pvd") {
+        std::vector<double> times;
+        for (const auto& [t, files] : pvd_steps(path)) times.push_back(t);
+        return times;
+    }
+    if (is_exodus(path)) {
+        auto reader = vtkSmartPointer<vtkExodusIIReader>::New();
+        reader->SetFileName(path.c_str());
+        reader->UpdateInformation();
+        vtkInformation* info = reader->GetOutputInformation(0);
+        std::vector<double> times;
+        if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS())) {
+            const double* t = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+            times.assign(t, t + info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
+        }
+        if (times.empty()) times.push_back(0.0);
+        return times;
+    }
+    return {0.0};
+}
+
+// Every piece (pvtu piece, Exodus element block, pvd part) of one timestep.
+std::vector<Grid> vtk_read(const std::string& path, size_t step = 0) {
+    std::string e = extension(path);
+    std::vector<Grid> pieces;
+    if (e == ".vtu") {
+        auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+        reader->SetFileName(path.c_str());
+        reader->Update();
+        pieces.push_back(keep(reader->GetOutput()));
+    } else if (e == ".vtk") {
+        auto reader = vtkSmartPointer<vtkUnstructuredGridReader>::New();
+        reader->SetFileName(path.c_str());
+        reader->Update();
+        pieces.push_back(keep(reader->GetOutput()));
+    } else if (e == ".pvtu") {
+        auto reader = vtkSmartPointer<vtkXMLPUnstructuredGridReader>::New();
+        reader->SetFileName(path.c_str());
+        reader->UpdateInformation();
+        int n = reader->GetNumberOfPieces();
+        for (int i = 0; i < n; ++i) {
+            reader->UpdatePiece(i, n, 0);
+            pieces.push_back(keep(reader->GetOutput()));
+        }
+    } else if (e == ".pvd") {
+        auto steps = pvd_steps(path);
+        auto it = steps.begin();
+        std::advance(it, std::min(step, steps.size()));
+        if (it != steps.end())
+            for (const std::string& file : it->second) {
+                std::vector<Grid> more = vtk_read(file, 0);
+                pieces.insert(pieces.end(), more.begin(), more.end());
+            }
+    } else if (is_exodus(path)) {
+        auto reader = vtkSmartPointer<vtkExodusIIReader>::New();
+        reader->SetFileName(path.c_str());
+        reader->UpdateInformation();
+        for (int i = 0; i < reader->GetNumberOfObjects(vtkExodusIIReader::ELEM_BLOCK); ++i)
+            reader->SetObjectStatus(vtkExodusIIReader::ELEM_BLOCK, i, 1);
+        reader->SetAllArrayStatus(vtkExodusIIReader::NODAL, 1);
+        reader->SetAllArrayStatus(vtkExodusIIReader::ELEM_BLOCK, 1);
+        // Id arrays are the reader's bookkeeping, not the file's fields.
+        reader->GenerateObjectIdCellArrayOff();
+        reader->GenerateGlobalElementIdArrayOff();
+        reader->GenerateGlobalNodeIdArrayOff();
+        reader->SetTimeStep(int(step));
+        reader->Update();
+        auto* tree = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
+        if (tree) {
+            vtkSmartPointer<vtkCompositeDataIterator> iter;
+            iter.TakeReference(tree->NewIterator());
+            for (iter->InitTraversal(); !iter->IsDoneWithTraversal(); iter->GoToNextItem())
+                if (auto* g = vtkUnstructuredGrid::SafeDownCast(iter->GetCurrentDataObject())) pieces.push_back(keep(g));
+        }
+    }
+    return pieces;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. Counts, timesteps and field ranges against VTK, for every shared dataset
+
+const std::vector<std::string> shared_files = {
+    "bluntfin_hex.vtu", "bluntfin_tet.vtu", "disk_out_ref.ex2", "motorBike_100.vtu", "mug.e",
+    "spx.vtk",          "flange/flange.pvd", "flange/partitioned/flange_p4.pvd",
+};
+
+class SharedDataset : public ::testing::TestWithParam<std::string> {
+protected:
+    std::string path() const { return (shared / GetParam()).string(); }
+};
+
+std::string param_name(const ::testing::TestParamInfo<std::string>& info) {
+    std::string name = fs::path(info.param).filename().string();
+    for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    return name;
+}
+
+TEST_P(SharedDataset, CountsMatchVtkReaders) {
+    const std::string file = path();
+    ASSERT_TRUE(fs::exists(file)) << "shared dataset missing: " << file;
+    std::vector<Grid> pieces = vtk_read(file);
+    ASSERT_FALSE(pieces.empty()) << "VTK read no unstructured grid from " << file;
+    std::vector<double> times = vtk_times(file);
+
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    const std::string where = "\n  file: " + file + r.describe();
+
+    ASSERT_TRUE(j.contains("clusters") && j["clusters"].is_array()) << where;
+    EXPECT_EQ(j.value("pieces", -1), int(pieces.size())) << "pieces: shellmarch vs VTK" << where;
+    ASSERT_EQ(j["clusters"].size(), pieces.size()) << "one cluster per piece/block: shellmarch vs VTK" << where;
+
+    std::array<uint64_t, 4> total{};
+    uint64_t total_points = 0, total_other = 0;
+    for (size_t p = 0; p < pieces.size(); ++p) {
+        PieceCount c = count_piece(pieces[p]);
+        const json& cl = j["clusters"][p];
+        for (size_t t = 0; t < 4; ++t) {
+            EXPECT_EQ(cl["cells"].value(type_keys[t], uint64_t(0) - 1), c.cells[t])
+                << "cluster " << p << " (" << cl.value("name", "?") << ") " << type_keys[t] << " cells: shellmarch vs VTK" << where;
+            total[t] += c.cells[t];
+        }
+        EXPECT_EQ(cl.value("points", uint64_t(0) - 1), c.points)
+            << "cluster " << p << " (" << cl.value("name", "?") << ") points used by 3-D cells: shellmarch vs VTK" << where;
+        total_points += c.points;
+        total_other += c.other;
+    }
+    uint64_t cell_count = 0;
+    for (size_t t = 0; t < 4; ++t) {
+        EXPECT_EQ(j["cells"].value(type_keys[t], uint64_t(0) - 1), total[t])
+            << "total " << type_keys[t] << " cells: shellmarch vs VTK" << where;
+        cell_count += total[t];
+    }
+    EXPECT_EQ(j.value("cell_count", uint64_t(0) - 1), cell_count) << "cell_count: shellmarch vs VTK" << where;
+    EXPECT_EQ(j.value("points", uint64_t(0) - 1), total_points) << "points summed over clusters: shellmarch vs VTK" << where;
+    EXPECT_EQ(j.value("skipped_cells", uint64_t(0) - 1), total_other) << "skipped (non-3-D) cells: shellmarch vs VTK" << where;
+
+    EXPECT_EQ(j.value("timesteps", size_t(0)), times.size()) << "timesteps: shellmarch vs VTK" << where;
+    ASSERT_TRUE(j.contains("times") && j["times"].is_array()) << where;
+    ASSERT_EQ(j["times"].size(), times.size()) << where;
+    for (size_t s = 0; s < times.size(); ++s)
+        EXPECT_NEAR(j["times"][s].get<double>(), times[s], 1e-9 * std::max(1.0, std::abs(times[s])))
+            << "time of step " << s << ": shellmarch vs VTK" << where;
+}
+
+TEST_P(SharedDataset, PointFieldRangesMatchVtkOverEveryTimestep) {
+    const std::string file = path();
+    ASSERT_TRUE(fs::exists(file)) << "shared dataset missing: " << file;
+    std::vector<double> times = vtk_times(file);
+
+    // name -> {components, lo, hi} over every piece of every timestep.
+    struct Range {
+        int components;
+        double lo, hi;
+    };
+    std::map<std::string, Range> ranges;
+    std::vector<Grid> first;
+    for (size_t s = 0; s < times.size(); ++s) {
+        std::vector<Grid> pieces = vtk_read(file, s);
+        ASSERT_FALSE(pieces.empty()) << "VTK read nothing from " << file << " timestep " << s;
+        if (s == 0) {
+            first = pieces;
+            vtkPointData* pd = pieces[0]->GetPointData();
+            for (int a = 0; a < pd->GetNumberOfArrays(); ++a) {
+                vtkDataArray* array = pd->GetArray(a);
+                if (!array || !array->GetName() || std::string(array->GetName()).rfind("vtk", 0) == 0) continue;
+                bool everywhere = true;
+                for (const Grid& g : pieces) {
+                    vtkDataArray* other = g->GetPointData()->GetArray(array->GetName());
+                    everywhere = everywhere && other && other->GetNumberOfComponents() == array->GetNumberOfComponents();
+                }
+                if (everywhere)
+                    ranges[array->GetName()] = {array->GetNumberOfComponents(), std::numeric_limits<double>::infinity(),
+                                                -std::numeric_limits<double>::infinity()};
+            }
+        }
+        for (auto& [name, range] : ranges) {
+            for (const Grid& g : pieces) {
+                vtkDataArray* array = g->GetPointData()->GetArray(name.c_str());
+                ASSERT_NE(array, nullptr) << file << " timestep " << s << " lacks point array " << name;
+                if (array->GetNumberOfTuples() == 0) continue;
+                double lh[2];
+                array->GetRange(lh, range.components > 1 ? -1 : 0);  // -1: the vector's magnitude
+                range.lo = std::min(range.lo, lh[0]);
+                range.hi = std::max(range.hi, lh[1]);
+            }
+        }
+    }
+    ASSERT_FALSE(ranges.empty()) << file << " has no point arrays to check";
+
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    const std::string where = "\n  file: " + file + r.describe();
+    ASSERT_TRUE(j.contains("fields") && j["fields"].is_array()) << where;
+
+    for (const auto& [name, range] : ranges) {
+        const json* field = nullptr;
+        for (const json& f : j["fields"])
+            if (f.value("array", "") == name && f.value("source", "") == "point") field = &f;
+        if (!field) {
+            ADD_FAILURE() << "point array '" << name << "' is not listed as a point field" << where;
+            continue;
+        }
+        EXPECT_EQ(field->value("name", ""), name) << "field name of point array " << name << where;
+        EXPECT_EQ(field->value("components", -1), range.components) << "components of " << name << where;
+        EXPECT_EQ(field->value("magnitude", false), range.components > 1) << "magnitude flag of " << name << where;
+        ASSERT_TRUE(field->contains("range") && (*field)["range"].is_array() && (*field)["range"].size() == 2 &&
+                    (*field)["range"][0].is_number() && (*field)["range"][1].is_number())
+            << "range of " << name << " is not [lo, hi]: " << field->dump() << where;
+        double lo = (*field)["range"][0].get<double>(), hi = (*field)["range"][1].get<double>();
+        double tol = 1e-5 * std::max({std::abs(range.lo), std::abs(range.hi), 1e-30});
+        EXPECT_NEAR(lo, range.lo, tol) << "range minimum of " << name << " over " << times.size()
+                                       << " timesteps: shellmarch vs VTK" << where;
+        EXPECT_NEAR(hi, range.hi, tol) << "range maximum of " << name << " over " << times.size()
+                                       << " timesteps: shellmarch vs VTK" << where;
+    }
+    for (const json& f : j["fields"]) {
+        if (f.value("source", "") == "point") {
+            EXPECT_TRUE(ranges.count(f.value("array", ""))) << "point field " << f.dump() << " is no point array VTK reads" << where;
+        }
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(info_cli, SharedDataset, ::testing::ValuesIn(shared_files), param_name);
+
+// ---------------------------------------------------------------------------------------------
+// 2. Shell faces against a face count of our own
+
+// Faces (as sorted vertex ids) that appear once, and how many appear three or more times.
+template <size_t N>
+std::pair<uint64_t, uint64_t> count_boundary(vtkUnstructuredGrid* g, int cell_type, const std::vector<std::array<int, N>>& faces) {
+    std::map<std::array<vtkIdType, N>, int> count;
+    for (vtkIdType i = 0; i < g->GetNumberOfCells(); ++i) {
+        if (g->GetCellType(i) != cell_type) continue;
+        vtkIdType n;
+        const vtkIdType* ids;
+        g->GetCellPoints(i, n, ids);
+        for (const auto& f : faces) {
+            std::array<vtkIdType, N> key;
+            for (size_t k = 0; k < N; ++k) key[k] = ids[f[k]];
+            std::sort(key.begin(), key.end());
+            ++count[key];
+        }
+    }
+    uint64_t once = 0, more = 0;
+    for (const auto& [key, c] : count) {
+        once += c == 1;
+        more += c > 2;
+    }
+    return {once, more};
+}
+
+TEST(info_cli_Shell, TetrahedraShellIsTheFacesUsedOnce) {
+    const std::string file = (shared / "spx.vtk").string();
+    std::vector<Grid> pieces = vtk_read(file);
+    ASSERT_EQ(pieces.size(), 1u) << file;
+    PieceCount c = count_piece(pieces[0]);
+    ASSERT_EQ(c.cells[0], uint64_t(pieces[0]->GetNumberOfCells())) << file << " is expected to hold only tetrahedra";
+    auto [once, nonmanifold] =
+        count_boundary<3>(pieces[0], VTK_TETRA, {{{0, 1, 2}}, {{0, 1, 3}}, {{1, 2, 3}}, {{0, 2, 3}}});
+    ASSERT_GT(once, 0u);
+
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    EXPECT_EQ(j.value("shell_triangles", uint64_t(0)), once)
+        << "shell triangles: shellmarch vs faces used by one tetrahedron" << "\n  file: " << file << r.describe();
+    EXPECT_EQ(j.value("nonmanifold_faces", uint64_t(0) - 1), nonmanifold) << "non-manifold faces" << r.describe();
+    EXPECT_EQ(j["clusters"][0].value("shell_quad_triangles", uint64_t(0) - 1), 0u) << r.describe();
+}
+
+TEST(info_cli_Shell, HexahedraShellIsTwoTrianglesPerQuadUsedOnce) {
+    const std::string file = (shared / "bluntfin_hex.vtu").string();
+    std::vector<Grid> pieces = vtk_read(file);
+    ASSERT_EQ(pieces.size(), 1u) << file;
+    PieceCount c = count_piece(pieces[0]);
+    ASSERT_EQ(c.cells[3], uint64_t(pieces[0]->GetNumberOfCells())) << file << " is expected to hold only hexahedra";
+    // The six faces of a VTK hexahedron.
+    auto [once, nonmanifold] = count_boundary<4>(
+        pieces[0], VTK_HEXAHEDRON,
+        {{{0, 3, 2, 1}}, {{4, 5, 6, 7}}, {{0, 1, 5, 4}}, {{1, 2, 6, 5}}, {{2, 3, 7, 6}}, {{3, 0, 4, 7}}});
+    ASSERT_GT(once, 0u);
+
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    EXPECT_EQ(j.value("shell_triangles", uint64_t(0)), 2 * once)
+        << "shell triangles: shellmarch vs 2 x quads used by one hexahedron (" << once << " quads)" << "\n  file: " << file
+        << r.describe();
+    EXPECT_EQ(j["clusters"][0].value("shell_quad_triangles", uint64_t(0)), 2 * once) << r.describe();
+    EXPECT_EQ(j.value("nonmanifold_faces", uint64_t(0) - 1), nonmanifold) << "non-manifold faces" << r.describe();
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. --partition
+
+TEST(info_cli_Partition, EightMetisClustersCoverTheMeshAndAddInterfaceShell) {
+    const std::string file = (shared / "bluntfin_tet.vtu").string();
+    json whole, parts;
+    RunResult rw, rp;
+    ASSERT_TRUE(info_json({file}, whole, &rw));
+    ASSERT_TRUE(info_json({file, "--partition", "8"}, parts, &rp));
+    const std::string where = "\n  file: " + file + rp.describe();
+
+    ASSERT_EQ(parts["clusters"].size(), 8u) << where;
+    EXPECT_EQ(parts.value("pieces", 0), 1) << where;
+    uint64_t cells = 0, shell = 0;
+    for (size_t i = 0; i < parts["clusters"].size(); ++i) {
+        const json& c = parts["clusters"][i];
+        uint64_t n = 0;
+        for (const char* key : type_keys) n += c["cells"].value(key, uint64_t(0));
+        EXPECT_GT(n, 0u) << "cluster " << i << " is empty" << where;
+        EXPECT_GT(c.value("points", uint64_t(0)), 0u) << "cluster " << i << " has no points" << where;
+        cells += n;
+        shell += c.value("shell_triangles", uint64_t(0));
+    }
+    EXPECT_EQ(cells, 187395u) << "cells summed over the 8 clusters" << where;
+    EXPECT_EQ(parts.value("cell_count", uint64_t(0)), 187395u) << where;
+    EXPECT_EQ(parts.value("shell_triangles", uint64_t(0)), shell) << "total shell vs sum over clusters" << where;
+    uint64_t unpartitioned = whole.value("shell_triangles", uint64_t(0));
+    EXPECT_GT(shell, unpartitioned) << "interfaces must add shell faces: " << shell << " partitioned vs " << unpartitioned
+                                    << " whole" << where;
+    if (shell > unpartitioned) {
+        EXPECT_EQ((shell - unpartitioned) % 2, 0u) << "each interface face is shell on both sides: " << shell << " - "
+                                                   << unpartitioned << " is odd" << where;
+    }
+    // The points of the clusters cover every point of the whole mesh, interface points more than once.
+    EXPECT_GT(parts.value("points", uint64_t(0)), whole.value("points", uint64_t(0))) << where;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. --cluster-array
+
+TEST(info_cli_ClusterArray, OneClusterPerValueOfTheCellArray) {
+    TempDir dir;
+    const std::string file = dir / "block.vtu";
+    write_vtu(hex_block(3, 3, 2), file);  // part = x / 2: 12 cells in part 0, 6 in part 1
+
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file, "--cluster-array", "part"}, j, &r));
+    const std::string where = "\n  file: " + file + r.describe();
+    ASSERT_EQ(j["clusters"].size(), 2u) << where;
+    const uint64_t expected_cells[2] = {12, 6}, expected_points[2] = {3 * 4 * 3, 2 * 4 * 3};
+    for (size_t i = 0; i < 2; ++i) {
+        const json& c = j["clusters"][i];
+        EXPECT_EQ(c["cells"].value("hexahedron", uint64_t(0)), expected_cells[i]) << "cluster " << i << " (part " << i << ")" << where;
+        EXPECT_EQ(c["cells"].value("tetra", uint64_t(1)), 0u) << where;
+        EXPECT_EQ(c.value("points", uint64_t(0)), expected_points[i]) << "points of cluster " << i << where;
+        // A box of a x b x c hexahedra has 2(ab + bc + ca) boundary quads.
+        uint64_t a = i == 0 ? 2 : 1, quads = 2 * (a * 3 + 3 * 2 + 2 * a);
+        EXPECT_EQ(c.value("shell_triangles", uint64_t(0)), 2 * quads) << "shell of cluster " << i << where;
+    }
+    EXPECT_EQ(j.value("cell_count", uint64_t(0)), 18u) << where;
+
+    RunResult bad = run({"info", file, "--cluster-array", "nope"}, 60);
+    EXPECT_TRUE(rejects(bad, "block.vtu"));
+    EXPECT_TRUE(err_has_all(bad, {"nope"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Bad inputs: exit 1, the file named, the problem named, in bounded time
+
+constexpr int bad_input_timeout_s = 60;
+
+RunResult info_run(const std::string& file, std::vector<std::string> more = {}) {
+    std::vector<std::string> args{"info", file};
+    args.insert(args.end(), more.begin(), more.end());
+    return run(args, bad_input_timeout_s);
+}
+
+TEST(info_cli_BadInput, EmptyFile) {
+    TempDir dir;
+    const std::string file = dir / "x.vtu";
+    write_text(file, "");
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "x.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"empty"}));
+}
+
+TEST(info_cli_BadInput, TruncatedFiles) {
+    TempDir dir;
+    for (std::string name : {"bluntfin_tet.vtu", "spx.vtk", "disk_out_ref.ex2"}) {
+        SCOPED_TRACE(name);
+        const std::string file = dir / ("half_" + name);
+        write_first_half(shared / name, file);
+        RunResult r = info_run(file);
+        EXPECT_TRUE(rejects(r, "half_" + name));
+        EXPECT_TRUE(err_has_any(r, {"truncat", "short", "error reading", "cannot read", "unexpected end", "end of file",
+                                    "premature", "corrupt"}));
+    }
+}
+
+TEST(info_cli_BadInput, NonexistentFile) {
+    TempDir dir;
+    const std::string file = dir / "not_there.vtu";
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "not_there.vtu"));
+    EXPECT_TRUE(err_has_any(r, {"no such file", "not found", "does not exist", "missing"}));
+}
+
+TEST(info_cli_BadInput, QuadraticTetraIsRejectedNamingCellAndType) {
+    TempDir dir;
+    const std::string file = dir / "quadratic.vtu";
+    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {.5, 0, 0}, {.5, .5, 0},
+                               {0, .5, 0}, {0, 0, .5}, {.5, 0, .5}, {0, .5, .5}});
+    vtkIdType tet[4] = {0, 1, 2, 3}, quadratic[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
+    g->InsertNextCell(VTK_TETRA, 4, tet);                  // cell 0 is fine
+    g->InsertNextCell(VTK_QUADRATIC_TETRA, 10, quadratic);  // cell 1 is not
+    write_vtu(g, file);
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "quadratic.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"cell 1"}));
+    EXPECT_TRUE(err_has_any(r, {"24", "QuadraticTetra"}));
+}
+
+TEST(info_cli_BadInput, PolyhedronIsRejectedNamingCellAndType) {
+    TempDir dir;
+    const std::string file = dir / "polyhedron.vtu";
+    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}});
+    vtkIdType tet[4] = {0, 1, 3, 4};
+    g->InsertNextCell(VTK_TETRA, 4, tet);  // cell 0 is fine
+    vtkIdType cube[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+    vtkIdType faces[] = {4, 0, 3, 2, 1, 4, 4, 5, 6, 7, 4, 0, 1, 5, 4, 4, 1, 2, 6, 5, 4, 2, 3, 7, 6, 4, 3, 0, 4, 7};
+    g->InsertNextCell(VTK_POLYHEDRON, 8, cube, 6, faces);  // cell 1 is a cube as a polyhedron
+    write_vtu(g, file);
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "polyhedron.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"cell 1"}));
+    EXPECT_TRUE(err_has_any(r, {"42", "Polyhedron"}));
+}
+
+TEST(info_cli_BadInput, OnlySurfaceCellsMeansNoVolumeCells) {
+    TempDir dir;
+    const std::string file = dir / "triangles.vtu";
+    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}});
+    vtkIdType a[3] = {0, 1, 2}, b[3] = {1, 3, 2};
+    g->InsertNextCell(VTK_TRIANGLE, 3, a);
+    g->InsertNextCell(VTK_TRIANGLE, 3, b);
+    write_vtu(g, file);
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "triangles.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"no volume cells", "skipped"}));
+}
+
+TEST(info_cli_BadInput, SurfaceCellsBesideVolumeCellsAreSkipped) {
+    TempDir dir;
+    const std::string file = dir / "mixed.vtu";
+    Grid g = tets(2);
+    vtkIdType t0[3] = {0, 1, 2}, t1[3] = {0, 1, 3}, t2[3] = {1, 2, 4};
+    g->InsertNextCell(VTK_TRIANGLE, 3, t0);
+    g->InsertNextCell(VTK_TRIANGLE, 3, t1);
+    g->InsertNextCell(VTK_TRIANGLE, 3, t2);
+    write_vtu(g, file);
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    EXPECT_EQ(j.value("skipped_cells", uint64_t(0)), 3u) << r.describe();
+    EXPECT_EQ(j["cells"].value("tetra", uint64_t(0)), 2u) << r.describe();
+    EXPECT_EQ(j.value("points", uint64_t(0)), 5u) << r.describe();
+    EXPECT_EQ(j.value("shell_triangles", uint64_t(0)), 6u) << "two tetrahedra sharing a face" << r.describe();
+    // One warning about the skipped cells.
+    std::string err = lower(r.err);
+    size_t warnings = 0;
+    for (size_t at = err.find("skipped"); at != std::string::npos; at = err.find("skipped", at + 1)) ++warnings;
+    EXPECT_EQ(warnings, 1u) << "one warning about the skipped cells expected" << r.describe();
+}
+
+TEST(info_cli_BadInput, MissingFieldListsTheFields) {
+    const std::string file = (shared / "spx.vtk").string();
+    RunResult r = info_run(file, {"--field", "nope"});
+    EXPECT_TRUE(rejects(r, "spx.vtk"));
+    EXPECT_TRUE(err_has_all(r, {"'nope'", "scalars"}));
+}
+
+TEST(info_cli_BadInput, TopologyChangingAcrossPvdTimesteps) {
+    TempDir dir;
+    write_vtu(tets(1), dir / "step0.vtu");
+    write_vtu(tets(2), dir / "step1.vtu");
+    const std::string file = dir / "changing.pvd";
+    write_text(file, pvd({{0.0, "step0.vtu"}, {1.0, "step1.vtu"}}));
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "changing.pvd"));
+    EXPECT_TRUE(err_has_all(r, {"timestep 1", "topology"}));
+}
+
+TEST(info_cli_BadInput, PvdListingAMissingFile) {
+    TempDir dir;
+    write_vtu(tets(2), dir / "present.vtu");
+    {
+        SCOPED_TRACE("missing file at timestep 1");
+        const std::string file = dir / "later.pvd";
+        write_text(file, pvd({{0.0, "present.vtu"}, {1.0, "absent_later.vtu"}}));
+        RunResult r = info_run(file);
+        EXPECT_TRUE(rejects(r, "absent_later.vtu"));
+    }
+    {
+        SCOPED_TRACE("missing file at timestep 0");
+        const std::string file = dir / "first.pvd";
+        write_text(file, pvd({{0.0, "absent_first.vtu"}, {1.0, "present.vtu"}}));
+        RunResult r = info_run(file);
+        EXPECT_TRUE(rejects(r, "absent_first.vtu"));
+    }
+}
+
+TEST(info_cli_BadInput, UnknownExtension) {
+    TempDir dir;
+    const std::string file = dir / "x.stl";
+    write_text(file, "solid x\nendsolid x\n");
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "x.stl"));
+    EXPECT_TRUE(err_has_all(r, {".stl"}));
+}
+
+TEST(info_cli_BadInput, CellReferringToAPointBeyondThePointCount) {
+    TempDir dir;
+    const std::string file = dir / "bad_id.vtk";
+    write_text(file,
+               "# vtk DataFile Version 3.0\n"
+               "a tetrahedron that refers to point 7 of 4\n"
+               "ASCII\n"
+               "DATASET UNSTRUCTURED_GRID\n"
+               "POINTS 4 float\n"
+               "0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+               "CELLS 1 5\n"
+               "4 0 1 2 7\n"
+               "CELL_TYPES 1\n"
+               "10\n");
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "bad_id.vtk"));
+    EXPECT_TRUE(err_has_all(r, {"point 7"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. The command line
+
+TEST(info_cli_Usage, HelpExitsZero) {
+    RunResult r = run({"--help"}, 60);
+    EXPECT_TRUE(exits_with(r, 0));
+    EXPECT_NE(r.out.find("info"), std::string::npos) << "--help does not list the info subcommand" << r.describe()
+                                                     << "\n  stdout:\n" << r.out;
+}
+
+TEST(info_cli_Usage, InfoHelpListsItsOptions) {
+    RunResult r = run({"info", "--help"}, 60);
+    EXPECT_TRUE(exits_with(r, 0));
+    for (const char* option : {"--json", "--field", "--cluster-array", "--partition"})
+        EXPECT_NE(r.out.find(option), std::string::npos)
+            << "info --help does not list " << option << r.describe() << "\n  stdout:\n" << r.out;
+}
+
+TEST(info_cli_Usage, NoSubcommandFails) {
+    RunResult r = run({}, 60);
+    EXPECT_TRUE(exits_nonzero(r));
+}
+
+TEST(info_cli_Usage, BadOptionsFail) {
+    const std::string file = (shared / "spx.vtk").string();
+    EXPECT_TRUE(exits_nonzero(run({"info"}, 60)));                                // no FILE
+    EXPECT_TRUE(exits_nonzero(run({"info", file, "--partition", "0"}, 60)));      // not positive
+    EXPECT_TRUE(exits_nonzero(run({"info", file, "--no-such-option"}, 60)));      // unknown option
+}
+
+}  // namespace
