@@ -28,6 +28,7 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 add_library(shellmarch_renderer STATIC
   renderer/mesh/cells.cpp
   renderer/mesh/dataset.cpp
+  renderer/mesh/netcdf_size.cpp
   renderer/mesh/partition.cpp
   renderer/mesh/progress.cpp
   renderer/mesh/topology.cpp

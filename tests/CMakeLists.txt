@@ -19,6 +19,7 @@ shellmarch_test(test_topology unit unit/test_topology.cpp unit/mesh_builder.cpp)
 shellmarch_test(test_xor_real_meshes unit unit/test_xor_real_meshes.cpp)
 shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cpp)
 shellmarch_test(test_assignment unit unit/test_assignment.cpp)
+shellmarch_test(test_readers unit unit/test_readers.cpp)
 shellmarch_test(test_info_cli app app/test_info_cli.cpp)
 add_dependencies(test_info_cli shellmarch)
 

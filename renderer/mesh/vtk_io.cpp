@@ -1,6 +1,7 @@
 #include "renderer/mesh/vtk_io.h"
 
 #include "renderer/mesh/dataset.h"
+#include "renderer/mesh/netcdf_size.h"
 #include "renderer/mesh/progress.h"
 
 #include <vtkCallbackCommand.h>
@@ -81,6 +82,8 @@ void end_read(const std::string& file) {
         // Files written by other VTK programs name information keys of modules we do not link
         // (vtkMultiBlockPLOT3DReader::INTERMEDIATE_RESULT); the data is unaffected.
         if (text.find("Could not locate key") != std::string::npos) continue;
+        // The legacy reader reports data it could not read as a warning and goes on with less.
+        if (text.find("Error reading") != std::string::npos) throw InputError(file + ": " + text);
         if (seen.insert(text).second) Progress::warn(file + ": " + text);
     }
     if (!w.errors.empty()) throw InputError(file + ": " + vtk_text(w.errors.front()));
@@ -286,7 +289,10 @@ Series open_series(const std::string& path) {
     Format format = format_of(path);
     check_file(path);
     if (format == Format::Pvd) return open_pvd(path);
-    if (format == Format::Exodus) return {path, format, exodus_times(path), {}};
+    if (format == Format::Exodus) {
+        check_netcdf_size(path);
+        return {path, format, exodus_times(path), {}};
+    }
     return {path, format, {0.0}, {}};
 }
 

@@ -12,7 +12,9 @@
 #include <vtkExodusIIReader.h>
 #include <vtkInformation.h>
 #include <vtkIntArray.h>
+#include <vtkLogger.h>
 #include <vtkMultiBlockDataSet.h>
+#include <vtkXMLMultiBlockDataWriter.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 #include <vtkSmartPointer.h>
@@ -55,6 +57,13 @@ namespace {
 
 const std::string binary = SHELLMARCH_BINARY;
 const fs::path shared = SHELLMARCH_SHARED_DATA;
+
+// The shared .vtu files name an information key of a VTK module we do not link; VTK warns about
+// it on every read. Errors still show.
+const bool quiet_vtk = [] {
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_ERROR);
+    return true;
+}();
 
 // ---------------------------------------------------------------------------------------------
 // Running the binary
@@ -389,9 +398,10 @@ std::map<double, std::vector<std::string>> pvd_steps(const std::string& path) {
     return steps;
 }
 
+// A copy that owns its arrays: a reader that runs again (the next piece) must not change it.
 Grid keep(vtkUnstructuredGrid* output) {
     auto g = Grid::New();
-    g->ShallowCopy(output);
+    g->DeepCopy(output);
     return g;
 }
 
@@ -793,6 +803,24 @@ TEST(info_cli_BadInput, TruncatedFiles) {
     }
 }
 
+// Files cut short near their end, in the last data arrays: the readers say little or nothing, but
+// the data is incomplete all the same.
+TEST(info_cli_BadInput, FilesMissingTheirLastBytes) {
+    TempDir dir;
+    const std::pair<std::string, double> cuts[] = {{"spx.vtk", 0.99}, {"disk_out_ref.ex2", 0.75}, {"mug.e", 0.5}};
+    for (const auto& [name, fraction] : cuts) {
+        SCOPED_TRACE(name + " cut to " + std::to_string(int(fraction * 100)) + "%");
+        std::string bytes = slurp((shared / name).string());
+        ASSERT_GT(bytes.size(), 100u) << name;
+        const std::string file = dir / ("cut_" + name);
+        write_text(file, bytes.substr(0, size_t(double(bytes.size()) * fraction)));
+        RunResult r = info_run(file);
+        EXPECT_TRUE(rejects(r, "cut_" + name));
+        EXPECT_TRUE(err_has_any(r, {"truncat", "short", "error reading", "cannot read", "unexpected end", "end of file",
+                                    "premature", "corrupt", "incomplete"}));
+    }
+}
+
 TEST(info_cli_BadInput, NonexistentFile) {
     TempDir dir;
     const std::string file = dir / "not_there.vtu";
@@ -931,6 +959,75 @@ TEST(info_cli_BadInput, CellReferringToAPointBeyondThePointCount) {
     RunResult r = info_run(file);
     EXPECT_TRUE(rejects(r, "bad_id.vtk"));
     EXPECT_TRUE(err_has_all(r, {"point 7"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Formats and cell kinds the shared datasets do not cover
+
+TEST(info_cli_Formats, MultiblockBlocksBecomeOneClusterEach) {
+    TempDir dir;
+    auto tree = vtkSmartPointer<vtkMultiBlockDataSet>::New();
+    tree->SetNumberOfBlocks(2);
+    tree->SetBlock(0, tets(2));
+    tree->SetBlock(1, hex_block(3, 3, 2));
+    const std::string file = dir / "blocks.vtm";
+    auto writer = vtkSmartPointer<vtkXMLMultiBlockDataWriter>::New();
+    writer->SetInputData(tree);
+    writer->SetFileName(file.c_str());
+    ASSERT_EQ(writer->Write(), 1) << "could not write " << file;
+
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    const std::string where = "\n  file: " + file + r.describe();
+    EXPECT_EQ(j.value("pieces", 0), 2) << where;
+    ASSERT_EQ(j["clusters"].size(), 2u) << where;
+    EXPECT_EQ(j["clusters"][0]["cells"].value("tetra", uint64_t(0)), 2u) << where;
+    EXPECT_EQ(j["clusters"][0].value("points", uint64_t(0)), 5u) << where;
+    EXPECT_EQ(j["clusters"][1]["cells"].value("hexahedron", uint64_t(0)), 18u) << where;
+    EXPECT_EQ(j["clusters"][1].value("points", uint64_t(0)), 48u) << where;
+    EXPECT_EQ(j.value("cell_count", uint64_t(0)), 20u) << where;
+}
+
+TEST(info_cli_Formats, VoxelCountsAsHexahedron) {
+    TempDir dir;
+    const std::string file = dir / "voxel.vtu";
+    // VTK_VOXEL orders its points x fastest, then y, then z: not the hexahedron's order.
+    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1},
+                               {2, 0, 0}, {2, 1, 0}, {2, 0, 1}, {2, 1, 1}});
+    vtkIdType voxel[8] = {0, 1, 2, 3, 4, 5, 6, 7}, hex[8] = {1, 8, 9, 3, 5, 10, 11, 7};
+    g->InsertNextCell(VTK_VOXEL, 8, voxel);
+    g->InsertNextCell(VTK_HEXAHEDRON, 8, hex);  // shares the voxel's x = 1 face
+    write_vtu(g, file);
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    const std::string where = "\n  file: " + file + r.describe();
+    EXPECT_EQ(j["cells"].value("hexahedron", uint64_t(0)), 2u) << where;
+    EXPECT_EQ(j.value("skipped_cells", uint64_t(1)), 0u) << where;
+    EXPECT_EQ(j.value("inverted_cells", uint64_t(1)), 0u) << where;
+    EXPECT_EQ(j.value("degenerate_cells", uint64_t(1)), 0u) << where;
+    // Two unit cubes side by side: 10 boundary quads, the shared face matched.
+    EXPECT_EQ(j.value("shell_triangles", uint64_t(0)), 20u) << where;
+}
+
+TEST(info_cli_Formats, InvertedAndDegenerateCellsAreCounted) {
+    TempDir dir;
+    const std::string file = dir / "orientation.vtu";
+    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}, {6, 1, 0},
+                               {9, 0, 0}, {10, 0, 0}, {9, 1, 0}, {9, 0, 1}});
+    vtkIdType positive[4] = {0, 1, 2, 3}, flat[4] = {4, 5, 6, 7}, inverted[4] = {8, 10, 9, 11};
+    g->InsertNextCell(VTK_TETRA, 4, positive);
+    g->InsertNextCell(VTK_TETRA, 4, flat);      // four points in the plane z = 0
+    g->InsertNextCell(VTK_TETRA, 4, inverted);  // v1 and v2 swapped
+    write_vtu(g, file);
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    const std::string where = "\n  file: " + file + r.describe();
+    EXPECT_EQ(j["cells"].value("tetra", uint64_t(0)), 3u) << where;
+    EXPECT_EQ(j.value("inverted_cells", uint64_t(0)), 1u) << where;
+    EXPECT_EQ(j.value("degenerate_cells", uint64_t(0)), 1u) << where;
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -26,8 +26,9 @@ TEST_P(RealMesh, EveryFaceRebuildsItsNeighbourAndTheShellIsClosed) {
         // cells are too warped, folded or degenerate for a per-triangle test against the cell's
         // centre (motorBike fails it on 8% of its shell), so that test runs on hand-built meshes.
         // A face shared by three elements leaves three copies on the shell, which cannot balance.
-        if (topo.nonmanifold_faces == 0)
+        if (topo.nonmanifold_faces == 0) {
             EXPECT_EQ(unbalanced_shell_edges(topo), 0u) << path << ", cluster " << c.name << ": shell not closed";
+        }
         double volume = 0.0;
         for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
             for (size_t i = 0; i < c.cells[t].size(); i += SM_VERTEX_COUNT[t]) volume += signed_volume(t, &c.cells[t][i], c.points);

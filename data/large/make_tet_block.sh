@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Writes a large non-convex tetrahedral mesh for preprocessing benchmarks: a block with two
+# crossing cylindrical holes, meshed by gmsh (Debian package gmsh). Not committed: it is large.
+#
+# Usage: data/large/make_tet_block.sh OUT.vtk [MESH_SIZE]
+#   MESH_SIZE 0.012 gives about 4 million tetrahedra (about a minute on one core).
+set -euo pipefail
+out=${1:?usage: make_tet_block.sh OUT.vtk [MESH_SIZE]}
+size=${2:-0.012}
+command -v gmsh >/dev/null || { echo "make_tet_block.sh: needs gmsh (apt-get install --no-install-recommends gmsh)" >&2; exit 1; }
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cat > "$work/block.geo" <<GEO
+SetFactory("OpenCASCADE");
+Box(1) = {0, 0, 0, 1, 0.6, 0.4};
+Cylinder(2) = {-0.1, 0.3, 0.2, 1.2, 0, 0, 0.12};
+Cylinder(3) = {0.5, -0.1, 0.2, 0, 0.8, 0, 0.1};
+BooleanDifference(4) = { Volume{1}; Delete; }{ Volume{2, 3}; Delete; };
+Physical Volume("block") = {4};
+Mesh.MeshSizeMin = $size;
+Mesh.MeshSizeMax = $size;
+Mesh.SaveAll = 0;
+GEO
+gmsh -3 -nt 1 -format vtk -bin "$work/block.geo" -o "$out" > "$work/gmsh.log" 2>&1 \
+  || { tail -20 "$work/gmsh.log" >&2; exit 1; }
+grep -E "tetrahedra|Info    : [0-9]+ nodes" "$work/gmsh.log" | tail -3
