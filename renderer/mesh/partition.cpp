@@ -45,24 +45,36 @@ std::vector<Cluster> split_cluster(const Cluster& whole, const std::vector<uint>
     for (uint p = 0; p < parts; ++p) {
         if (start[p] == start[p + 1]) continue;
         Cluster c;
-        std::vector<uint> used;  // ids in whole, to reset remap
         c.name = parts == 1 ? whole.name : whole.name + " part " + std::to_string(p);
         c.piece = whole.piece;
-        for (uint64_t k = start[p]; k < start[p + 1]; ++k) {
-            uint64_t g = order[k];
-            uint t = 0;
+        auto cell_ids = [&](uint64_t g, uint& t) {
+            t = 0;
             while (g >= type_start[t + 1]) ++t;
-            const uint* ids = &whole.cells[t][(g - type_start[t]) * SM_VERTEX_COUNT[t]];
+            return &whole.cells[t][(g - type_start[t]) * SM_VERTEX_COUNT[t]];
+        };
+        // Local ids keep the order of the piece's ids, so that quads on an interface split along
+        // the same diagonal in both clusters (sm_quad_split picks it by smallest id).
+        std::vector<uint> used;
+        for (uint64_t k = start[p]; k < start[p + 1]; ++k) {
+            uint t;
+            const uint* ids = cell_ids(order[k], t);
             for (uint v = 0; v < SM_VERTEX_COUNT[t]; ++v) {
-                uint& local = remap[ids[v]];
-                if (local == SM_NO_ELEMENT) {
-                    local = uint(c.points.size());
+                if (remap[ids[v]] == SM_NO_ELEMENT) {
+                    remap[ids[v]] = 0;
                     used.push_back(ids[v]);
-                    c.points.push_back(whole.points[ids[v]]);
-                    c.piece_points.push_back(whole.piece_points.empty() ? ids[v] : whole.piece_points[ids[v]]);
                 }
-                c.cells[t].push_back(local);
             }
+        }
+        std::sort(used.begin(), used.end());
+        for (uint id : used) {
+            remap[id] = uint(c.points.size());
+            c.points.push_back(whole.points[id]);
+            c.piece_points.push_back(whole.piece_points.empty() ? id : whole.piece_points[id]);
+        }
+        for (uint64_t k = start[p]; k < start[p + 1]; ++k) {
+            uint t;
+            const uint* ids = cell_ids(order[k], t);
+            for (uint v = 0; v < SM_VERTEX_COUNT[t]; ++v) c.cells[t].push_back(remap[ids[v]]);
         }
         for (uint id : used) remap[id] = SM_NO_ELEMENT;
         clusters.push_back(std::move(c));

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <map>
 
 using namespace sm;
 
@@ -70,6 +72,36 @@ TEST(Partition, MetisSplitsBluntfinIntoEightNonConvexClusters) {
 
     Dataset again = load_dataset(path, split, quiet);
     EXPECT_EQ(cells_in_piece_ids({again.clusters[3]}), cells_in_piece_ids({parts.clusters[3]})) << "METIS is deterministic";
+}
+
+TEST(Partition, InterfaceQuadsSplitAlikeOnBothSides) {
+    // Shell triangles by piece ids: the whole mesh's shell, plus every interface triangle twice.
+    std::string path = std::string(SHELLMARCH_SHARED_DATA) + "/bluntfin_hex.vtu";
+    Progress quiet(false);
+    LoadOptions split;
+    split.partition = 4;
+    auto triangles = [](const Dataset& ds) {
+        std::map<std::array<uint, 3>, int> count;
+        for (const Cluster& c : ds.clusters)
+            for (const ShellTriangle& t : build_topology(c).shell) {
+                std::array<uint, 3> ids = {c.piece_points[t.v[0]], c.piece_points[t.v[1]], c.piece_points[t.v[2]]};
+                std::sort(ids.begin(), ids.end());
+                ++count[ids];
+            }
+        return count;
+    };
+    auto whole = triangles(load_dataset(path, {}, quiet));
+    auto parts = triangles(load_dataset(path, split, quiet));
+    uint64_t interface = 0;
+    for (const auto& [ids, n] : parts) {
+        if (whole.count(ids)) {
+            EXPECT_EQ(n, 1) << "boundary triangle " << ids[0] << " " << ids[1] << " " << ids[2];
+        } else {
+            EXPECT_EQ(n, 2) << "interface triangle " << ids[0] << " " << ids[1] << " " << ids[2] << " is not shared";
+            ++interface;
+        }
+    }
+    EXPECT_GT(interface, 0u);
 }
 
 TEST(Partition, LabelsSplitAHexGrid) {
