@@ -19,13 +19,41 @@ find_package(VTK 9.1 REQUIRED COMPONENTS
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 find_path(GLM_INCLUDE_DIR glm/glm.hpp REQUIRED)
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_package(Vulkan REQUIRED)
+
+# Shaders become headers of SPIR-V words (sm_NAME_spv) at build time; the depfile lists the
+# shared headers each one includes, so only what changed is rebuilt.
+set(SHADER_OUT ${CMAKE_BINARY_DIR}/generated)
+function(shellmarch_shader name)
+  set(src ${CMAKE_SOURCE_DIR}/shaders/${name}.comp)
+  set(out ${SHADER_OUT}/shaders/${name}.spv.h)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${SHADER_OUT}/shaders
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}/shaders --vn sm_${name}_spv
+            --depfile ${out}.d -o ${out} ${src}
+    DEPENDS ${src} DEPFILE ${out}.d
+    COMMENT "glslangValidator ${name}.comp")
+  set_property(GLOBAL APPEND PROPERTY SHELLMARCH_SHADERS ${out})
+endfunction()
+shellmarch_shader(march)
+get_property(shader_headers GLOBAL PROPERTY SHELLMARCH_SHADERS)
 
 # Everything one rank does to turn its clusters into fragments: no MPI, no window.
 add_library(shellmarch_renderer STATIC
+  ${shader_headers}
+  renderer/frame.cpp
+  renderer/transfer_function.cpp
+  renderer/reference/cpu_marcher.cpp
+  renderer/vk/accel.cpp
+  renderer/vk/buffer.cpp
+  renderer/vk/compute.cpp
+  renderer/vk/context.cpp
+  renderer/vk/gpu_marcher.cpp
   renderer/mesh/cells.cpp
   renderer/mesh/dataset.cpp
   renderer/mesh/netcdf_size.cpp
@@ -34,15 +62,16 @@ add_library(shellmarch_renderer STATIC
   renderer/mesh/topology.cpp
   renderer/mesh/vtk_io.cpp)
 target_include_directories(shellmarch_renderer PUBLIC ${CMAKE_SOURCE_DIR} ${GLM_INCLUDE_DIR}
-  PRIVATE ${METIS_INCLUDE_DIR})
-target_link_libraries(shellmarch_renderer PUBLIC ${VTK_LIBRARIES} PRIVATE ${METIS_LIBRARY})
+  PRIVATE ${METIS_INCLUDE_DIR} ${SHADER_OUT})
+target_link_libraries(shellmarch_renderer PUBLIC ${VTK_LIBRARIES} Vulkan::Vulkan Threads::Threads
+  PRIVATE ${METIS_LIBRARY} nlohmann_json::nlohmann_json)
 
 # The only library that moves data with MPI.
 add_library(shellmarch_mpi STATIC mpi/assignment.cpp)
 target_include_directories(shellmarch_mpi PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shellmarch_mpi PUBLIC shellmarch_renderer MPI::MPI_CXX)
 
-add_executable(shellmarch app/main.cpp app/info.cpp)
+add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/render.cpp)
 target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json CLI11::CLI11)
 
 enable_testing()

@@ -1,5 +1,7 @@
 #include "app/info.h"
 
+#include "app/memory_json.h"
+
 #include "renderer/mesh/dataset.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/mesh/topology.h"
@@ -14,15 +16,6 @@ namespace sm {
 namespace {
 
 const char* const type_names[SM_ELEMENT_TYPES] = {"tetra", "pyramid", "wedge", "hexahedron"};
-
-nlohmann::json memory_json(const MemoryReport& m) {
-    return {{"vertices_bytes", m.vertices},
-            {"scalars_bytes", m.scalars},
-            {"connectivity_bytes", m.connectivity},
-            {"shell_bytes", m.shell},
-            {"elements_compact_bytes", m.elements_compact},
-            {"elements_uncompacted_bytes", m.elements_uncompacted}};
-}
 
 nlohmann::json cells_json(const std::array<uint64_t, SM_ELEMENT_TYPES>& cells) {
     nlohmann::json j;

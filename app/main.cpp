@@ -1,4 +1,6 @@
 #include "app/info.h"
+#include "app/render.h"
+#include "renderer/vk/context.h"
 
 #include <CLI/CLI.hpp>
 
@@ -9,7 +11,7 @@ int main(int argc, char** argv) {
                  "hexahedra) without resampling.\n\n"
                  "Reads .vtu, legacy .vtk unstructured grids, .pvtu (pieces become clusters), .vtm (blocks become\n"
                  "clusters), .pvd time series (one file per timestep, one topology) and Exodus II (.e, .ex2, .exo, .g).\n"
-                 "Rendering (render, view) is not built yet; info shows what the renderer will build.",
+                 "The interactive viewer (view) and MPI rendering are not built yet.",
                  "shellmarch"};
     app.require_subcommand(1);
 
@@ -26,6 +28,32 @@ int main(int argc, char** argv) {
         ->check(CLI::PositiveNumber);
     info_cmd->add_flag("-q,--quiet", info.quiet, "no progress on stderr");
 
+    sm::RenderOptions render;
+    CLI::App* render_cmd = app.add_subcommand("render", "Render one frame headless with the Vulkan ray-query marcher.");
+    render_cmd->add_option("FILE", render.path, "mesh file")->required();
+    render_cmd->add_option("--field", render.field, "field to render (default: the first)");
+    render_cmd->add_option("--timestep", render.timestep, "timestep, from 0")->check(CLI::NonNegativeNumber);
+    render_cmd->add_option("--size", render.size, "image size WxH")->capture_default_str();
+    render_cmd->add_option("--camera", render.camera,
+                           "ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy (eye, look-at, up, vertical field of view in degrees); "
+                           "default frames the bounds");
+    render_cmd->add_option("--tf", render.tf, "ParaView colour-map JSON (RGBPoints, Points in data units); "
+                                              "default cool to warm with a linear opacity ramp over the field's range");
+    render_cmd->add_option("--tf-range", render.tf_range, "lo,hi: rescale the transfer function onto this range");
+    render_cmd->add_option("--dt", render.dt, "sample spacing in world units (default: bounds diagonal / 500)");
+    render_cmd->add_option("--unit-distance", render.unit_distance,
+                           "opacity unit distance in world units (default: the average cell size)");
+    render_cmd->add_option("--background", render.background, "r,g,b for --out, 0 to 1")->capture_default_str();
+    render_cmd->add_option("--fragments", render.fragments, "two-pass, or fixed:K:drop|merge")->capture_default_str();
+    render_cmd->add_option("--out", render.out, "PNG, RGB over the background");
+    render_cmd->add_option("--out-raw", render.out_raw, "float32 RGBA premultiplied, row-major from the top row, no background");
+    render_cmd->add_option("--stats", render.stats, "JSON with frame timings, fragment count, memory report and device");
+    render_cmd->add_option("--cluster-array", render.load.cluster_array, "cell array of partition ids: one cluster per value");
+    render_cmd->add_option("--partition", render.load.partition, "split each piece into N clusters with METIS")
+        ->check(CLI::PositiveNumber);
+    render_cmd->add_flag("--reference", render.reference, "use the CPU reference marcher (slow; for testing)");
+    render_cmd->add_flag("-q,--quiet", render.quiet, "no progress on stderr");
+
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -33,9 +61,13 @@ int main(int argc, char** argv) {
     }
     try {
         if (*info_cmd) return sm::run_info(info);
+        if (*render_cmd) return sm::run_render(render);
     } catch (const sm::InputError& e) {
         std::fprintf(stderr, "shellmarch: error: %s\n", e.what());
         return 1;
+    } catch (const sm::VulkanError& e) {
+        std::fprintf(stderr, "shellmarch: Vulkan error: %s\n", e.what());
+        return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "shellmarch: internal error: %s\n", e.what());
         return 3;

@@ -28,3 +28,16 @@ add_test(NAME shared_headers_compile_as_glsl
   COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR} -o ${CMAKE_CURRENT_BINARY_DIR}/shared_headers.spv
           ${CMAKE_CURRENT_SOURCE_DIR}/unit/shared_headers.comp)
 set_tests_properties(shared_headers_compile_as_glsl PROPERTIES LABELS unit)
+
+# An independent image oracle for the marcher: VTK's own cell location and interpolation at the
+# rendering contract's sample points. It shares no code with the renderer.
+add_library(shellmarch_vtk_oracle STATIC oracle/vtk_oracle.cpp)
+target_include_directories(shellmarch_vtk_oracle PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(shellmarch_vtk_oracle PUBLIC ${VTK_LIBRARIES})
+shellmarch_test(test_vtk_oracle unit oracle/test_vtk_oracle.cpp)
+target_link_libraries(test_vtk_oracle PRIVATE shellmarch_vtk_oracle)
+
+# The marcher on lavapipe with validation on, against the CPU reference and the VTK oracle.
+shellmarch_test(test_marcher gpu gpu/test_marcher.cpp)
+target_link_libraries(test_marcher PRIVATE shellmarch_vtk_oracle)
+set_tests_properties(${test_marcher_TESTS} PROPERTIES TIMEOUT 600)

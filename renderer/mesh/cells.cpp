@@ -58,6 +58,11 @@ void mirror(uint type, uint* ids) {
 }
 
 void canonicalize(uint type, uint* ids) {
+    if (type == SM_TET) {
+        uint v[8] = {ids[0], ids[1], ids[2], ids[3]};
+        sm_tet_canonical(v);
+        std::copy(v, v + 4, ids);
+    }
     if (type == SM_PYR && ids[0] > ids[2]) {
         std::swap(ids[0], ids[2]);
         std::swap(ids[1], ids[3]);

@@ -16,8 +16,9 @@ double element_size(uint type, const uint* ids, const std::vector<glm::vec3>& po
 // which turns an inverted element into a positive one. Interpolation does not change.
 void mirror(uint type, uint* ids);
 
-// Puts an element in the order its XOR record assumes: a pyramid's base is turned half way
-// when v0 > v2. Only relabels; the cell and its interpolation stay the same.
+// Puts an element in the order its XOR record assumes: a tet as sm_tet_canonical orders it, a
+// pyramid's base turned half way when v0 > v2. Only relabels by rotations: the cell and its
+// interpolation stay the same.
 void canonicalize(uint type, uint* ids);
 
 // Relabels a piece written in the mirrored convention; counts inverted and degenerate cells.

@@ -336,4 +336,34 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     return ds;
 }
 
+std::vector<std::vector<float>> load_field(const Dataset& ds, const std::string& field, size_t timestep, Progress& progress) {
+    auto it = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == field; });
+    if (it == ds.fields.end()) {
+        std::string names;
+        for (const Field& f : ds.fields) names += (names.empty() ? "" : ", ") + f.name;
+        throw InputError(ds.path + ": no field '" + field + "' (fields: " + (names.empty() ? "none" : names) + ")");
+    }
+    if (timestep >= ds.times.size())
+        throw InputError(ds.path + ": no timestep " + std::to_string(timestep) + " (it has " + std::to_string(ds.times.size()) +
+                         ", numbered from 0)");
+    std::vector<Piece> pieces = read_step(open_series(ds.path), timestep, progress);
+    if (pieces.size() != ds.piece_count)
+        throw InputError(ds.path + ": timestep " + std::to_string(timestep) + " has " + std::to_string(pieces.size()) +
+                         " pieces but timestep 0 has " + std::to_string(ds.piece_count));
+    std::vector<std::vector<float>> per_piece;
+    for (const Piece& p : pieces) per_piece.push_back(piece_values(p, *it));
+    std::vector<std::vector<float>> values;
+    for (const Cluster& c : ds.clusters) {
+        const std::vector<float>& source = per_piece[c.piece];
+        std::vector<float> v(c.piece_points.size());
+        for (size_t k = 0; k < v.size(); ++k) {
+            if (c.piece_points[k] >= source.size())
+                throw InputError(ds.path + ": timestep " + std::to_string(timestep) + " has fewer points than timestep 0");
+            v[k] = source[c.piece_points[k]];
+        }
+        values.push_back(std::move(v));
+    }
+    return values;
+}
+
 }  // namespace sm

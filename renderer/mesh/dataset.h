@@ -69,4 +69,9 @@ struct LoadOptions {
 // checks that the topology stays the same. Throws InputError on bad input.
 Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress);
 
+// One field at one timestep: per cluster, a value per cluster point. Throws InputError for an
+// unknown field or timestep.
+std::vector<std::vector<float>> load_field(const Dataset& dataset, const std::string& field, size_t timestep,
+                                           Progress& progress);
+
 }  // namespace sm

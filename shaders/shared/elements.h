@@ -62,7 +62,8 @@ SM_INLINE uint sm_element_type(uint code) { return code & 3u; }
 SM_INLINE uint sm_element_index(uint code) { return code >> 2u; }
 
 // XOR-compacted records (thesis figure 3.2): 4, 16, 16 and 32 bytes.
-//   tet  vx = v0 ^ v1 ^ v2 ^ v3
+//   tet  vx = v0 ^ v1 ^ v2 ^ v3; the ids are stored in the order sm_tet_canonical gives them, so
+//        that a tet rebuilt from any face has the same vertex (and so face) order as stored
 //   pyr  dx = v0 ^ v2, diag = {v1, v3}, top = v4; the base is rotated so that v0 < v2, which
 //        lets a pyramid be rebuilt from ids alone (a half turn of the base is a symmetry)
 //   wed  dx = {v2 ^ v3, v1 ^ v5}, diag = {v0, v4}
@@ -121,6 +122,27 @@ SM_INLINE uint sm_entry_face(uint type, uint face, SM_IN_ARRAY(uint, v, 8), SM_O
     return n;
 }
 
+// A tet's ids sorted, then the last two swapped if sorting was an odd permutation: the same
+// order for every even permutation of the same tet, and the orientation kept.
+SM_INLINE void sm_tet_canonical(SM_INOUT_ARRAY(uint, v, 8)) {
+    bool odd = false;
+    for (uint i = 0u; i < 3u; ++i) {
+        for (uint j = 0u; j < 3u - i; ++j) {
+            if (v[j] > v[j + 1u]) {
+                uint x = v[j];
+                v[j] = v[j + 1u];
+                v[j + 1u] = x;
+                odd = !odd;
+            }
+        }
+    }
+    if (odd) {
+        uint x = v[2];
+        v[2] = v[3];
+        v[3] = x;
+    }
+}
+
 // Position of id among the first n entries of K, or 4 when it is not there.
 SM_INLINE uint sm_find(SM_IN_ARRAY(uint, K, 4), uint n, uint id) {
     for (uint k = 0u; k < n; ++k) {
@@ -130,15 +152,16 @@ SM_INLINE uint sm_find(SM_IN_ARRAY(uint, K, 4), uint n, uint id) {
 }
 
 // Reconstruction (thesis 3.1.3): from the entry face K (n ids in the element's outward order) and
-// the element's record, its vertex ids in VTK order. A tet comes back as an even permutation of
-// the ids it was stored with (a rotation: the same element); the others come back exactly.
-// Returns false when K does not fit the record, which only a broken mesh produces.
+// the element's record, its vertex ids exactly as stored, in VTK order, so that its faces index
+// the neighbour table. Returns false when K does not fit the record, which only a broken mesh
+// produces.
 SM_INLINE bool sm_tet_vertices(TetRecord r, SM_IN_ARRAY(uint, K, 4), uint n, SM_OUT_ARRAY(uint, v, 8)) {
     // K is then the face (v0, v2, v1), VTK's face 3.
     v[0] = K[0];
     v[2] = K[1];
     v[1] = K[2];
     v[3] = r.vx ^ K[0] ^ K[1] ^ K[2];
+    sm_tet_canonical(v);
     return n == 3u;
 }
 

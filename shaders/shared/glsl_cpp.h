@@ -3,12 +3,11 @@
 #define SM_GLSL_CPP_H
 
 #ifdef __cplusplus
-#include <algorithm>
 #include <cstdint>
+#include <glm/glm.hpp>
 namespace sm {
 using uint = std::uint32_t;
-using std::max;
-using std::min;
+using namespace glm;  // vec3, dot, min, clamp...: the GLSL names
 }
 #define SM_BEGIN namespace sm {
 #define SM_END }
@@ -20,7 +19,9 @@ using std::min;
 #define SM_OUT(T) T&
 #define SM_INOUT(T) T&
 #define SM_IN_ARRAY(T, name, N) const T(&name)[N]
+#define SM_REF(T) uint64_t  // a buffer reference: a device address, or a host pointer on the CPU
 #define SM_OUT_ARRAY(T, name, N) T(&name)[N]
+#define SM_INOUT_ARRAY(T, name, N) T(&name)[N]
 #else
 #define SM_BEGIN
 #define SM_END
@@ -31,7 +32,9 @@ using std::min;
 #define SM_OUT(T) out T
 #define SM_INOUT(T) inout T
 #define SM_IN_ARRAY(T, name, N) T name[N]
+#define SM_REF(T) T
 #define SM_OUT_ARRAY(T, name, N) out T name[N]
+#define SM_INOUT_ARRAY(T, name, N) inout T name[N]
 #endif
 
 #endif

@@ -33,19 +33,10 @@ inline std::string ids_text(const uint* v, uint n) {
     return s.str();
 }
 
-// "" when rebuilt equals original; for a tet an even permutation of it is the same element.
+// "" when rebuilt equals original.
 inline std::string compare_ids(uint type, const uint* original, const uint (&rebuilt)[8]) {
     uint n = SM_VERTEX_COUNT[type];
-    bool same = std::equal(original, original + n, rebuilt);
-    if (!same && type == SM_TET) {
-        uint perm[4], inversions = 0;
-        for (uint k = 0; k < 4; ++k) perm[k] = uint(std::find(original, original + 4, rebuilt[k]) - original);
-        bool is_perm = std::is_permutation(perm, perm + 4, std::initializer_list<uint>{0, 1, 2, 3}.begin());
-        for (uint a = 0; a < 4; ++a)
-            for (uint b = a + 1; b < 4; ++b) inversions += perm[a] > perm[b];
-        same = is_perm && inversions % 2 == 0;
-    }
-    if (same) return "";
+    if (std::equal(original, original + n, rebuilt)) return "";
     return "stored " + ids_text(original, n) + ", rebuilt " + ids_text(rebuilt, n);
 }
 

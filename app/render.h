@@ -1,0 +1,28 @@
+// `shellmarch render`: one headless frame.
+#pragma once
+
+#include "renderer/mesh/dataset.h"
+
+namespace sm {
+
+struct RenderOptions {
+    std::string path;
+    LoadOptions load;
+    std::string field;              // default: the first field
+    int timestep = 0;
+    std::string size = "512x512";
+    std::string camera;             // ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy; default frames the bounds
+    std::string tf;                 // ParaView colour-map JSON
+    std::string tf_range;           // lo,hi
+    double dt = 0.0;                // default: bounds diagonal / 500
+    double unit_distance = 0.0;     // default: the average cell size
+    std::string background = "0,0,0";
+    std::string fragments = "fixed:8:merge";
+    std::string out, out_raw, stats;
+    bool reference = false;         // the CPU reference marcher instead of the GPU
+    bool quiet = false;
+};
+
+int run_render(const RenderOptions& options);
+
+}  // namespace sm

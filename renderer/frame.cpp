@@ -1,0 +1,109 @@
+#include "renderer/frame.h"
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace sm {
+
+Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> scalars) {
+    Scene s;
+    s.lo = glm::vec3(INFINITY);
+    s.hi = glm::vec3(-INFINITY);
+    for (const Cluster& c : clusters) {
+        for (const glm::vec3& p : c.points) {
+            s.lo = glm::min(s.lo, p);
+            s.hi = glm::max(s.hi, p);
+        }
+        s.topology.push_back(build_topology(c));
+        s.max_cluster_cells = std::max(s.max_cluster_cells, c.cell_count());
+    }
+    s.clusters = std::move(clusters);
+    s.scalars = std::move(scalars);
+    return s;
+}
+
+ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology) {
+    ClusterGpu g{};
+    glm::vec3 lo = cluster.points.front(), hi = lo;
+    for (const glm::vec3& p : cluster.points) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    g.min_segment = 1e-6f * glm::length(hi - lo);
+    g.shell_quad_triangles = topology.shell_quad_triangles;
+    g.point_count = uint(cluster.points.size());
+    g.shell_count = uint(topology.shell.size());
+    for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.element_count[k] = cluster.cell_count(k);
+    return g;
+}
+
+View default_view(const Scene& scene) {
+    View v;
+    glm::vec3 centre = 0.5f * (scene.lo + scene.hi);
+    float radius = 0.5f * glm::length(scene.hi - scene.lo);
+    v.look = centre;
+    v.fovy_deg = 30.0f;
+    float distance = radius / std::sin(glm::radians(v.fovy_deg) * 0.5f);
+    v.eye = centre + distance * glm::normalize(glm::vec3(0.6f, 0.35f, 1.0f));
+    v.up = glm::vec3(0.0f, 1.0f, 0.0f);
+    return v;
+}
+
+uint64_t FragmentLists::total() const {
+    uint64_t n = 0;
+    for (uint c : counts) n += c;
+    return n;
+}
+
+FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
+    FrameParams f{};
+    glm::vec3 forward = glm::normalize(s.view.look - s.view.eye);
+    glm::vec3 right = glm::normalize(glm::cross(forward, s.view.up));
+    f.camera.eye = s.view.eye;
+    f.camera.forward = forward;
+    f.camera.right = right;
+    f.camera.up = glm::cross(right, forward);
+    f.camera.tan_half_fovy = std::tan(glm::radians(s.view.fovy_deg) * 0.5f);
+    f.camera.aspect = float(s.width) / float(s.height);
+    f.width = s.width;
+    f.height = s.height;
+    f.dt = s.dt;
+    f.unit_distance = s.unit_distance;
+    f.tf_lo = s.tf.lo;
+    f.tf_hi = s.tf.hi;
+    f.termination = s.termination;
+    f.list_mode = s.list_mode;
+    f.capacity = s.capacity;
+    f.max_segments = s.max_segments;
+    // A segment cannot visit more elements than its cluster has without going round in circles.
+    f.max_steps = uint(std::min<uint64_t>(scene.max_cluster_cells + 16, UINT32_MAX));
+    f.cluster_count = uint(scene.clusters.size());
+    return f;
+}
+
+uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets) {
+    offsets.resize(counts.size());
+    uint64_t sum = 0;
+    for (size_t i = 0; i < counts.size(); ++i) {
+        offsets[i] = uint(sum);
+        sum += counts[i];
+    }
+    return sum;
+}
+
+std::vector<glm::vec4> composite(const FragmentLists& lists) {
+    std::vector<glm::vec4> image(size_t(lists.width) * lists.height, glm::vec4(0.0f));
+    std::vector<Fragment> f;
+    for (size_t p = 0; p < image.size(); ++p) {
+        f.assign(lists.fragments.begin() + lists.offsets[p], lists.fragments.begin() + lists.offsets[p] + lists.counts[p]);
+        std::stable_sort(f.begin(), f.end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
+        glm::vec4 acc(0.0f);
+        for (const Fragment& x : f) acc += (1.0f - acc.w) * x.rgba;
+        image[p] = acc;
+    }
+    return image;
+}
+
+}  // namespace sm

@@ -1,0 +1,67 @@
+// One rank's frame, renderer-independent: the scene it renders, the settings of a frame, and the
+// fragment lists every renderer (GPU marcher, CPU reference) returns.
+#pragma once
+
+#include "renderer/mesh/topology.h"
+#include "renderer/transfer_function.h"
+#include "shaders/shared/frame.h"
+
+#include <glm/vec4.hpp>
+
+namespace sm {
+
+// The clusters a rank renders, with connectivity, shells and one field at one timestep.
+struct Scene {
+    std::vector<Cluster> clusters;
+    std::vector<ClusterTopology> topology;
+    std::vector<std::vector<float>> scalars;  // per cluster, per point
+    glm::vec3 lo{0.0f}, hi{0.0f};             // bounds of every point, world units
+    uint64_t max_cluster_cells = 0;
+};
+
+Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> scalars);
+
+// A cluster's ClusterGpu without its buffer addresses, which each renderer fills in: sizes, the
+// shell layout and Δ of thesis 3.2 (entries closer than this to their exit are rejected).
+ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology);
+
+struct View {
+    glm::vec3 eye{0.0f}, look{0.0f, 0.0f, -1.0f}, up{0.0f, 1.0f, 0.0f};
+    float fovy_deg = 30.0f;
+};
+
+// Looks at the centre of the bounds from far enough away that they fill most of the height.
+View default_view(const Scene& scene);
+
+struct FrameSettings {
+    View view;
+    uint width = 512, height = 512;
+    float dt = 0.0f;              // world units
+    float unit_distance = 1.0f;   // world units
+    float termination = 0.99f;
+    uint list_mode = SM_LISTS_FIXED_MERGE;
+    uint capacity = 8;            // fixed modes: fragments per pixel
+    uint max_segments = 1024;     // per pixel
+    TransferTable tf;
+};
+
+// Pixel p's fragments are fragments[offsets[p] .. offsets[p] + counts[p]), p = row * width + column,
+// row 0 at the top.
+struct FragmentLists {
+    uint width = 0, height = 0;
+    std::vector<uint> counts, offsets;
+    std::vector<Fragment> fragments;
+    uint64_t total() const;
+};
+
+// The frame's parameters for the shared marcher, without the buffer addresses.
+FrameParams frame_params(const Scene& scene, const FrameSettings& settings);
+
+// Exclusive prefix sum of the counts: where each pixel's list starts, and the total.
+uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets);
+
+// Composites each pixel's fragments front to back in depth order (equal depths: the order they
+// are listed in), premultiplied RGBA. The local step of the deep compositor.
+std::vector<glm::vec4> composite(const FragmentLists& lists);
+
+}  // namespace sm

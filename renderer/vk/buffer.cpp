@@ -1,0 +1,47 @@
+#include "renderer/vk/buffer.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace sm {
+
+Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data) {
+    Buffer b;
+    b.size = std::max<VkDeviceSize>(size, 4);
+    VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    bci.size = b.size;
+    bci.usage = usage | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
+    bci.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VK_CHECK(vkCreateBuffer(ctx.device, &bci, nullptr, &b.buffer));
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
+    VkPhysicalDeviceMemoryProperties mem;
+    vkGetPhysicalDeviceMemoryProperties(ctx.physical, &mem);
+    const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    uint32_t type = UINT32_MAX;
+    for (uint32_t i = 0; i < mem.memoryTypeCount && type == UINT32_MAX; ++i)
+        if ((req.memoryTypeBits & (1u << i)) && (mem.memoryTypes[i].propertyFlags & want) == want) type = i;
+    if (type == UINT32_MAX) throw VulkanError("no host-visible coherent memory on " + ctx.device_name);
+    VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
+    flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
+    VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, &flags};
+    mai.allocationSize = req.size;
+    mai.memoryTypeIndex = type;
+    VK_CHECK(vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory));
+    VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
+    VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
+    if (data) std::memcpy(b.mapped, data, size);
+    else std::memset(b.mapped, 0, b.size);
+    VkBufferDeviceAddressInfo ai{VK_STRUCTURE_TYPE_BUFFER_DEVICE_ADDRESS_INFO};
+    ai.buffer = b.buffer;
+    b.address = vkGetBufferDeviceAddress(ctx.device, &ai);
+    return b;
+}
+
+void destroy_buffer(const VulkanContext& ctx, Buffer& b) {
+    if (b.buffer) vkDestroyBuffer(ctx.device, b.buffer, nullptr);
+    if (b.memory) vkFreeMemory(ctx.device, b.memory, nullptr);
+    b = Buffer{};
+}
+
+}  // namespace sm

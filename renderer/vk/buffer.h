@@ -1,0 +1,21 @@
+// Buffers the marcher reads and writes. All of them are host-visible and coherent: lavapipe has
+// one memory, and frames are read back whole; a discrete GPU would want device-local copies.
+#pragma once
+
+#include "renderer/vk/context.h"
+
+namespace sm {
+
+struct Buffer {
+    VkBuffer buffer = VK_NULL_HANDLE;
+    VkDeviceMemory memory = VK_NULL_HANDLE;
+    VkDeviceSize size = 0;     // bytes
+    void* mapped = nullptr;    // host view of the whole buffer, owned by memory
+    VkDeviceAddress address = 0;
+};
+
+// A buffer of size bytes (at least 4), filled with data when given, else zeroed.
+Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data = nullptr);
+void destroy_buffer(const VulkanContext& ctx, Buffer& b);
+
+}  // namespace sm

@@ -1,0 +1,92 @@
+#include "renderer/vk/compute.h"
+
+namespace sm {
+
+MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes) {
+    MarchPipeline p;
+    VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    smci.codeSize = bytes;
+    smci.pCode = spirv;
+    VK_CHECK(vkCreateShaderModule(ctx.device, &smci, nullptr, &p.module));
+
+    VkDescriptorSetLayoutBinding bindings[2] = {};
+    bindings[0].binding = 0;
+    bindings[0].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    bindings[0].descriptorCount = 1;
+    bindings[0].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    bindings[1].binding = 1;
+    bindings[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[1].descriptorCount = 1;
+    bindings[1].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    VkDescriptorSetLayoutCreateInfo dl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    dl.bindingCount = 2;
+    dl.pBindings = bindings;
+    VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &dl, nullptr, &p.set_layout));
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.setLayoutCount = 1;
+    pl.pSetLayouts = &p.set_layout;
+    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pl, nullptr, &p.layout));
+    VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    cp.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+    cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    cp.stage.module = p.module;
+    cp.stage.pName = "main";
+    cp.layout = p.layout;
+    VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &cp, nullptr, &p.pipeline));
+
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
+    VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    dp.maxSets = 1;
+    dp.poolSizeCount = 2;
+    dp.pPoolSizes = sizes;
+    VK_CHECK(vkCreateDescriptorPool(ctx.device, &dp, nullptr, &p.pool));
+    VkDescriptorSetAllocateInfo da{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+    da.descriptorPool = p.pool;
+    da.descriptorSetCount = 1;
+    da.pSetLayouts = &p.set_layout;
+    VK_CHECK(vkAllocateDescriptorSets(ctx.device, &da, &p.set));
+    return p;
+}
+
+void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame) {
+    VkWriteDescriptorSetAccelerationStructureKHR as{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+    as.accelerationStructureCount = 1;
+    as.pAccelerationStructures = &tlas.handle;
+    VkDescriptorBufferInfo bi{frame.buffer, 0, VK_WHOLE_SIZE};
+    VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+    w[0].pNext = &as;
+    w[0].dstSet = p.set;
+    w[0].dstBinding = 0;
+    w[0].descriptorCount = 1;
+    w[0].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    w[1].dstSet = p.set;
+    w[1].dstBinding = 1;
+    w[1].descriptorCount = 1;
+    w[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w[1].pBufferInfo = &bi;
+    vkUpdateDescriptorSets(ctx.device, 2, w, 0, nullptr);
+}
+
+void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p) {
+    if (p.pool) vkDestroyDescriptorPool(ctx.device, p.pool, nullptr);
+    if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+    if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
+    if (p.set_layout) vkDestroyDescriptorSetLayout(ctx.device, p.set_layout, nullptr);
+    if (p.module) vkDestroyShaderModule(ctx.device, p.module, nullptr);
+    p = MarchPipeline{};
+}
+
+void dispatch_pixels(const VulkanContext& ctx, VkCommandBuffer cmd, const MarchPipeline& p, uint32_t width, uint32_t height,
+                     uint32_t local_size) {
+    if (width == 0 || height == 0 || local_size == 0)
+        throw std::invalid_argument("dispatch_pixels: empty grid " + std::to_string(width) + "x" + std::to_string(height));
+    uint32_t gx = (width + local_size - 1) / local_size, gy = (height + local_size - 1) / local_size;
+    if (gx > ctx.limits.maxComputeWorkGroupCount[0] || gy > ctx.limits.maxComputeWorkGroupCount[1])
+        throw std::invalid_argument("dispatch_pixels: " + std::to_string(gx) + "x" + std::to_string(gy) +
+                                    " workgroups exceed the device's limits");
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &p.set, 0, nullptr);
+    vkCmdDispatch(cmd, gx, gy, 1);
+}
+
+}  // namespace sm

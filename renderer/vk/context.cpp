@@ -1,0 +1,236 @@
+#include "renderer/vk/context.h"
+
+#include <vulkan/vulkan.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+namespace sm {
+
+void vk_fail(VkResult result, const char* call, const char* file, int line) {
+    throw VulkanError(std::string(call) + " failed with " + vk::to_string(static_cast<vk::Result>(result)) + " (" +
+                      file + ":" + std::to_string(line) + ")");
+}
+
+bool validation_requested() {
+#ifndef NDEBUG
+    return true;
+#else
+    const char* v = std::getenv("SHELLMARCH_VALIDATION");
+    return v && std::strcmp(v, "0") != 0;
+#endif
+}
+
+namespace {
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_validation(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                             VkDebugUtilsMessageTypeFlagsEXT, const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                             void* user) {
+    if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
+        std::fprintf(stderr, "shellmarch: Vulkan validation error: %s\n", data->pMessage);
+        static_cast<std::atomic<uint32_t>*>(user)->fetch_add(1);
+    }
+    return VK_FALSE;
+}
+
+bool has_layer(const char* name) {
+    uint32_t n = 0;
+    vkEnumerateInstanceLayerProperties(&n, nullptr);
+    std::vector<VkLayerProperties> layers(n);
+    vkEnumerateInstanceLayerProperties(&n, layers.data());
+    for (const auto& l : layers)
+        if (std::strcmp(l.layerName, name) == 0) return true;
+    return false;
+}
+
+const char* const device_extensions[] = {VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME, VK_KHR_RAY_QUERY_EXTENSION_NAME,
+                                         VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME};
+
+// What the device lacks for the marcher, or "" when it has everything.
+std::string missing_on(VkPhysicalDevice device) {
+    uint32_t n = 0;
+    vkEnumerateDeviceExtensionProperties(device, nullptr, &n, nullptr);
+    std::vector<VkExtensionProperties> available(n);
+    vkEnumerateDeviceExtensionProperties(device, nullptr, &n, available.data());
+    std::string missing;
+    for (const char* want : device_extensions) {
+        bool found = false;
+        for (const auto& e : available) found = found || std::strcmp(e.extensionName, want) == 0;
+        if (!found) missing += std::string(missing.empty() ? "" : ", ") + want;
+    }
+    if (!missing.empty()) return missing;
+    VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
+    VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+    vkGetPhysicalDeviceFeatures2(device, &features);
+    if (!rq.rayQuery) missing += "rayQuery ";
+    if (!as.accelerationStructure) missing += "accelerationStructure ";
+    if (!v12.bufferDeviceAddress) missing += "bufferDeviceAddress ";
+    if (!v12.scalarBlockLayout) missing += "scalarBlockLayout ";
+    return missing;
+}
+
+template <class F>
+F load(VkDevice device, const char* name) {
+    auto f = reinterpret_cast<F>(vkGetDeviceProcAddr(device, name));
+    if (!f) throw VulkanError(std::string("the device has no ") + name);
+    return f;
+}
+
+}  // namespace
+
+VulkanContext create_context(bool validation) {
+    VulkanContext ctx;
+    ctx.validation = validation;
+    const char* layer = "VK_LAYER_KHRONOS_validation";
+    if (validation && !has_layer(layer))
+        throw VulkanError("validation was asked for but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)");
+
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "shellmarch";
+    app.apiVersion = VK_API_VERSION_1_2;
+    VkDebugUtilsMessengerCreateInfoEXT messenger{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    messenger.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                            VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+    messenger.pfnUserCallback = on_validation;
+    messenger.pUserData = ctx.validation_errors.get();
+    const char* instance_extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    ici.pApplicationInfo = &app;
+    if (validation) {
+        ici.pNext = &messenger;
+        ici.enabledLayerCount = 1;
+        ici.ppEnabledLayerNames = &layer;
+        ici.enabledExtensionCount = 1;
+        ici.ppEnabledExtensionNames = instance_extensions;
+    }
+    VK_CHECK(vkCreateInstance(&ici, nullptr, &ctx.instance));
+    if (validation) {
+        auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
+        VK_CHECK(create(ctx.instance, &messenger, nullptr, &ctx.messenger));
+    }
+
+    uint32_t count = 0;
+    VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, nullptr));
+    std::vector<VkPhysicalDevice> devices(count);
+    VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, devices.data()));
+    std::string rejected;
+    for (VkPhysicalDevice d : devices) {
+        VkPhysicalDeviceProperties props;
+        vkGetPhysicalDeviceProperties(d, &props);
+        std::string missing = missing_on(d);
+        if (!missing.empty()) {
+            rejected += std::string(rejected.empty() ? "" : "; ") + props.deviceName + " lacks " + missing;
+            continue;
+        }
+        ctx.physical = d;
+        ctx.device_name = props.deviceName;
+        ctx.limits = props.limits;
+        break;
+    }
+    if (!ctx.physical) {
+        std::string what = devices.empty() ? "no Vulkan device at all" : rejected;
+        destroy_context(ctx);
+        throw VulkanError("no Vulkan device with ray queries: " + what);
+    }
+    ctx.as_properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &ctx.as_properties};
+    vkGetPhysicalDeviceProperties2(ctx.physical, &props2);
+
+    uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physical, &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> families(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(ctx.physical, &nq, families.data());
+    ctx.queue_family = UINT32_MAX;
+    for (uint32_t i = 0; i < nq; ++i)
+        if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) {
+            ctx.queue_family = i;
+            break;
+        }
+    if (ctx.queue_family == UINT32_MAX) {
+        destroy_context(ctx);
+        throw VulkanError("device " + ctx.device_name + " has no compute queue");
+    }
+
+    float priority = 1.0f;
+    VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    qci.queueFamilyIndex = ctx.queue_family;
+    qci.queueCount = 1;
+    qci.pQueuePriorities = &priority;
+    VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
+    rq.rayQuery = VK_TRUE;
+    VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
+    as.accelerationStructure = VK_TRUE;
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
+    v12.bufferDeviceAddress = VK_TRUE;
+    v12.scalarBlockLayout = VK_TRUE;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+    VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
+    dci.queueCreateInfoCount = 1;
+    dci.pQueueCreateInfos = &qci;
+    dci.enabledExtensionCount = uint32_t(std::size(device_extensions));
+    dci.ppEnabledExtensionNames = device_extensions;
+    VK_CHECK(vkCreateDevice(ctx.physical, &dci, nullptr, &ctx.device));
+    vkGetDeviceQueue(ctx.device, ctx.queue_family, 0, &ctx.queue);
+
+    VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+    pci.queueFamilyIndex = ctx.queue_family;
+    pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
+    VK_CHECK(vkCreateCommandPool(ctx.device, &pci, nullptr, &ctx.command_pool));
+
+    ctx.fn.create_acceleration_structure = load<PFN_vkCreateAccelerationStructureKHR>(ctx.device, "vkCreateAccelerationStructureKHR");
+    ctx.fn.destroy_acceleration_structure = load<PFN_vkDestroyAccelerationStructureKHR>(ctx.device, "vkDestroyAccelerationStructureKHR");
+    ctx.fn.get_build_sizes = load<PFN_vkGetAccelerationStructureBuildSizesKHR>(ctx.device, "vkGetAccelerationStructureBuildSizesKHR");
+    ctx.fn.cmd_build_acceleration_structures =
+        load<PFN_vkCmdBuildAccelerationStructuresKHR>(ctx.device, "vkCmdBuildAccelerationStructuresKHR");
+    ctx.fn.get_acceleration_structure_address =
+        load<PFN_vkGetAccelerationStructureDeviceAddressKHR>(ctx.device, "vkGetAccelerationStructureDeviceAddressKHR");
+    return ctx;
+}
+
+void destroy_context(VulkanContext& ctx) {
+    if (ctx.command_pool) vkDestroyCommandPool(ctx.device, ctx.command_pool, nullptr);
+    if (ctx.device) vkDestroyDevice(ctx.device, nullptr);
+    if (ctx.messenger) {
+        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+            vkGetInstanceProcAddr(ctx.instance, "vkDestroyDebugUtilsMessengerEXT"));
+        destroy(ctx.instance, ctx.messenger, nullptr);
+    }
+    if (ctx.instance) vkDestroyInstance(ctx.instance, nullptr);
+    ctx.command_pool = VK_NULL_HANDLE;
+    ctx.device = VK_NULL_HANDLE;
+    ctx.messenger = VK_NULL_HANDLE;
+    ctx.instance = VK_NULL_HANDLE;
+}
+
+void submit_and_wait(const VulkanContext& ctx, const std::function<void(VkCommandBuffer)>& record) {
+    VkCommandBufferAllocateInfo ai{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+    ai.commandPool = ctx.command_pool;
+    ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    ai.commandBufferCount = 1;
+    VkCommandBuffer cmd;
+    VK_CHECK(vkAllocateCommandBuffers(ctx.device, &ai, &cmd));
+    VkCommandBufferBeginInfo bi{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+    bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+    record(cmd);
+    VK_CHECK(vkEndCommandBuffer(cmd));
+    VkFenceCreateInfo fi{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+    VkFence fence;
+    VK_CHECK(vkCreateFence(ctx.device, &fi, nullptr, &fence));
+    VkSubmitInfo si{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+    si.commandBufferCount = 1;
+    si.pCommandBuffers = &cmd;
+    VK_CHECK(vkQueueSubmit(ctx.queue, 1, &si, fence));
+    VkResult waited = vkWaitForFences(ctx.device, 1, &fence, VK_TRUE, UINT64_MAX);
+    vkDestroyFence(ctx.device, fence, nullptr);
+    vkFreeCommandBuffers(ctx.device, ctx.command_pool, 1, &cmd);
+    VK_CHECK(waited);
+}
+
+}  // namespace sm

@@ -1,0 +1,68 @@
+// The Vulkan device the marcher runs on: plain structs and free functions.
+#pragma once
+
+#include <vulkan/vulkan.h>
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace sm {
+
+// A Vulkan call that failed, with the VkResult's name.
+struct VulkanError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+[[noreturn]] void vk_fail(VkResult result, const char* call, const char* file, int line);
+
+// On in every build: a failed call is never silently ignored.
+#define VK_CHECK(call)                                                      \
+    do {                                                                    \
+        VkResult vk_check_result_ = (call);                                 \
+        if (vk_check_result_ != VK_SUCCESS)                                 \
+            ::sm::vk_fail(vk_check_result_, #call, __FILE__, __LINE__);     \
+    } while (0)
+
+// Extension entry points the loader does not export.
+struct VulkanFunctions {
+    PFN_vkCreateAccelerationStructureKHR create_acceleration_structure = nullptr;
+    PFN_vkDestroyAccelerationStructureKHR destroy_acceleration_structure = nullptr;
+    PFN_vkGetAccelerationStructureBuildSizesKHR get_build_sizes = nullptr;
+    PFN_vkCmdBuildAccelerationStructuresKHR cmd_build_acceleration_structures = nullptr;
+    PFN_vkGetAccelerationStructureDeviceAddressKHR get_acceleration_structure_address = nullptr;
+};
+
+struct VulkanContext {
+    VkInstance instance = VK_NULL_HANDLE;
+    VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+    VkPhysicalDevice physical = VK_NULL_HANDLE;
+    VkDevice device = VK_NULL_HANDLE;
+    VkQueue queue = VK_NULL_HANDLE;
+    uint32_t queue_family = 0;
+    VkCommandPool command_pool = VK_NULL_HANDLE;
+    std::string device_name;
+    VkPhysicalDeviceAccelerationStructurePropertiesKHR as_properties{};
+    VkPhysicalDeviceLimits limits{};
+    VulkanFunctions fn;
+    bool validation = false;
+    // Errors the validation layer reported; owned here so the callback can count them.
+    std::unique_ptr<std::atomic<uint32_t>> validation_errors = std::make_unique<std::atomic<uint32_t>>(0);
+};
+
+// Creates an instance (with VK_LAYER_KHRONOS_validation when validation is set; an error if the
+// layer is missing) and a device on the first GPU with ray queries; an error naming every device
+// and what it lacks when there is none.
+VulkanContext create_context(bool validation);
+void destroy_context(VulkanContext& ctx);
+
+// Whether validation should be on: SHELLMARCH_VALIDATION=1 in the environment, and always in
+// debug builds.
+bool validation_requested();
+
+// Records commands with record() into a one-time command buffer, submits it and waits.
+void submit_and_wait(const VulkanContext& ctx, const std::function<void(VkCommandBuffer)>& record);
+
+}  // namespace sm

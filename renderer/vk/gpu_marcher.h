@@ -1,0 +1,32 @@
+// The marcher on a Vulkan device: the scene's buffers, BLAS per cluster and TLAS, and frames.
+#pragma once
+
+#include "renderer/frame.h"
+#include "renderer/vk/compute.h"
+
+namespace sm {
+
+struct GpuCluster {
+    Buffer points, scalars, tets, pyramids, wedges, hexes, shell, indices;
+    Buffer neighbors[4];
+    AccelStructure blas;
+};
+
+struct GpuMarcher {
+    const VulkanContext* ctx = nullptr;  // not owned
+    std::vector<GpuCluster> clusters;
+    Buffer cluster_table;                // ClusterGpu[]
+    AccelStructure tlas;
+    MarchPipeline pipeline;
+};
+
+GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene);
+void destroy_gpu_marcher(GpuMarcher& m);
+
+struct GpuFrameTimes {
+    double integrate_ms = 0.0;  // both passes in two-pass mode
+};
+
+FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
+
+}  // namespace sm

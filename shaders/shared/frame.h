@@ -1,0 +1,107 @@
+// The marcher's ABI: every struct, binding and constant that crosses between C++ and GLSL.
+// Scalar block layout on both sides (VK_EXT_scalar_block_layout): no std430 padding rules.
+#ifndef SM_FRAME_H
+#define SM_FRAME_H
+
+#include "elements.h"
+
+#ifndef __cplusplus
+// Cluster buffers are reached through device addresses, so one descriptor set serves any number
+// of clusters.
+layout(buffer_reference, scalar) readonly buffer PointRef { vec3 p[]; };
+layout(buffer_reference, scalar) readonly buffer ScalarRef { float f[]; };
+layout(buffer_reference, scalar) readonly buffer TetRef { TetRecord e[]; };
+layout(buffer_reference, scalar) readonly buffer PyrRef { PyrRecord e[]; };
+layout(buffer_reference, scalar) readonly buffer WedRef { WedRecord e[]; };
+layout(buffer_reference, scalar) readonly buffer HexRef { HexRecord e[]; };
+layout(buffer_reference, scalar) readonly buffer UintRef { uint u[]; };
+layout(buffer_reference, scalar) readonly buffer ShellRef { ShellTriangle t[]; };
+layout(buffer_reference, scalar) readonly buffer Vec4Ref { vec4 v[]; };
+layout(buffer_reference, scalar) buffer CountRef { uint u[]; };
+layout(buffer_reference) buffer ClusterRef;
+layout(buffer_reference) buffer FragmentRef;
+#endif
+
+SM_BEGIN
+
+SM_CONST uint SM_BINDING_TLAS = 0u;       // accelerationStructureEXT: one instance per cluster
+SM_CONST uint SM_BINDING_FRAME = 1u;      // FrameParams; every other buffer hangs off it
+
+SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels
+SM_CONST uint SM_TF_SIZE = 1024u;         // transfer function table entries over [tf_lo, tf_hi]
+
+// Fragment list modes (thesis 4.2).
+SM_CONST uint SM_LISTS_COUNT = 0u;        // two-pass, first pass: count segments only
+SM_CONST uint SM_LISTS_STORE = 1u;        // two-pass, second pass: store at offsets[pixel]
+SM_CONST uint SM_LISTS_FIXED_DROP = 2u;   // single pass, capacity per pixel, drop the farthest
+SM_CONST uint SM_LISTS_FIXED_MERGE = 3u;  // single pass, capacity per pixel, merge the faintest
+
+struct Camera {
+    vec3 eye;             // world units
+    float tan_half_fovy;
+    vec3 forward;         // unit vectors
+    float aspect;         // width / height
+    vec3 right;
+    float pad0;
+    vec3 up;
+    float pad1;
+};
+
+// One cluster's buffers (device addresses on the GPU, host pointers in the CPU reference).
+struct ClusterGpu {
+    SM_REF(PointRef) points;
+    SM_REF(ScalarRef) scalars;     // current field and timestep
+    SM_REF(TetRef) tets;
+    SM_REF(PyrRef) pyramids;
+    SM_REF(WedRef) wedges;
+    SM_REF(HexRef) hexes;
+    SM_REF(UintRef) neighbors[4];  // per type: SM_FACE_COUNT[type] encoded ids per element
+    SM_REF(ShellRef) shell;        // quad halves first, in pairs
+    uint shell_quad_triangles;
+    float min_segment;             // Δ of thesis 3.2, world units, scaled to the cluster's size
+    // Sizes, so that a broken mesh reads nothing out of bounds.
+    uint point_count;
+    uint shell_count;
+    uint element_count[4];
+    uint pad[2];
+};
+
+// One ray segment through one cluster: its integrated colour and where it began.
+struct Fragment {
+    vec4 rgba;    // premultiplied
+    float depth;  // t of the entry, world units from the eye
+};
+
+SM_END
+
+#ifndef __cplusplus
+layout(buffer_reference, scalar) readonly buffer ClusterRef { ClusterGpu c[]; };
+layout(buffer_reference, scalar) buffer FragmentRef { Fragment f[]; };
+#endif
+
+SM_BEGIN
+
+struct FrameParams {
+    Camera camera;
+    uint width;           // pixels
+    uint height;
+    float dt;             // sample spacing, world units
+    float unit_distance;  // opacity correction: 1 - (1 - a)^(dt / unit_distance)
+    float tf_lo;          // scalar value of the first and last table entries
+    float tf_hi;
+    float termination;    // early ray termination above this opacity
+    uint list_mode;       // SM_LISTS_*
+    uint capacity;        // fixed modes: fragments per pixel
+    uint max_segments;    // per pixel; bounds the shell traversal
+    uint max_steps;       // per segment; bounds the element march
+    uint cluster_count;
+    SM_REF(ClusterRef) clusters;    // ClusterGpu[cluster_count], by instance custom index
+    SM_REF(Vec4Ref) tf;             // SM_TF_SIZE entries: r, g, b, opacity per unit distance
+    SM_REF(CountRef) counts;        // per pixel: fragments stored (or, counting, segments)
+    SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
+    SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
+};
+
+SM_END
+
+#endif

@@ -1,0 +1,407 @@
+// The marcher (thesis 3.2-3.3) under the rendering contract of DESIGN.md, written once for the
+// GPU (shaders/march.comp) and the CPU reference (renderer/reference/). Before including this
+// file each side defines the buffer accessors and the two shell queries:
+//   bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim)
+//     the nearest shell triangle at t >= tmin that the ray leaves through (front faces culled);
+//   bool sm_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim)
+//     the nearest triangle of that cluster at t >= tmin that the ray d leaves through, that is,
+//     for the backward ray from an exit point, the face where the forward ray entered.
+#ifndef SM_MARCH_H
+#define SM_MARCH_H
+
+#include "frame.h"
+
+SM_BEGIN
+
+// ---- camera ------------------------------------------------------------------------------------
+
+// The primary ray through the centre of pixel (i, j), row 0 at the top.
+SM_INLINE vec3 sm_primary_ray(Camera c, uint i, uint j, uint width, uint height) {
+    float sx = (2.0f * (float(i) + 0.5f) / float(width) - 1.0f) * c.tan_half_fovy * c.aspect;
+    float sy = (1.0f - 2.0f * (float(j) + 0.5f) / float(height)) * c.tan_half_fovy;
+    return normalize(c.forward + sx * c.right + sy * c.up);
+}
+
+// ---- transfer function and blending -------------------------------------------------------------
+
+SM_INLINE float sm_tf_position(FrameParams f, float x) {
+    float u = (x - f.tf_lo) / max(f.tf_hi - f.tf_lo, 1e-30f);
+    return clamp(u, 0.0f, 1.0f) * float(SM_TF_SIZE - 1u);
+}
+
+SM_INLINE float sm_corrected_opacity(float a, float dt, float unit_distance) {
+    return 1.0f - pow(max(1.0f - a, 0.0f), dt / unit_distance);
+}
+
+// Front to back, premultiplied: C += (1 - A) a c, A += (1 - A) a.
+SM_INLINE vec4 sm_blend(vec4 acc, vec3 c, float a) {
+    float w = (1.0f - acc.w) * a;
+    return acc + vec4(w * c.x, w * c.y, w * c.z, w);
+}
+
+// ---- interpolation (VTK's shape functions) ------------------------------------------------------
+
+// Weights and their derivatives along r, s, t at parametric point r of a pyramid, wedge or hex.
+SM_INLINE void sm_shape(uint type, vec3 pc, SM_OUT_ARRAY(float, w, 8), SM_OUT_ARRAY(vec3, dw, 8)) {
+    float r = pc.x, s = pc.y, t = pc.z;
+    float rm = 1.0f - r, sm_ = 1.0f - s, tm = 1.0f - t;
+    if (type == SM_HEX) {
+        w[0] = rm * sm_ * tm; dw[0] = vec3(-sm_ * tm, -rm * tm, -rm * sm_);
+        w[1] = r * sm_ * tm;  dw[1] = vec3(sm_ * tm, -r * tm, -r * sm_);
+        w[2] = r * s * tm;    dw[2] = vec3(s * tm, r * tm, -r * s);
+        w[3] = rm * s * tm;   dw[3] = vec3(-s * tm, rm * tm, -rm * s);
+        w[4] = rm * sm_ * t;  dw[4] = vec3(-sm_ * t, -rm * t, rm * sm_);
+        w[5] = r * sm_ * t;   dw[5] = vec3(sm_ * t, -r * t, r * sm_);
+        w[6] = r * s * t;     dw[6] = vec3(s * t, r * t, r * s);
+        w[7] = rm * s * t;    dw[7] = vec3(-s * t, rm * t, rm * s);
+    } else if (type == SM_WED) {
+        float u = 1.0f - r - s;
+        w[0] = u * tm; dw[0] = vec3(-tm, -tm, -u);
+        w[1] = r * tm; dw[1] = vec3(tm, 0.0f, -r);
+        w[2] = s * tm; dw[2] = vec3(0.0f, tm, -s);
+        w[3] = u * t;  dw[3] = vec3(-t, -t, u);
+        w[4] = r * t;  dw[4] = vec3(t, 0.0f, r);
+        w[5] = s * t;  dw[5] = vec3(0.0f, t, s);
+        w[6] = 0.0f; dw[6] = vec3(0.0f);
+        w[7] = 0.0f; dw[7] = vec3(0.0f);
+    } else {
+        w[0] = rm * sm_ * tm; dw[0] = vec3(-sm_ * tm, -rm * tm, -rm * sm_);
+        w[1] = r * sm_ * tm;  dw[1] = vec3(sm_ * tm, -r * tm, -r * sm_);
+        w[2] = r * s * tm;    dw[2] = vec3(s * tm, r * tm, -r * s);
+        w[3] = rm * s * tm;   dw[3] = vec3(-s * tm, rm * tm, -rm * s);
+        w[4] = t;             dw[4] = vec3(0.0f, 0.0f, 1.0f);
+        w[5] = 0.0f; dw[5] = vec3(0.0f);
+        w[6] = 0.0f; dw[6] = vec3(0.0f);
+        w[7] = 0.0f; dw[7] = vec3(0.0f);
+    }
+}
+
+// VTK's parametric centres: where Newton starts.
+SM_INLINE vec3 sm_parametric_centre(uint type) {
+    if (type == SM_HEX) return vec3(0.5f, 0.5f, 0.5f);
+    if (type == SM_WED) return vec3(1.0f / 3.0f, 1.0f / 3.0f, 0.5f);
+    return vec3(0.4f, 0.4f, 0.2f);
+}
+
+SM_CONST uint SM_NEWTON_ITERATIONS = 16u;
+
+// Parametric coordinates of x in a pyramid, wedge or hex by Newton's method, as
+// vtkCell::EvaluatePosition finds them; pc holds the starting point and the result.
+SM_INLINE void sm_newton(uint type, SM_IN_ARRAY(vec3, p, 8), vec3 x, SM_INOUT(vec3) pc) {
+    uint n = SM_VERTEX_COUNT[type];
+    for (uint it = 0u; it < SM_NEWTON_ITERATIONS; ++it) {
+        float w[8];
+        vec3 dw[8];
+        sm_shape(type, pc, w, dw);
+        vec3 xr = vec3(0.0f), jr = vec3(0.0f), js = vec3(0.0f), jt = vec3(0.0f);
+        for (uint k = 0u; k < n; ++k) {
+            xr += w[k] * p[k];
+            jr += dw[k].x * p[k];
+            js += dw[k].y * p[k];
+            jt += dw[k].z * p[k];
+        }
+        mat3 J = mat3(jr, js, jt);
+        float det = determinant(J);
+        if (det == 0.0f) return;
+        vec3 delta = inverse(J) * (x - xr);
+        pc += delta;
+        if (max(abs(delta.x), max(abs(delta.y), abs(delta.z))) < 1e-6f) return;
+    }
+}
+
+SM_INLINE float sm_iso_value(uint type, SM_IN_ARRAY(float, f, 8), vec3 pc) {
+    float w[8];
+    vec3 dw[8];
+    sm_shape(type, pc, w, dw);
+    float value = 0.0f;
+    for (uint k = 0u; k < SM_VERTEX_COUNT[type]; ++k) value += w[k] * f[k];
+    return value;
+}
+
+// ---- exit faces: ray-centric 2D left tests ------------------------------------------------------
+
+// Two axes across the ray; with the ray direction they form a right-handed frame, so a
+// triangle in outward order that the ray leaves through projects counter-clockwise.
+struct RayFrame {
+    vec3 o;
+    vec3 d;
+    vec3 u;
+    vec3 w;
+};
+
+SM_INLINE RayFrame sm_ray_frame(vec3 o, vec3 d) {
+    RayFrame r;
+    r.o = o;
+    r.d = d;
+    vec3 a = abs(d.x) < 0.9f ? vec3(1.0f, 0.0f, 0.0f) : vec3(0.0f, 1.0f, 0.0f);
+    r.u = normalize(cross(a, d));
+    r.w = cross(d, r.u);
+    return r;
+}
+
+SM_INLINE vec2 sm_project(RayFrame r, vec3 p) {
+    vec3 q = p - r.o;
+    return vec2(dot(q, r.u), dot(q, r.w));
+}
+
+// Whether the ray passes left of edge a->b. Computed from the edge taken in increasing id order
+// and flipped afterwards, so the two elements sharing the edge agree exactly; a ray exactly on
+// the edge counts as left of its increasing-id direction only.
+SM_INLINE bool sm_left(vec2 qa, vec2 qb, uint ia, uint ib) {
+    bool flip = ia > ib;
+    vec2 p = flip ? qb : qa;
+    vec2 q = flip ? qa : qb;
+    float e = p.x * q.y - p.y * q.x;
+    return flip ? e < 0.0f : e >= 0.0f;
+}
+
+// How far left of edge a->b the ray passes (negative: right), for choosing among near misses.
+SM_INLINE float sm_edge_value(vec2 qa, vec2 qb) {
+    return (qa.x * qb.y - qa.y * qb.x) / max(length(qb - qa), 1e-30f);
+}
+
+// Whether the ray leaves through triangle (a, b, c) of local vertices, given in outward order.
+SM_INLINE bool sm_triangle_exits(SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8), uint a, uint b, uint c) {
+    return sm_left(q[a], q[b], v[a], v[b]) && sm_left(q[b], q[c], v[b], v[c]) && sm_left(q[c], q[a], v[c], v[a]);
+}
+
+// t where the ray meets the plane of triangle (a, b, c); false when it runs parallel to it.
+SM_INLINE bool sm_plane_t(vec3 o, vec3 d, vec3 a, vec3 b, vec3 c, SM_OUT(float) t) {
+    vec3 n = cross(b - a, c - a);
+    float dn = dot(n, d);
+    t = 0.0f;
+    if (dn == 0.0f) return false;
+    t = dot(n, a - o) / dn;
+    return true;
+}
+
+// Whether face f of the element is the one it was entered by (the same ids as K).
+SM_INLINE bool sm_is_entry(uint type, uint f, SM_IN_ARRAY(uint, v, 8), SM_IN_ARRAY(uint, K, 4), uint n) {
+    if (sm_face_size(type, f) != n) return false;
+    for (uint k = 0u; k < n; ++k) {
+        if (sm_find(K, n, v[sm_face_vertex(type, f, k)]) == 4u) return false;
+    }
+    return true;
+}
+
+// The face the ray leaves the element by, other than its entry face, and where. When no face
+// passes all three tests, the ray does not cross the element by these tests: the shell query that
+// chose the entry triangle decided an edge-on or through-an-edge hit the other way. Then the face
+// the ray misses by the least is taken, which leads into the element the tests agree with.
+// SM_NO_ELEMENT only for an element with no faces to leave by.
+SM_INLINE uint sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
+                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_OUT(float) t_out) {
+    t_out = 0.0f;
+    uint best_face = SM_NO_ELEMENT, best_a = 0u, best_b = 0u, best_c = 0u;
+    float best = -3.0e38f;
+    for (uint f = 0u; f < SM_FACE_COUNT[type]; ++f) {
+        if (sm_is_entry(type, f, v, K, n)) continue;
+        uint l[4] = SM_ARRAY(uint, 4) sm_face_vertex(type, f, 0u), sm_face_vertex(type, f, 1u), sm_face_vertex(type, f, 2u),
+                    sm_face_vertex(type, f, 2u) SM_ARRAY_END;
+        uint r = 0u;
+        uint triangles = 1u;
+        if (sm_face_size(type, f) == 4u) {
+            l[3] = sm_face_vertex(type, f, 3u);
+            uint g[4] = SM_ARRAY(uint, 4) v[l[0]], v[l[1]], v[l[2]], v[l[3]] SM_ARRAY_END;
+            r = sm_quad_split(g);
+            triangles = 2u;
+        }
+        for (uint k = 0u; k < triangles; ++k) {
+            uint a = l[r], b = l[(r + 1u + k) % 4u], c = l[(r + 2u + k) % 4u];
+            if (triangles == 1u) {
+                a = l[0];
+                b = l[1];
+                c = l[2];
+            }
+            if (sm_triangle_exits(q, v, a, b, c)) {
+                sm_plane_t(ray.o, ray.d, p[a], p[b], p[c], t_out);
+                return f;
+            }
+            float miss = min(sm_edge_value(q[a], q[b]), min(sm_edge_value(q[b], q[c]), sm_edge_value(q[c], q[a])));
+            if (miss > best) {
+                best = miss;
+                best_face = f;
+                best_a = a;
+                best_b = b;
+                best_c = c;
+            }
+        }
+    }
+    if (best_face != SM_NO_ELEMENT) sm_plane_t(ray.o, ray.d, p[best_a], p[best_b], p[best_c], t_out);
+    return best_face;
+}
+
+// ---- one segment --------------------------------------------------------------------------------
+
+// The element's ids in VTK order; false for an element or an id that does not exist, which only
+// a broken mesh produces.
+SM_INLINE bool sm_element_vertices(ClusterGpu c, uint code, SM_IN_ARRAY(uint, K, 4), uint n, SM_OUT_ARRAY(uint, v, 8)) {
+    uint type = sm_element_type(code), e = sm_element_index(code);
+    if (code == SM_NO_ELEMENT || e >= c.element_count[type]) return false;
+    bool ok = true;
+    if (type == SM_TET) ok = sm_tet_vertices(sm_tet(c, e), K, n, v);
+    else if (type == SM_PYR) ok = sm_pyr_vertices(sm_pyr(c, e), K, n, v);
+    else if (type == SM_WED) ok = sm_wed_vertices(sm_wed(c, e), K, n, v);
+    else sm_hex_vertices(sm_hex(c, e), v);
+    for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) ok = ok && v[i] < c.point_count;
+    return ok;
+}
+
+// Integrates one segment from the element behind entry face K (n ids) at t_in to the shell:
+// samples t_k = k dt in [t_in, exit), each in the element that contains it.
+SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4), uint n,
+                                float t_in) {
+    vec4 acc = vec4(0.0f);
+    uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
+    int k = max(int(ceil(t_in / fp.dt)), 0);
+    for (uint step = 0u; step < fp.max_steps; ++step) {
+        uint type = sm_element_type(code);
+        uint v[8];
+        if (!sm_element_vertices(c, code, K, n, v)) break;
+        vec3 p[8];
+        vec2 q[8];
+        float f[8];
+        for (uint i = 0u; i < 8u; ++i) {
+            p[i] = vec3(0.0f);
+            q[i] = vec2(0.0f);
+            f[i] = 0.0f;
+        }
+        for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
+            p[i] = sm_point(c, v[i]);
+            f[i] = sm_scalar(c, v[i]);
+            q[i] = sm_project(ray, p[i]);
+        }
+        float t_out;
+        uint exit_face = sm_exit_face(type, p, q, v, K, n, ray, t_out);
+        if (exit_face == SM_NO_ELEMENT) break;
+        // No element is longer than its bounding box's diagonal: this bounds the samples even
+        // when a degenerate exit plane gives a far-off t.
+        vec3 lo = p[0], hi = p[0];
+        for (uint i = 1u; i < SM_VERTEX_COUNT[type]; ++i) {
+            lo = min(lo, p[i]);
+            hi = max(hi, p[i]);
+        }
+        t_out = clamp(t_out, t_in, t_in + length(hi - lo));
+
+        mat3 to_bary = mat3(1.0f);
+        if (type == SM_TET) {
+            mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+            if (determinant(m) != 0.0f) to_bary = inverse(m);
+        }
+        vec3 pc = sm_parametric_centre(type);
+        for (; float(k) * fp.dt < t_out; ++k) {
+            vec3 x = ray.o + (float(k) * fp.dt) * ray.d;
+            float value;
+            if (type == SM_TET) {
+                vec3 l = to_bary * (x - p[0]);
+                value = f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
+            } else {
+                sm_newton(type, p, x, pc);
+                value = sm_iso_value(type, f, pc);
+            }
+            float u = sm_tf_position(fp, value);
+            uint i0 = min(uint(u), SM_TF_SIZE - 2u);
+            vec4 s = mix(sm_tf_entry(fp, i0), sm_tf_entry(fp, i0 + 1u), u - float(i0));
+            acc = sm_blend(acc, vec3(s.x, s.y, s.z), sm_corrected_opacity(s.w, fp.dt, fp.unit_distance));
+            if (acc.w >= fp.termination) return acc;
+        }
+
+        uint next = sm_neighbor(c, type, sm_element_index(code) * SM_FACE_COUNT[type] + exit_face);
+        if (next == SM_NO_ELEMENT) break;
+        n = sm_entry_face(type, exit_face, v, K);
+        code = next;
+        t_in = t_out;
+    }
+    return acc;
+}
+
+// ---- fragment lists (thesis 4.2) ----------------------------------------------------------------
+
+// Inserts into a depth-sorted fixed list at base holding count fragments; equal depths keep the
+// order they came in. On overflow, drop keeps the nearest, merge folds the faintest fragment
+// into the one in front of it first.
+SM_INLINE void sm_insert_fixed(FrameParams fp, uint base, SM_INOUT(uint) count, Fragment fr) {
+    if (count == fp.capacity) {
+        if (fp.list_mode == SM_LISTS_FIXED_DROP) {
+            if (fr.depth >= sm_fragment(fp, base + count - 1u).depth) return;
+        } else if (count == 1u) {
+            Fragment a = sm_fragment(fp, base);
+            if (fr.depth < a.depth) {
+                fr.rgba = fr.rgba + (1.0f - fr.rgba.w) * a.rgba;
+            } else {
+                a.rgba = a.rgba + (1.0f - a.rgba.w) * fr.rgba;
+                fr = a;
+            }
+        } else {
+            uint faint = 0u;
+            for (uint i = 1u; i < count; ++i) {
+                if (sm_fragment(fp, base + i).rgba.w < sm_fragment(fp, base + faint).rgba.w) faint = i;
+            }
+            uint front = faint == 0u ? 0u : faint - 1u;
+            uint back = front + 1u;
+            Fragment a = sm_fragment(fp, base + front);
+            a.rgba = a.rgba + (1.0f - a.rgba.w) * sm_fragment(fp, base + back).rgba;
+            sm_set_fragment(fp, base + front, a);
+            for (uint i = back; i + 1u < count; ++i) sm_set_fragment(fp, base + i, sm_fragment(fp, base + i + 1u));
+        }
+        count -= 1u;
+    }
+    uint i = count;
+    while (i > 0u && sm_fragment(fp, base + i - 1u).depth > fr.depth) {
+        sm_set_fragment(fp, base + i, sm_fragment(fp, base + i - 1u));
+        i -= 1u;
+    }
+    sm_set_fragment(fp, base + i, fr);
+    count += 1u;
+}
+
+// ---- one pixel ----------------------------------------------------------------------------------
+
+SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py) {
+    vec3 d = sm_primary_ray(fp.camera, px, py, fp.width, fp.height);
+    RayFrame ray = sm_ray_frame(fp.camera.eye, d);
+    uint pixel = py * fp.width + px;
+    uint stored = 0u;
+    uint limit = fp.list_mode == SM_LISTS_STORE ? sm_count(fp, pixel) : fp.capacity;
+    float t_from = 0.0f;
+    for (uint s = 0u; s < fp.max_segments; ++s) {
+        float t_exit;
+        uint cluster, prim;
+        if (!sm_find_exit(scene, ray.o, d, t_from, t_exit, cluster, prim) || cluster >= fp.cluster_count) break;
+        t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
+        ClusterGpu c = sm_cluster(fp, cluster);
+        uint entry_prim;
+        if (!sm_find_entry(scene, ray.o + t_exit * d, -d, c.min_segment, cluster, entry_prim) || entry_prim >= c.shell_count)
+            continue;
+        if (fp.list_mode == SM_LISTS_COUNT) {
+            stored += 1u;
+            continue;
+        }
+        ShellTriangle tri = sm_shell(c, entry_prim);
+        uint K[4] = SM_ARRAY(uint, 4) tri.v[0], tri.v[1], tri.v[2], SM_NO_ELEMENT SM_ARRAY_END;
+        uint n = 3u;
+        if (entry_prim < c.shell_quad_triangles) {
+            uint first = entry_prim - entry_prim % 2u;
+            sm_shell_quad(sm_shell(c, first), sm_shell(c, first + 1u), K);
+            n = 4u;
+        }
+        if (max(max(K[0], K[1]), max(K[2], n == 4u ? K[3] : 0u)) >= c.point_count) continue;  // a broken shell
+        float t_entry;
+        if (!sm_plane_t(ray.o, d, sm_point(c, tri.v[0]), sm_point(c, tri.v[1]), sm_point(c, tri.v[2]), t_entry)) continue;
+        Fragment fr;
+        fr.rgba = sm_march_segment(fp, c, ray, tri.element, K, n, t_entry);
+        fr.depth = t_entry;
+        if (fr.rgba.w <= 0.0f) continue;
+        if (fp.list_mode == SM_LISTS_STORE) {
+            if (stored < limit) sm_set_fragment(fp, sm_offset(fp, pixel) + stored, fr);
+            stored = min(stored + 1u, limit);
+        } else {
+            sm_insert_fixed(fp, pixel * fp.capacity, stored, fr);
+        }
+    }
+    sm_set_count(fp, pixel, stored);
+}
+
+SM_END
+
+#endif
