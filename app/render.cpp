@@ -114,7 +114,7 @@ int run_render(const RenderOptions& o) {
     auto bg = numbers("--background", o.background, ',', 3);
 
     FragmentLists lists;
-    double integrate_ms = 0.0;
+    double integrate_ms = 0.0, count_ms = 0.0;
     std::string device = "CPU reference";
     MemoryReport memory;
     for (size_t i = 0; i < scene.clusters.size(); ++i) memory += memory_report(scene.clusters[i], scene.topology[i]);
@@ -129,6 +129,7 @@ int run_render(const RenderOptions& o) {
         GpuFrameTimes times;
         lists = render_gpu(marcher, scene, s, &times);
         integrate_ms = times.integrate_ms;
+        count_ms = times.count_ms;
         destroy_gpu_marcher(marcher);
         uint32_t errors = *ctx.validation_errors;
         destroy_context(ctx);
@@ -142,10 +143,13 @@ int run_render(const RenderOptions& o) {
     if (!o.out.empty()) write_png(o.out, image, s.width, s.height, {bg[0], bg[1], bg[2]});
     if (!o.out_raw.empty()) write_raw(o.out_raw, image);
     if (!o.stats.empty()) {
-        nlohmann::json j = {{"frames", {{{"integrate_ms", integrate_ms},
-                                          {"composite_ms", composite_ms},
-                                          {"total_ms", total_ms},
-                                          {"fragments", lists.total()}}}},
+        nlohmann::json frame = {{"integrate_ms", integrate_ms},
+                                 {"composite_ms", composite_ms},
+                                 {"total_ms", total_ms},
+                                 {"fragments", lists.total()}};
+        // Two-pass frames run the shell traversal alone first: the cost of the segment search.
+        if (s.list_mode == SM_LISTS_STORE && !o.reference) frame["segment_search_ms"] = count_ms;
+        nlohmann::json j = {{"frames", {frame}},
                             {"memory", memory_json(memory)},
                             {"device", device},
                             {"field", field},

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds shellmarch and runs it on the bundled flange data.
-# Rendering (a window with a display, frames on disk without) arrives with the marcher; until
-# then this shows what shellmarch builds from the data.
+# Installs the dependencies, builds shellmarch and renders the bundled flange: its last
+# timestep, headless, to build/flange.png (with timings in build/flange.json). The interactive
+# viewer (for machines with a display) is not built yet, so this writes frames either way.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 bash scripts/setup.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build -j "$(nproc)" --target shellmarch
-./build/shellmarch info data/flange/flange.pvd "$@"
+./build/shellmarch info data/flange/flange.pvd -q
+./build/shellmarch render data/flange/flange.pvd --field T --timestep 10 --size 512x512 \
+  --background 0.1,0.1,0.12 --out build/flange.png --stats build/flange.json "$@"
+echo "wrote build/flange.png and build/flange.json"

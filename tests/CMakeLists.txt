@@ -41,3 +41,6 @@ target_link_libraries(test_vtk_oracle PRIVATE shellmarch_vtk_oracle)
 shellmarch_test(test_marcher gpu gpu/test_marcher.cpp)
 target_link_libraries(test_marcher PRIVATE shellmarch_vtk_oracle)
 set_tests_properties(${test_marcher_TESTS} PROPERTIES TIMEOUT 600)
+
+shellmarch_test(test_render_cli app app/test_render_cli.cpp)
+add_dependencies(test_render_cli shellmarch)

@@ -97,9 +97,13 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
         bind_march_resources(ctx, m.pipeline, m.tlas, frame);
         auto t0 = std::chrono::steady_clock::now();
         submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_pixels(ctx, cmd, m.pipeline, fp.width, fp.height, SM_LOCAL_SIZE); });
-        if (times) times->integrate_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (times) {
+            times->integrate_ms += ms;
+            if (mode == SM_LISTS_COUNT) times->count_ms = ms;
+        }
     };
-    if (times) times->integrate_ms = 0.0;
+    if (times) *times = GpuFrameTimes{};
     if (settings.list_mode == SM_LISTS_COUNT || settings.list_mode == SM_LISTS_STORE) {
         run(SM_LISTS_COUNT);
         std::memcpy(lists.counts.data(), counts.mapped, pixels * sizeof(uint));

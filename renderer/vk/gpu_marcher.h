@@ -25,6 +25,7 @@ void destroy_gpu_marcher(GpuMarcher& m);
 
 struct GpuFrameTimes {
     double integrate_ms = 0.0;  // both passes in two-pass mode
+    double count_ms = 0.0;      // two-pass mode: the first pass, shell traversal without marching
 };
 
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);

@@ -1,6 +1,7 @@
 // The marcher's images: the CPU reference against VTK's own interpolation (tests/oracle), the GPU
 // (lavapipe, validation on) against the CPU reference, a partitioned mesh against the whole one,
 // and analytic cases.
+#include "renderer/mesh/cells.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/reference/cpu_marcher.h"
 #include "renderer/vk/gpu_marcher.h"
@@ -326,4 +327,36 @@ TEST(Marcher, ConstantFieldInATetBoxGivesBeerLambert) {
             EXPECT_NEAR(reference[y * s.width + x].w, p.w, 1.0 / 255) << "pixel " << x << ", " << y;
         }
     fs::remove_all(dir);
+}
+
+TEST(Marcher, ShellFacingConventionOnOneTet) {
+    // Outward shell triangles: the ray query culling front faces must find the face the ray
+    // leaves by, and the backward query the face it entered by (DESIGN.md, "Facing"). One tet,
+    // one ray through it: one fragment, whose depth is where the ray meets the front face.
+    Cluster c;
+    c.name = "one tet";
+    c.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    c.piece_points = {0, 1, 2, 3};
+    c.cells[SM_TET] = {0, 1, 2, 3};
+    canonicalize_cells(c);
+    Scene scene = make_scene({c}, {{1.0f, 1.0f, 1.0f, 1.0f}});
+    FrameSettings s;
+    s.width = s.height = 1;
+    s.view.eye = {0.2f, 0.2f, 3.0f};
+    s.view.look = {0.2f, 0.2f, 0.0f};
+    s.view.up = {0.0f, 1.0f, 0.0f};
+    s.dt = 0.01f;
+    s.list_mode = SM_LISTS_STORE;
+    TransferFunction tf;
+    tf.rgb = {{0.0f, 1.0f, 1.0f, 1.0f}, {2.0f, 1.0f, 1.0f, 1.0f}};
+    tf.opacity = {{0.0f, 0.5f}, {2.0f, 0.5f}};
+    s.tf = tabulate(tf, SM_TF_SIZE);
+    VulkanContext& ctx = vulkan();
+    GpuMarcher m = create_gpu_marcher(ctx, scene);
+    FragmentLists lists = render_gpu(m, scene, s);
+    destroy_gpu_marcher(m);
+    ASSERT_EQ(lists.counts[0], 1u) << "the ray through the tet should make one segment";
+    // The front face is x + y + z = 1; straight down from z = 3 at (0.2, 0.2) it is met at z = 0.6.
+    EXPECT_NEAR(lists.fragments[lists.offsets[0]].depth, 3.0 - 0.6, 1e-5);
+    EXPECT_GT(lists.fragments[lists.offsets[0]].rgba.w, 0.0f);
 }
