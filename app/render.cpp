@@ -21,13 +21,18 @@ std::vector<float> numbers(const std::string& option, const std::string& text, c
     std::stringstream in(text);
     std::string item;
     while (std::getline(in, item, sep)) {
+        float x = 0.0f;
         try {
             size_t used = 0;
-            v.push_back(std::stof(item, &used));
+            x = std::stof(item, &used);
             if (used != item.size()) throw std::invalid_argument(item);
+        } catch (const std::out_of_range&) {
+            throw InputError(option + ": '" + item + "' is out of range");
         } catch (const std::exception&) {
             throw InputError(option + ": '" + item + "' is not a number");
         }
+        if (!std::isfinite(x)) throw InputError(option + ": '" + item + "' is not a finite number");
+        v.push_back(x);
     }
     if (v.size() != count) throw InputError(option + ": expected " + std::to_string(count) + " numbers in '" + text + "'");
     return v;
@@ -65,7 +70,9 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
     std::getline(in, policy);
     int capacity = 0;
     try {
-        capacity = std::stoi(k);
+        size_t used = 0;
+        capacity = std::stoi(k, &used);
+        if (used != k.size()) capacity = 0;
     } catch (const std::exception&) {
     }
     if (kind != "fixed" || capacity < 1 || capacity > 1024 || (policy != "drop" && policy != "merge"))
@@ -77,6 +84,30 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
 }  // namespace
 
 int run_render(const RenderOptions& o) {
+    // Every option is checked before the mesh is read: a typo should not cost a long load.
+    FrameSettings s;
+    auto size = numbers("--size", o.size, 'x', 2);
+    if (size[0] < 1 || size[1] < 1 || size[0] > 16384 || size[1] > 16384 || size[0] != std::floor(size[0]) ||
+        size[1] != std::floor(size[1]))
+        throw InputError("--size: expected WxH with whole numbers from 1 to 16384, got '" + o.size + "'");
+    s.width = uint(size[0]);
+    s.height = uint(size[1]);
+    if (o.camera) s.view = parse_camera(*o.camera);
+    if (o.dt && !(std::isfinite(*o.dt) && *o.dt > 0)) throw InputError("--dt: must be a positive number of world units");
+    if (o.unit_distance && !(std::isfinite(*o.unit_distance) && *o.unit_distance > 0))
+        throw InputError("--unit-distance: must be a positive number of world units");
+    parse_fragments(o.fragments, s);
+    std::vector<float> tf_range;
+    if (!o.tf_range.empty()) {
+        tf_range = numbers("--tf-range", o.tf_range, ',', 2);
+        if (!(tf_range[1] > tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
+    }
+    auto bg = numbers("--background", o.background, ',', 3);
+    for (float c : bg)
+        if (c < 0.0f || c > 1.0f) throw InputError("--background: each of r,g,b must be between 0 and 1");
+    TransferFunction tf;
+    if (!o.tf.empty()) tf = read_transfer_function(o.tf);
+
     Progress progress(!o.quiet);
     auto t_start = std::chrono::steady_clock::now();
     Dataset ds = load_dataset(o.path, o.load, progress);
@@ -88,30 +119,17 @@ int run_render(const RenderOptions& o) {
     Scene scene = make_scene(std::move(ds.clusters), std::move(scalars));
     progress.done();
 
-    FrameSettings s;
-    auto size = numbers("--size", o.size, 'x', 2);
-    if (size[0] < 1 || size[1] < 1 || size[0] > 16384 || size[1] > 16384 || size[0] != std::floor(size[0]) ||
-        size[1] != std::floor(size[1]))
-        throw InputError("--size: expected WxH with whole numbers from 1 to 16384, got '" + o.size + "'");
-    s.width = uint(size[0]);
-    s.height = uint(size[1]);
-    s.view = o.camera.empty() ? default_view(scene) : parse_camera(o.camera);
+    if (!o.camera) s.view = default_view(scene);
     float diagonal = glm::length(scene.hi - scene.lo);
     uint64_t cells = 0;
     for (const Cluster& c : scene.clusters) cells += c.cell_count();
-    s.dt = o.dt > 0 ? float(o.dt) : diagonal / 500.0f;
+    s.dt = o.dt ? float(*o.dt) : diagonal / 500.0f;
     // ParaView's default unit distance: the size of an average cell.
-    s.unit_distance = o.unit_distance > 0 ? float(o.unit_distance) : diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));
-    parse_fragments(o.fragments, s);
-
-    TransferFunction tf = o.tf.empty() ? default_transfer_function(fit->range[0], fit->range[1]) : read_transfer_function(o.tf);
-    if (!o.tf_range.empty()) {
-        auto r = numbers("--tf-range", o.tf_range, ',', 2);
-        if (!(r[1] > r[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
-        tf = rescale(tf, r[0], r[1]);
-    }
+    s.unit_distance =
+        o.unit_distance ? float(*o.unit_distance) : diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));
+    if (o.tf.empty()) tf = default_transfer_function(fit->range[0], fit->range[1]);
+    if (!tf_range.empty()) tf = rescale(tf, tf_range[0], tf_range[1]);
     s.tf = tabulate(tf, SM_TF_SIZE);
-    auto bg = numbers("--background", o.background, ',', 3);
 
     FragmentLists lists;
     double integrate_ms = 0.0, count_ms = 0.0;

@@ -3,6 +3,8 @@
 
 #include "renderer/mesh/dataset.h"
 
+#include <optional>
+
 namespace sm {
 
 struct RenderOptions {
@@ -11,11 +13,11 @@ struct RenderOptions {
     std::string field;              // default: the first field
     int timestep = 0;
     std::string size = "512x512";
-    std::string camera;             // ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy; default frames the bounds
+    std::optional<std::string> camera;  // ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy; default frames the bounds
     std::string tf;                 // ParaView colour-map JSON
     std::string tf_range;           // lo,hi
-    double dt = 0.0;                // default: bounds diagonal / 500
-    double unit_distance = 0.0;     // default: the average cell size
+    std::optional<double> dt;             // default: bounds diagonal / 500
+    std::optional<double> unit_distance;  // default: the average cell size
     std::string background = "0,0,0";
     std::string fragments = "fixed:8:merge";
     std::string out, out_raw, stats;

@@ -1,1 +1,593 @@
-// placeholder until the render CLI tests land
+// `shellmarch render` driven as a subprocess with the Vulkan validation layer on: its output files
+// (PNG, raw float RGBA, stats JSON) against their contract, the GPU against --reference, the
+// fragment modes, timesteps, transfer functions and cameras, and the way it fails on bad input
+// (exit 1 with "shellmarch: error: " naming the file or option, or CLI11's code; no signal, no hang).
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <vtkLogger.h>
+#include <vtkSmartPointer.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
+
+#define STB_IMAGE_IMPLEMENTATION
+#include <stb/stb_image.h>
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <signal.h>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+#include <vector>
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+namespace {
+
+const std::string binary = SHELLMARCH_BINARY;
+const fs::path shared = SHELLMARCH_SHARED_DATA;
+const std::string flange = std::string(SHELLMARCH_DATA) + "/flange/flange.pvd";
+const std::string bluntfin = (shared / "bluntfin_tet.vtu").string();
+constexpr float one_level = 1.0f / 255.0f;
+
+const bool quiet_vtk = [] {
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_ERROR);
+    return true;
+}();
+
+// ---------------------------------------------------------------------------------------------
+// Running the binary (as in test_info_cli.cpp), with SHELLMARCH_VALIDATION=1 in its environment
+
+struct RunResult {
+    std::string command;
+    bool exited = false;
+    int code = -1;
+    int signal = 0;
+    bool timed_out = false;
+    std::string out, err;
+
+    std::string status_text() const {
+        if (timed_out) return "timed out (killed)";
+        if (signal) return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
+        if (exited) return "exit status " + std::to_string(code);
+        return "did not run";
+    }
+    std::string describe() const {
+        return "\n  command: SHELLMARCH_VALIDATION=1 " + command + "\n  result:  " + status_text() + "\n  stderr:\n" +
+               err + (err.empty() || err.back() == '\n' ? "" : "\n") + "  (end of stderr)";
+    }
+};
+
+std::string quote(const std::string& s) {
+    if (!s.empty() && s.find_first_of(" \t'\"\\$&|;<>()*?") == std::string::npos) return s;
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+}
+
+std::string slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+std::string temp_file(const char* tag) {
+    std::string tmpl = (fs::temp_directory_path() / (std::string("shellmarch_test_") + tag + "_XXXXXX")).string();
+    int fd = mkstemp(tmpl.data());
+    if (fd < 0) throw std::runtime_error("mkstemp failed for " + tmpl);
+    close(fd);
+    return tmpl;
+}
+
+RunResult run(const std::vector<std::string>& args, int timeout_s = 120) {
+    RunResult r;
+    std::vector<std::string> argv_s{binary};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    for (const std::string& a : argv_s) r.command += (r.command.empty() ? "" : " ") + quote(a);
+
+    std::string out_path = temp_file("out"), err_path = temp_file("err");
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+
+    std::fflush(nullptr);
+    pid_t pid = fork();
+    if (pid < 0) {
+        r.err = std::string("fork failed: ") + std::strerror(errno);
+        return r;
+    }
+    if (pid == 0) {
+        int in = open("/dev/null", O_RDONLY);
+        int out = open(out_path.c_str(), O_WRONLY | O_TRUNC);
+        int err = open(err_path.c_str(), O_WRONLY | O_TRUNC);
+        if (in < 0 || out < 0 || err < 0) _exit(126);
+        dup2(in, STDIN_FILENO);
+        dup2(out, STDOUT_FILENO);
+        dup2(err, STDERR_FILENO);
+        setenv("SHELLMARCH_VALIDATION", "1", 1);
+        execv(argv[0], argv.data());
+        std::fprintf(stderr, "exec %s: %s\n", argv[0], std::strerror(errno));
+        _exit(127);
+    }
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+    int status = 0;
+    for (;;) {
+        pid_t w = waitpid(pid, &status, WNOHANG);
+        if (w == pid) break;
+        if (w < 0 && errno != EINTR) break;
+        if (std::chrono::steady_clock::now() > deadline) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            r.timed_out = true;
+            break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (!r.timed_out) {
+        if (WIFEXITED(status)) {
+            r.exited = true;
+            r.code = WEXITSTATUS(status);
+        } else if (WIFSIGNALED(status)) {
+            r.signal = WTERMSIG(status);
+        }
+    }
+    r.out = slurp(out_path);
+    r.err = slurp(err_path);
+    if (r.timed_out) r.err += "\n[test: killed after " + std::to_string(timeout_s) + " s]\n";
+    fs::remove(out_path);
+    fs::remove(err_path);
+    return r;
+}
+
+::testing::AssertionResult exits_with(const RunResult& r, int code) {
+    if (r.exited && r.code == code) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "expected exit status " << code << r.describe();
+}
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    return s;
+}
+
+::testing::AssertionResult err_has(const RunResult& r, const std::string& needle) {
+    if (lower(r.err).find(lower(needle)) != std::string::npos) return ::testing::AssertionSuccess();
+    return ::testing::AssertionFailure() << "stderr lacks '" << needle << "'" << r.describe();
+}
+
+// Bad input: exit 1 with shellmarch's error line, naming `what` (a file, an option).
+::testing::AssertionResult rejects(const RunResult& r, const std::string& what) {
+    if (!(r.exited && r.code == 1)) return ::testing::AssertionFailure() << "expected exit status 1" << r.describe();
+    if (r.err.find("shellmarch: error: ") == std::string::npos)
+        return ::testing::AssertionFailure() << "stderr lacks 'shellmarch: error: '" << r.describe();
+    return err_has(r, what);
+}
+
+// A usage error: a non-zero exit (1, or CLI11's own code), no signal, stderr naming the option.
+::testing::AssertionResult refuses(const RunResult& r, const std::string& option) {
+    if (!(r.exited && r.code != 0 && r.code != 2 && r.code != 3))
+        return ::testing::AssertionFailure() << "expected exit 1 or CLI11's usage code" << r.describe();
+    return err_has(r, option);
+}
+
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        std::string tmpl = (fs::temp_directory_path() / "shellmarch_render_cli_XXXXXX").string();
+        if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
+        path = tmpl;
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
+
+void write_text(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error("could not write " + path);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Images
+
+struct Image {
+    int w = 0, h = 0;
+    std::vector<float> rgba;  // premultiplied, top row first
+    const float* px(int x, int y) const { return &rgba[(size_t(y) * size_t(w) + size_t(x)) * 4]; }
+    int covered() const {
+        int n = 0;
+        for (size_t i = 3; i < rgba.size(); i += 4) n += rgba[i] > 0.0f;
+        return n;
+    }
+};
+
+// Reads a --out-raw file of w*h pixels and checks its contract: the size, finite values,
+// alpha in [0, 1], colour <= alpha (premultiplied), colour >= 0.
+::testing::AssertionResult load_raw(const std::string& path, int w, int h, Image& img) {
+    std::string bytes = slurp(path);
+    if (bytes.size() != size_t(w) * size_t(h) * 16)
+        return ::testing::AssertionFailure() << path << ": " << bytes.size() << " bytes, expected " << w << "*" << h
+                                             << "*16 = " << size_t(w) * size_t(h) * 16;
+    img.w = w;
+    img.h = h;
+    img.rgba.resize(bytes.size() / 4);
+    std::memcpy(img.rgba.data(), bytes.data(), bytes.size());
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float* p = img.px(x, y);
+            auto where = [&] {
+                std::ostringstream s;
+                s << path << ": pixel (" << x << ", " << y << ") = (" << p[0] << ", " << p[1] << ", " << p[2] << ", "
+                  << p[3] << ")";
+                return s.str();
+            };
+            for (int c = 0; c < 4; ++c)
+                if (!std::isfinite(p[c])) return ::testing::AssertionFailure() << where() << " is not finite";
+            if (p[3] < 0.0f || p[3] > 1.0f) return ::testing::AssertionFailure() << where() << ": alpha outside [0, 1]";
+            for (int c = 0; c < 3; ++c)
+                if (p[c] > p[3] + 1e-6f || p[c] < -1e-6f)
+                    return ::testing::AssertionFailure() << where() << ": not premultiplied colour in [0, alpha]";
+        }
+    return ::testing::AssertionSuccess();
+}
+
+float max_diff(const Image& a, const Image& b) {
+    if (a.rgba.size() != b.rgba.size()) return INFINITY;
+    float d = 0.0f;
+    for (size_t i = 0; i < a.rgba.size(); ++i) d = std::max(d, std::fabs(a.rgba[i] - b.rgba[i]));
+    return d;
+}
+
+std::string diff_text(const Image& a, const Image& b) {
+    float d = max_diff(a, b);
+    return "largest channel difference " + std::to_string(d) + " (" + std::to_string(d * 255.0f) + "/255)";
+}
+
+uint32_t be32(const std::string& s, size_t at) {
+    return uint32_t(uint8_t(s[at])) << 24 | uint32_t(uint8_t(s[at + 1])) << 16 | uint32_t(uint8_t(s[at + 2])) << 8 |
+           uint32_t(uint8_t(s[at + 3]));
+}
+
+// `render FILE --size WxH --out-raw DIR/NAME.raw -q EXTRA...`: expects exit 0 and a valid raw image.
+::testing::AssertionResult render_raw(const std::string& file, int w, int h, const std::vector<std::string>& extra,
+                                      const TempDir& dir, const std::string& name, Image& img, RunResult* r_out = nullptr) {
+    std::vector<std::string> args{"render", file, "--size", std::to_string(w) + "x" + std::to_string(h),
+                                  "--out-raw", dir / (name + ".raw"), "-q"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    RunResult r = run(args);
+    if (r_out) *r_out = r;
+    if (!(r.exited && r.code == 0)) return exits_with(r, 0);
+    ::testing::AssertionResult ok = load_raw(dir / (name + ".raw"), w, h, img);
+    if (!ok) return ok << r.describe();
+    return ok;
+}
+
+// The flange's bounds, read with VTK from its first timestep.
+std::array<double, 6> flange_bounds() {
+    static std::array<double, 6> b = [] {
+        auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+        reader->SetFileName((std::string(SHELLMARCH_DATA) + "/flange/flange_000.vtu").c_str());
+        reader->Update();
+        std::array<double, 6> out{};
+        reader->GetOutput()->GetBounds(out.data());
+        return out;
+    }();
+    return b;
+}
+
+std::string triple(double x, double y, double z) {
+    char s[128];
+    std::snprintf(s, sizeof s, "%.9g,%.9g,%.9g", x, y, z);
+    return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 1. The flange: PNG, raw and stats
+
+TEST(render_cli_Flange, PngRawAndStats) {
+    TempDir dir;
+    const std::string png = dir / "a.png", raw = dir / "a.raw", stats = dir / "s.json";
+    RunResult r = run({"render", flange, "--field", "T", "--size", "40x30", "--out", png, "--out-raw", raw, "--stats", stats});
+    ASSERT_TRUE(exits_with(r, 0));
+
+    std::string p = slurp(png);
+    ASSERT_GE(p.size(), 24u) << png << " is missing or too short" << r.describe();
+    EXPECT_EQ(p.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << "no PNG signature" << r.describe();
+    EXPECT_EQ(p.substr(12, 4), "IHDR") << r.describe();
+    EXPECT_EQ(be32(p, 16), 40u) << "PNG width" << r.describe();
+    EXPECT_EQ(be32(p, 20), 30u) << "PNG height" << r.describe();
+
+    Image img;
+    ASSERT_TRUE(load_raw(raw, 40, 30, img)) << r.describe();
+    int covered = img.covered(), opaque = 0;
+    for (size_t i = 3; i < img.rgba.size(); i += 4) opaque += img.rgba[i] >= 1.0f;
+    EXPECT_GT(covered, 0) << "nothing drawn" << r.describe();
+    EXPECT_LT(opaque, 40 * 30) << "every pixel opaque" << r.describe();
+    for (auto [x, y] : {std::pair{0, 0}, {39, 0}, {0, 29}, {39, 29}})
+        EXPECT_EQ(img.px(x, y)[3], 0.0f) << "the default view should leave the corner (" << x << ", " << y << ") empty"
+                                         << r.describe();
+
+    json s;
+    ASSERT_NO_THROW(s = json::parse(slurp(stats))) << stats << " is not JSON" << r.describe();
+    ASSERT_TRUE(s.contains("frames") && s["frames"].is_array() && s["frames"].size() == 1) << s.dump(2);
+    const json& f = s["frames"][0];
+    for (const char* k : {"integrate_ms", "composite_ms", "total_ms", "fragments"})
+        EXPECT_TRUE(f.contains(k) && f[k].is_number()) << "frames[0] lacks " << k << "\n" << s.dump(2);
+    EXPECT_GT(f.value("fragments", 0.0), 0.0) << s.dump(2);
+    for (const char* k : {"integrate_ms", "composite_ms", "total_ms"}) EXPECT_GE(f.value(k, -1.0), 0.0) << k << "\n" << s.dump(2);
+    ASSERT_TRUE(s.contains("memory") && s["memory"].is_object()) << s.dump(2);
+    for (const char* k : {"vertices_bytes", "scalars_bytes", "connectivity_bytes", "shell_bytes", "elements_compact_bytes",
+                          "elements_uncompacted_bytes"})
+        EXPECT_TRUE(s["memory"].contains(k) && s["memory"][k].is_number_unsigned()) << "memory lacks " << k << "\n" << s.dump(2);
+    EXPECT_NE(s.value("device", std::string()).find("llvmpipe"), std::string::npos) << s.dump(2);
+
+    RunResult ri = run({"info", flange, "--json", "-q"});
+    ASSERT_TRUE(exits_with(ri, 0));
+    json info = json::parse(ri.out, nullptr, false);
+    ASSERT_TRUE(info.is_object() && info.contains("memory")) << ri.out;
+    EXPECT_EQ(s["memory"], info["memory"]) << "render --stats and info --json report different memory\n  render: "
+                                           << s["memory"].dump() << "\n  info:   " << info["memory"].dump();
+}
+
+// The PNG is the raw image over --background, rounded to 8 bits, in the same row order.
+TEST(render_cli_Flange, PngIsRawOverBackground) {
+    TempDir dir;
+    const std::string png = dir / "b.png";
+    const float bg[3] = {0.25f, 0.5f, 0.75f};
+    Image img;
+    RunResult r;
+    ASSERT_TRUE(render_raw(flange, 40, 30, {"--out", png, "--background", "0.25,0.5,0.75"}, dir, "b", img, &r));
+    int w = 0, h = 0, n = 0;
+    unsigned char* data = stbi_load(png.c_str(), &w, &h, &n, 3);
+    ASSERT_NE(data, nullptr) << png << ": " << stbi_failure_reason() << r.describe();
+    std::vector<unsigned char> rgb(data, data + size_t(w) * size_t(h) * 3);
+    stbi_image_free(data);
+    ASSERT_EQ(w, 40);
+    ASSERT_EQ(h, 30);
+    int worst = 0, wx = 0, wy = 0;
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            for (int c = 0; c < 3; ++c) {
+                float v = img.px(x, y)[c] + (1.0f - img.px(x, y)[3]) * bg[c];
+                int expect = int(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
+                int d = std::abs(expect - int(rgb[(size_t(y) * size_t(w) + size_t(x)) * 3 + size_t(c)]));
+                if (d > worst) worst = d, wx = x, wy = y;
+            }
+    EXPECT_LE(worst, 1) << "PNG differs from raw over the background by " << worst << "/255 at (" << wx << ", " << wy
+                        << ")" << r.describe();
+}
+
+// Row order: a camera whose look-at point lies well below the mesh puts the mesh in the top rows;
+// one looking to the right of it (+x, with the camera looking along +y and up = +z) puts it left.
+TEST(render_cli_Flange, RawStartsWithTheTopRow) {
+    auto b = flange_bounds();
+    double cx = (b[0] + b[1]) / 2, cy = (b[2] + b[3]) / 2, cz = (b[4] + b[5]) / 2;
+    double d = std::sqrt((b[1] - b[0]) * (b[1] - b[0]) + (b[3] - b[2]) * (b[3] - b[2]) + (b[5] - b[4]) * (b[5] - b[4]));
+    // At distance 3d with fovy 60 the view is 3.46d tall; the mesh (at most d across) sits 0.6d
+    // above (and to the left of) the centre of the view.
+    std::string camera = triple(cx + 0.6 * d, cy - 3 * d, cz - 0.6 * d) + ":" + triple(cx + 0.6 * d, cy, cz - 0.6 * d) +
+                         ":0,0,1:60";
+    TempDir dir;
+    Image img;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--camera", camera}, dir, "c", img));
+    int top = 0, bottom = 0, left = 0, right = 0;
+    for (int y = 0; y < 32; ++y)
+        for (int x = 0; x < 32; ++x)
+            if (img.px(x, y)[3] > 0.0f) (y < 16 ? top : bottom)++, (x < 16 ? left : right)++;
+    EXPECT_GT(top, 0) << "camera " << camera;
+    EXPECT_EQ(bottom, 0) << "the mesh should be in the top half only (top row first); camera " << camera;
+    EXPECT_GT(left, 0) << "camera " << camera;
+    EXPECT_EQ(right, 0) << "the mesh should be in the left half only; camera " << camera;
+}
+
+// ---------------------------------------------------------------------------------------------
+// 2. The GPU against --reference
+
+TEST(render_cli_Reference, BluntfinGpuMatchesReference) {
+    TempDir dir;
+    Image gpu, ref;
+    ASSERT_TRUE(render_raw(bluntfin, 32, 32, {"--field", "Density"}, dir, "gpu", gpu));
+    ASSERT_TRUE(render_raw(bluntfin, 32, 32, {"--field", "Density", "--reference"}, dir, "ref", ref));
+    EXPECT_GT(gpu.covered(), 0);
+    EXPECT_LE(max_diff(gpu, ref), one_level) << diff_text(gpu, ref);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 3. Fragment modes
+
+TEST(render_cli_Fragments, ModesOnTheFlange) {
+    TempDir dir;
+    std::vector<std::string> modes{"two-pass", "fixed:1:merge", "fixed:4:drop", "fixed:8:merge", "fixed:1:drop"};
+    std::vector<Image> img(modes.size());
+    for (size_t i = 0; i < modes.size(); ++i) {
+        SCOPED_TRACE("--fragments " + modes[i]);
+        std::string stats = dir / ("s" + std::to_string(i) + ".json");
+        ASSERT_TRUE(render_raw(flange, 40, 30, {"--fragments", modes[i], "--stats", stats}, dir, "f" + std::to_string(i), img[i]));
+        EXPECT_GT(img[i].covered(), 0);
+        if (modes[i] == "two-pass") {
+            json s = json::parse(slurp(stats), nullptr, false);
+            EXPECT_TRUE(s.is_object() && s["frames"][0].contains("segment_search_ms"))
+                << "two-pass stats lack segment_search_ms\n" << s.dump(2);
+        }
+    }
+    EXPECT_LE(max_diff(img[0], img[3]), one_level) << "two-pass against fixed:8:merge: " << diff_text(img[0], img[3]);
+    // Merging into one fragment still accounts for every segment: close to two-pass (checked: equal).
+    EXPECT_LE(max_diff(img[0], img[1]), one_level) << "two-pass against fixed:1:merge: " << diff_text(img[0], img[1]);
+    // Keeping only the nearest segment loses the ones behind it (checked: differs by far more).
+    EXPECT_GT(max_diff(img[0], img[4]), 10 * one_level) << "two-pass against fixed:1:drop: " << diff_text(img[0], img[4]);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 4. Timesteps
+
+TEST(render_cli_Timestep, FirstAndLastDifferAndBeyondIsRejected) {
+    TempDir dir;
+    Image t0, t10;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--field", "T", "--timestep", "0"}, dir, "t0", t0));
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--field", "T", "--timestep", "10"}, dir, "t10", t10));
+    EXPECT_GT(max_diff(t0, t10), 10 * one_level) << "T spreads over time: " << diff_text(t0, t10);
+    RunResult r = run({"render", flange, "--size", "32x32", "--timestep", "11", "--out-raw", dir / "t11.raw", "-q"});
+    EXPECT_TRUE(rejects(r, "timestep"));
+    EXPECT_TRUE(err_has(r, "flange.pvd"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// 5. Transfer functions
+
+TEST(render_cli_TransferFunction, ParaViewJsonAndItsFailures) {
+    TempDir dir;
+    const std::string tf = dir / "tf.json";
+    write_text(tf, R"([{"Name":"x","RGBPoints":[273,0,0,1, 573,1,0,0],"Points":[273,0,0.5,0, 573,0.8,0.5,0]}])");
+    Image a, b, dflt;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--field", "T", "--tf", tf}, dir, "tf", a));
+    EXPECT_GT(a.covered(), 0);
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--field", "T", "--tf", tf, "--tf-range", "300,400"}, dir, "tfr", b));
+    EXPECT_GT(max_diff(a, b), 10 * one_level) << "--tf-range 300,400 with --tf: " << diff_text(a, b);
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--field", "T"}, dir, "dflt", dflt));
+    EXPECT_GT(max_diff(a, dflt), 10 * one_level) << "--tf against the default: " << diff_text(a, dflt);
+
+    const std::string broken = dir / "broken_tf.json", no_rgb = dir / "no_rgb_points.json",
+                      missing = dir / "missing_tf.json";
+    write_text(broken, R"([{"Name":"x","RGBPoints":[273,0,0,)");
+    write_text(no_rgb, R"([{"Name":"x","Points":[273,0,0.5,0, 573,0.8,0.5,0]}])");
+    for (const std::string& file : {broken, no_rgb, missing}) {
+        RunResult r = run({"render", flange, "--size", "16x16", "--tf", file, "--out-raw", dir / "x.raw", "-q"});
+        EXPECT_TRUE(rejects(r, fs::path(file).filename().string()));
+    }
+}
+
+TEST(render_cli_TransferFunction, RangeChangesTheDefault) {
+    TempDir dir;
+    Image a, b;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--field", "T"}, dir, "a", a));
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--field", "T", "--tf-range", "300,400"}, dir, "b", b));
+    EXPECT_GT(max_diff(a, b), 10 * one_level) << diff_text(a, b);
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6. Cameras
+
+TEST(render_cli_Camera, LookingAwaySeesNothing) {
+    auto b = flange_bounds();
+    double cx = (b[0] + b[1]) / 2, cy = (b[2] + b[3]) / 2, cz = (b[4] + b[5]) / 2, far = 10 * (b[1] - b[0] + b[3] - b[2]);
+    std::string camera = triple(cx + far, cy, cz) + ":" + triple(cx + 2 * far, cy, cz) + ":0,0,1:60";
+    TempDir dir;
+    Image img;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--camera", camera}, dir, "away", img));
+    EXPECT_EQ(img.covered(), 0) << "camera " << camera;
+    for (float v : img.rgba) ASSERT_EQ(v, 0.0f) << "camera " << camera;
+}
+
+TEST(render_cli_Camera, InsideTheMeshSeesIt) {
+    auto b = flange_bounds();
+    double cx = (b[0] + b[1]) / 2, cy = (b[2] + b[3]) / 2, cz = (b[4] + b[5]) / 2;
+    std::string camera = triple(cx, cy, cz) + ":" + triple(cx + 1, cy, cz) + ":0,0,1:90";
+    TempDir dir;
+    Image gpu, ref;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--camera", camera}, dir, "inside", gpu));
+    EXPECT_GT(gpu.covered(), 0) << "camera " << camera;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--camera", camera, "--reference"}, dir, "inside_ref", ref));
+    EXPECT_LE(max_diff(gpu, ref), one_level) << "camera " << camera << ": GPU against --reference: " << diff_text(gpu, ref);
+}
+
+TEST(render_cli_Camera, BadCamerasAreRejected) {
+    TempDir dir;
+    for (const char* camera : {"1,2,3:4,5,6:0,0,1",            // three parts
+                               "1,2,3:4,5,6:0,0,1:30:5",       // five parts
+                               "1,2:4,5,6:0,0,1:30",           // two numbers for the eye
+                               "a,2,3:4,5,6:0,0,1:30",         // not a number
+                               "0,0,0:1,0,0:0,0,1:30x",        // not a number
+                               "1,2,3:1,2,3:0,0,1:30",         // eye == look
+                               "0,0,0:1,0,0:2,0,0:30",         // up along the view direction
+                               "0,0,0:1,0,0:0,0,0:30",         // no up
+                               "0,0,0:1,0,0:0,0,1:0",          // fovy 0
+                               "0,0,0:1,0,0:0,0,1:190",        // fovy 190
+                               "0,0,0:1,0,0:0,0,1:-10"}) {     // fovy < 0
+        SCOPED_TRACE(std::string("--camera ") + camera);
+        RunResult r = run({"render", flange, "--size", "16x16", "--camera", camera, "--out-raw", dir / "x.raw", "-q"});
+        EXPECT_TRUE(rejects(r, "--camera"));
+    }
+}
+
+// Non-finite camera numbers pass as numbers and render an empty image with exit 0 (a product bug
+// at the time of writing); run with --gtest_also_run_disabled_tests.
+TEST(render_cli_Camera, NonFiniteCamerasAreRejected) {
+    TempDir dir;
+    for (const char* camera : {"nan,0,0:1,0,0:0,0,1:30", "0,0,0:inf,0,0:0,0,1:30", "0,0,0:1,0,0:0,0,1:nan", ""}) {
+        SCOPED_TRACE(std::string("--camera '") + camera + "'");
+        RunResult r = run({"render", flange, "--size", "16x16", "--camera", camera, "--out-raw", dir / "x.raw", "-q"});
+        EXPECT_TRUE(rejects(r, "--camera"));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 7. Bad options, 8. unwritable outputs
+
+TEST(render_cli_BadInput, BadOptionsNameTheOption) {
+    TempDir dir;
+    const std::vector<std::pair<std::string, std::string>> bad{
+        {"--size", "0x10"},           {"--size", "abc"},          {"--size", "100000x10"},      {"--size", "10x"},
+        {"--fragments", "fixed:0:drop"}, {"--fragments", "fixed:4:keep"}, {"--fragments", "whatever"},
+        {"--fragments", "fixed:2000:drop"}, {"--background", "1,2"}, {"--tf-range", "400,300"}, {"--tf-range", "1"},
+        {"--timestep", "-1"},         {"--partition", "0"}};
+    for (const auto& [option, value] : bad) {
+        SCOPED_TRACE(option + " " + value);
+        RunResult r = run({"render", flange, option, value, "--out-raw", dir / "x.raw", "-q"});
+        EXPECT_TRUE(refuses(r, option));
+        EXPECT_FALSE(fs::exists(dir / "x.raw")) << "a raw image was written" << r.describe();
+    }
+    RunResult r = run({"render", flange, "--size", "16x16", "--field", "nope", "--out-raw", dir / "x.raw", "-q"});
+    EXPECT_TRUE(rejects(r, "'nope'"));
+    EXPECT_TRUE(err_has(r, "flange.pvd"));
+    EXPECT_TRUE(err_has(r, "fields: T")) << "the message should list the fields";
+    EXPECT_TRUE(refuses(run({"render", flange, "--no-such-option"}), "--no-such-option"));
+    EXPECT_TRUE(refuses(run({"render"}), "FILE"));
+}
+
+// --dt and --unit-distance that are not positive are silently replaced by their defaults (exit 0),
+// and a --background outside [0, 1] is accepted (a product bug at the time of writing).
+TEST(render_cli_BadInput, NonPositiveSpacingAndOutOfRangeBackground) {
+    TempDir dir;
+    for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
+             {"--dt", "0"}, {"--dt", "-1"}, {"--dt", "nan"}, {"--unit-distance", "0"}, {"--unit-distance", "-1"},
+             {"--background", "2,0,0"}, {"--background", "nan,0,0"}}) {
+        SCOPED_TRACE(option + " " + value);
+        EXPECT_TRUE(refuses(run({"render", flange, "--size", "16x16", option, value, "--out-raw", dir / "x.raw", "-q"}), option));
+    }
+}
+
+TEST(render_cli_BadInput, MissingFile) {
+    TempDir dir;
+    const std::string file = dir / "not_there.vtu";
+    RunResult r = run({"render", file, "--size", "16x16", "--out-raw", dir / "x.raw", "-q"});
+    EXPECT_TRUE(rejects(r, "not_there.vtu"));
+}
+
+TEST(render_cli_BadInput, UnwritableOutputsNameThePath) {
+    for (const auto& [option, path] : std::vector<std::pair<std::string, std::string>>{
+             {"--out", "/nonexistent/dir/x.png"}, {"--out-raw", "/nonexistent/dir/x.raw"}, {"--stats", "/nonexistent/dir/x.json"}}) {
+        SCOPED_TRACE(option + " " + path);
+        RunResult r = run({"render", flange, "--size", "16x16", option, path, "-q"});
+        EXPECT_TRUE(rejects(r, path));
+    }
+}
+
+}  // namespace
