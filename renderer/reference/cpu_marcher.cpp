@@ -2,8 +2,6 @@
 
 #include <cmath>
 #include <thread>
-#include <cstdio>
-#include <cstdlib>
 
 namespace sm {
 
