@@ -10,6 +10,12 @@
 
 namespace sm {
 
+// The GPU ABI as scalar block layout lays it out (offsets of 8-byte references stay 8-aligned).
+static_assert(sizeof(Camera) == 64, "Camera");
+static_assert(sizeof(ClusterGpu) == 128, "ClusterGpu: 11 buffer references, then 10 uints");
+static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
+static_assert(sizeof(FrameParams) == 152, "FrameParams");
+
 // The clusters a rank renders, with connectivity, shells and one field at one timestep.
 struct Scene {
     std::vector<Cluster> clusters;
