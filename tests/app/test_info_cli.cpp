@@ -2,6 +2,8 @@
 // an independent face count, clusters from --partition and --cluster-array, and the way it fails
 // on bad input (exit 1, a message naming the file and the problem, no signal, no hang).
 
+#include "tests/app/run_binary.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -55,7 +57,8 @@ using Grid = vtkSmartPointer<vtkUnstructuredGrid>;
 
 namespace {
 
-const std::string binary = SHELLMARCH_BINARY;
+using namespace app_test;
+
 const fs::path shared = SHELLMARCH_SHARED_DATA;
 
 // The shared .vtu files name an information key of a VTK module we do not link; VTK warns about
@@ -65,127 +68,11 @@ const bool quiet_vtk = [] {
     return true;
 }();
 
-// ---------------------------------------------------------------------------------------------
-// Running the binary
-
-struct RunResult {
-    std::string command;
-    bool exited = false;   // exited normally (not killed by a signal, not timed out)
-    int code = -1;         // exit status when exited
-    int signal = 0;        // the signal that killed it, if one did
-    bool timed_out = false;
-    std::string out, err;
-
-    std::string status_text() const {
-        if (timed_out) return "timed out (killed)";
-        if (signal) return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
-        if (exited) return "exit status " + std::to_string(code);
-        return "did not run";
-    }
-    // Everything a failing check should show.
-    std::string describe() const {
-        return "\n  command: " + command + "\n  result:  " + status_text() + "\n  stderr:\n" + err +
-               (err.empty() || err.back() == '\n' ? "" : "\n") + "  (end of stderr)";
-    }
-};
-
-std::string quote(const std::string& s) {
-    if (!s.empty() && s.find_first_of(" \t'\"\\$&|;<>()*?") == std::string::npos) return s;
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-std::string temp_file(const char* tag) {
-    std::string tmpl = (fs::temp_directory_path() / (std::string("shellmarch_test_") + tag + "_XXXXXX")).string();
-    int fd = mkstemp(tmpl.data());
-    if (fd < 0) throw std::runtime_error("mkstemp failed for " + tmpl);
-    close(fd);
-    return tmpl;
-}
-
-// Runs `shellmarch ARGS...` with stdin from /dev/null, stdout and stderr captured separately,
-// killed after timeout_s seconds.
-RunResult run(const std::vector<std::string>& args, int timeout_s = 120) {
-    RunResult r;
-    std::vector<std::string> argv_s{binary};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    for (const std::string& a : argv_s) r.command += (r.command.empty() ? "" : " ") + quote(a);
-
-    std::string out_path = temp_file("out"), err_path = temp_file("err");
-    std::vector<char*> argv;
-    for (std::string& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-
-    std::fflush(nullptr);
-    pid_t pid = fork();
-    if (pid < 0) {
-        r.err = std::string("fork failed: ") + std::strerror(errno);
-        return r;
-    }
-    if (pid == 0) {
-        int in = open("/dev/null", O_RDONLY);
-        int out = open(out_path.c_str(), O_WRONLY | O_TRUNC);
-        int err = open(err_path.c_str(), O_WRONLY | O_TRUNC);
-        if (in < 0 || out < 0 || err < 0) _exit(126);
-        dup2(in, STDIN_FILENO);
-        dup2(out, STDOUT_FILENO);
-        dup2(err, STDERR_FILENO);
-        execv(argv[0], argv.data());
-        std::fprintf(stderr, "exec %s: %s\n", argv[0], std::strerror(errno));
-        _exit(127);
-    }
-    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
-    int status = 0;
-    for (;;) {
-        pid_t w = waitpid(pid, &status, WNOHANG);
-        if (w == pid) break;
-        if (w < 0 && errno != EINTR) break;
-        if (std::chrono::steady_clock::now() > deadline) {
-            kill(pid, SIGKILL);
-            waitpid(pid, &status, 0);
-            r.timed_out = true;
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    if (!r.timed_out) {
-        if (WIFEXITED(status)) {
-            r.exited = true;
-            r.code = WEXITSTATUS(status);
-        } else if (WIFSIGNALED(status)) {
-            r.signal = WTERMSIG(status);
-        }
-    }
-    r.out = slurp(out_path);
-    r.err = slurp(err_path);
-    if (r.timed_out) r.err += "\n[test: killed after " + std::to_string(timeout_s) + " s]\n";
-    fs::remove(out_path);
-    fs::remove(err_path);
-    return r;
-}
-
-::testing::AssertionResult exits_with(const RunResult& r, int code) {
-    if (r.exited && r.code == code) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << "expected exit status " << code << r.describe();
-}
-
 ::testing::AssertionResult exits_nonzero(const RunResult& r) {
     if (r.exited && r.code != 0) return ::testing::AssertionSuccess();
     return ::testing::AssertionFailure() << "expected a non-zero exit status (and no signal)" << r.describe();
 }
 
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
 
 // stderr holds every one of these (case-insensitive).
 ::testing::AssertionResult err_has_all(const RunResult& r, std::initializer_list<std::string> needles) {
@@ -207,15 +94,6 @@ std::string lower(std::string s) {
     return ::testing::AssertionFailure() << "stderr has none of " << list << r.describe();
 }
 
-// A bad input: exit 1 (no signal, no hang) with shellmarch's error line naming the file.
-::testing::AssertionResult rejects(const RunResult& r, const std::string& file_name) {
-    if (!(r.exited && r.code == 1)) return ::testing::AssertionFailure() << "expected exit status 1" << r.describe();
-    if (r.err.find("shellmarch: error: ") == std::string::npos)
-        return ::testing::AssertionFailure() << "stderr lacks 'shellmarch: error: '" << r.describe();
-    if (r.err.find(file_name) == std::string::npos)
-        return ::testing::AssertionFailure() << "stderr does not name the file '" << file_name << "'" << r.describe();
-    return ::testing::AssertionSuccess();
-}
 
 // Runs `info ARGS... --json -q`, expects exit 0 and one JSON object on stdout.
 bool info_json(const std::vector<std::string>& args, json& j, RunResult* run_out = nullptr, int timeout_s = 120) {

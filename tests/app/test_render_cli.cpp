@@ -3,6 +3,8 @@
 // fragment modes, timesteps, transfer functions and cameras, and the way it fails on bad input
 // (exit 1 with "shellmarch: error: " naming the file or option, or CLI11's code; no signal, no hang).
 
+#include "tests/app/run_binary.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -39,7 +41,8 @@ using json = nlohmann::json;
 
 namespace {
 
-const std::string binary = SHELLMARCH_BINARY;
+using namespace app_test;
+
 const fs::path shared = SHELLMARCH_SHARED_DATA;
 const std::string flange = std::string(SHELLMARCH_DATA) + "/flange/flange.pvd";
 const std::string bluntfin = (shared / "bluntfin_tet.vtu").string();
@@ -50,133 +53,11 @@ const bool quiet_vtk = [] {
     return true;
 }();
 
-// ---------------------------------------------------------------------------------------------
-// Running the binary (as in test_info_cli.cpp), with SHELLMARCH_VALIDATION=1 in its environment
-
-struct RunResult {
-    std::string command;
-    bool exited = false;
-    int code = -1;
-    int signal = 0;
-    bool timed_out = false;
-    std::string out, err;
-
-    std::string status_text() const {
-        if (timed_out) return "timed out (killed)";
-        if (signal) return "killed by signal " + std::to_string(signal) + " (" + strsignal(signal) + ")";
-        if (exited) return "exit status " + std::to_string(code);
-        return "did not run";
-    }
-    std::string describe() const {
-        return "\n  command: SHELLMARCH_VALIDATION=1 " + command + "\n  result:  " + status_text() + "\n  stderr:\n" +
-               err + (err.empty() || err.back() == '\n' ? "" : "\n") + "  (end of stderr)";
-    }
-};
-
-std::string quote(const std::string& s) {
-    if (!s.empty() && s.find_first_of(" \t'\"\\$&|;<>()*?") == std::string::npos) return s;
-    std::string q = "'";
-    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    return q + "'";
-}
-
-std::string slurp(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
-std::string temp_file(const char* tag) {
-    std::string tmpl = (fs::temp_directory_path() / (std::string("shellmarch_test_") + tag + "_XXXXXX")).string();
-    int fd = mkstemp(tmpl.data());
-    if (fd < 0) throw std::runtime_error("mkstemp failed for " + tmpl);
-    close(fd);
-    return tmpl;
-}
-
-RunResult run(const std::vector<std::string>& args, int timeout_s = 120) {
-    RunResult r;
-    std::vector<std::string> argv_s{binary};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    for (const std::string& a : argv_s) r.command += (r.command.empty() ? "" : " ") + quote(a);
-
-    std::string out_path = temp_file("out"), err_path = temp_file("err");
-    std::vector<char*> argv;
-    for (std::string& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-
-    std::fflush(nullptr);
-    pid_t pid = fork();
-    if (pid < 0) {
-        r.err = std::string("fork failed: ") + std::strerror(errno);
-        return r;
-    }
-    if (pid == 0) {
-        int in = open("/dev/null", O_RDONLY);
-        int out = open(out_path.c_str(), O_WRONLY | O_TRUNC);
-        int err = open(err_path.c_str(), O_WRONLY | O_TRUNC);
-        if (in < 0 || out < 0 || err < 0) _exit(126);
-        dup2(in, STDIN_FILENO);
-        dup2(out, STDOUT_FILENO);
-        dup2(err, STDERR_FILENO);
-        setenv("SHELLMARCH_VALIDATION", "1", 1);
-        execv(argv[0], argv.data());
-        std::fprintf(stderr, "exec %s: %s\n", argv[0], std::strerror(errno));
-        _exit(127);
-    }
-    auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
-    int status = 0;
-    for (;;) {
-        pid_t w = waitpid(pid, &status, WNOHANG);
-        if (w == pid) break;
-        if (w < 0 && errno != EINTR) break;
-        if (std::chrono::steady_clock::now() > deadline) {
-            kill(pid, SIGKILL);
-            waitpid(pid, &status, 0);
-            r.timed_out = true;
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    if (!r.timed_out) {
-        if (WIFEXITED(status)) {
-            r.exited = true;
-            r.code = WEXITSTATUS(status);
-        } else if (WIFSIGNALED(status)) {
-            r.signal = WTERMSIG(status);
-        }
-    }
-    r.out = slurp(out_path);
-    r.err = slurp(err_path);
-    if (r.timed_out) r.err += "\n[test: killed after " + std::to_string(timeout_s) + " s]\n";
-    fs::remove(out_path);
-    fs::remove(err_path);
-    return r;
-}
-
-::testing::AssertionResult exits_with(const RunResult& r, int code) {
-    if (r.exited && r.code == code) return ::testing::AssertionSuccess();
-    return ::testing::AssertionFailure() << "expected exit status " << code << r.describe();
-}
-
-std::string lower(std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
-
 ::testing::AssertionResult err_has(const RunResult& r, const std::string& needle) {
     if (lower(r.err).find(lower(needle)) != std::string::npos) return ::testing::AssertionSuccess();
     return ::testing::AssertionFailure() << "stderr lacks '" << needle << "'" << r.describe();
 }
 
-// Bad input: exit 1 with shellmarch's error line, naming `what` (a file, an option).
-::testing::AssertionResult rejects(const RunResult& r, const std::string& what) {
-    if (!(r.exited && r.code == 1)) return ::testing::AssertionFailure() << "expected exit status 1" << r.describe();
-    if (r.err.find("shellmarch: error: ") == std::string::npos)
-        return ::testing::AssertionFailure() << "stderr lacks 'shellmarch: error: '" << r.describe();
-    return err_has(r, what);
-}
 
 // A usage error: a non-zero exit (1, or CLI11's own code), no signal, stderr naming the option.
 ::testing::AssertionResult refuses(const RunResult& r, const std::string& option) {
