@@ -1,132 +1,17 @@
 // The marcher's images: the CPU reference against VTK's own interpolation (tests/oracle), the GPU
 // (lavapipe, validation on) against the CPU reference, a partitioned mesh against the whole one,
 // and analytic cases.
-#include "renderer/mesh/cells.h"
-#include "renderer/mesh/progress.h"
-#include "renderer/reference/cpu_marcher.h"
 #include "renderer/vk/gpu_marcher.h"
-#include "tests/oracle/vtk_oracle.h"
-
-#include <vtkCellType.h>
-#include <vtkFloatArray.h>
-#include <vtkPointData.h>
-#include <vtkPoints.h>
-#include <vtkSmartPointer.h>
-#include <vtkUnstructuredGrid.h>
-#include <vtkXMLUnstructuredGridWriter.h>
+#include "tests/gpu/render_check.h"
 
 #include <gtest/gtest.h>
 
-#include <glm/geometric.hpp>
-
-#include <algorithm>
-#include <cmath>
-#include <cstdlib>
 #include <filesystem>
 
-using namespace sm;
+using namespace render_check;
 namespace fs = std::filesystem;
 
 namespace {
-
-const std::string shared = SHELLMARCH_SHARED_DATA;
-
-struct Loaded {
-    Scene scene;
-    Field field;
-};
-
-Loaded load(const std::string& path, const std::string& field, LoadOptions options = {}) {
-    Progress quiet(false);
-    Dataset ds = load_dataset(path, options, quiet);
-    auto f = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& x) { return x.name == field; });
-    if (f == ds.fields.end()) throw std::runtime_error(path + " has no field " + field);
-    Field chosen = *f;
-    auto scalars = load_field(ds, field, 0, quiet);
-    return {make_scene(std::move(ds.clusters), std::move(scalars)), chosen};
-}
-
-// A view of the bounds from a fixed direction, dt and unit distance in proportion to their size.
-FrameSettings settings_for(const Scene& scene, const Field& field, uint size, glm::vec3 direction = {1.0f, -0.8f, 0.6f}) {
-    FrameSettings s;
-    glm::vec3 centre = 0.5f * (scene.lo + scene.hi);
-    float diagonal = glm::length(scene.hi - scene.lo);
-    s.view.look = centre;
-    s.view.eye = centre + 1.6f * diagonal * glm::normalize(direction);
-    s.view.up = std::abs(glm::normalize(direction).z) > 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, 1);
-    s.view.fovy_deg = 30.0f;
-    s.width = s.height = size;
-    s.dt = diagonal / 400.0f;
-    s.unit_distance = diagonal / 40.0f;
-    s.list_mode = SM_LISTS_STORE;
-    s.tf = tabulate(default_transfer_function(field.range[0], field.range[1]), SM_TF_SIZE);
-    return s;
-}
-
-oracle::Camera oracle_camera(const View& v) {
-    return {{v.eye.x, v.eye.y, v.eye.z}, {v.look.x, v.look.y, v.look.z}, {v.up.x, v.up.y, v.up.z}, v.fovy_deg};
-}
-
-oracle::TransferFunction oracle_tf(const Field& field) {
-    TransferFunction tf = default_transfer_function(field.range[0], field.range[1]);
-    oracle::TransferFunction o;
-    for (const auto& p : tf.rgb) o.rgb.push_back({p.x, p.y, p.z, p.w});
-    for (const auto& p : tf.opacity) o.opacity.push_back({p.x, p.y});
-    return o;
-}
-
-std::vector<glm::vec4> oracle_image(const std::string& path, const Field& field, const FrameSettings& s) {
-    oracle::Params p;
-    p.width = int(s.width);
-    p.height = int(s.height);
-    p.dt = s.dt;
-    p.unit_distance = s.unit_distance;
-    p.termination = s.termination;
-    p.field = field.array;
-    std::vector<float> raw = oracle::render(path, p, oracle_camera(s.view), oracle_tf(field));
-    std::vector<glm::vec4> image(raw.size() / 4);
-    for (size_t i = 0; i < image.size(); ++i) image[i] = {raw[4 * i], raw[4 * i + 1], raw[4 * i + 2], raw[4 * i + 3]};
-    return image;
-}
-
-struct Difference {
-    double mean = 0, p99 = 0, max = 0;
-    size_t worst = 0;
-    double covered = 0;  // fraction of pixels with any opacity in a
-};
-
-Difference compare(const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b) {
-    Difference d;
-    std::vector<double> all;
-    for (size_t i = 0; i < a.size(); ++i) {
-        for (int k = 0; k < 4; ++k) {
-            double x = std::abs(double(a[i][k]) - double(b[i][k]));
-            all.push_back(x);
-            d.mean += x;
-            if (!(x <= d.max)) {
-                d.max = x;
-                d.worst = i;
-            }
-        }
-        d.covered += a[i].w > 0.0f;
-    }
-    d.mean /= double(all.size());
-    d.covered /= double(a.size());
-    std::sort(all.begin(), all.end());
-    d.p99 = all[size_t(0.99 * double(all.size() - 1))];
-    return d;
-}
-
-std::string describe(const Difference& d, const std::vector<glm::vec4>& a, const std::vector<glm::vec4>& b, uint width) {
-    char s[512];
-    const glm::vec4 &x = a[d.worst], &y = b[d.worst];
-    std::snprintf(s, sizeof s,
-                  "mean %.2e (%.2f/255), p99 %.2e (%.2f/255), max %.2e at pixel (%zu, %zu): (%.4f %.4f %.4f %.4f) vs "
-                  "(%.4f %.4f %.4f %.4f); %.0f%% of pixels covered",
-                  d.mean, d.mean * 255, d.p99, d.p99 * 255, d.max, d.worst % width, d.worst / width, x.x, x.y, x.z, x.w, y.x, y.y,
-                  y.z, y.w, 100 * d.covered);
-    return s;
-}
 
 // One Vulkan device for the whole suite, with validation on; its error count is checked after
 // every test that used it.
@@ -145,63 +30,6 @@ std::vector<glm::vec4> gpu_image(const Scene& scene, const FrameSettings& s) {
     return composite(lists);
 }
 
-std::string write_vtu(vtkUnstructuredGrid* grid, const std::string& path) {
-    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-    writer->SetFileName(path.c_str());
-    writer->SetInputData(grid);
-    if (writer->Write() != 1) throw std::runtime_error("cannot write " + path);
-    return path;
-}
-
-// Hexahedra, cubes split into six pyramids around their centre, and cubes split into two wedges,
-// conforming, with a smooth field: the mixed mesh with pyramids of the issue.
-std::string write_mixed_mesh(const std::string& dir) {
-    auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
-    auto points = vtkSmartPointer<vtkPoints>::New();
-    const int n = 4;
-    auto id = [&](int i, int j, int k) { return vtkIdType(i + (n + 1) * (j + (n + 1) * k)); };
-    for (int k = 0; k <= n; ++k)
-        for (int j = 0; j <= n; ++j)
-            for (int i = 0; i <= n; ++i) points->InsertNextPoint(i, j, 0.7 * k);
-    for (int k = 0; k < n; ++k)
-        for (int j = 0; j < n; ++j)
-            for (int i = 0; i < n; ++i) {
-                vtkIdType v[8] = {id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
-                                  id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
-                if (j == 1) {
-                    // Pyramids over the six faces (outward order) with the cube's centre as apex.
-                    vtkIdType c = points->InsertNextPoint(i + 0.5, j + 0.5, 0.7 * (k + 0.5));
-                    const int faces[6][4] = {{0, 4, 7, 3}, {1, 2, 6, 5}, {0, 1, 5, 4}, {3, 7, 6, 2}, {0, 3, 2, 1}, {4, 5, 6, 7}};
-                    for (const auto& f : faces) {
-                        vtkIdType p[5] = {v[f[0]], v[f[3]], v[f[2]], v[f[1]], c};  // base seen from the apex, then the apex
-                        grid->InsertNextCell(VTK_PYRAMID, 5, p);
-                    }
-                } else if (i == 2) {
-                    // Two wedges, their triangles on the cube's bottom and top, split along 0-2.
-                    vtkIdType a[6] = {v[0], v[2], v[1], v[4], v[6], v[5]};
-                    vtkIdType b[6] = {v[0], v[3], v[2], v[4], v[7], v[6]};
-                    grid->InsertNextCell(VTK_WEDGE, 6, a);
-                    grid->InsertNextCell(VTK_WEDGE, 6, b);
-                } else {
-                    grid->InsertNextCell(VTK_HEXAHEDRON, 8, v);
-                }
-            }
-    grid->SetPoints(points);
-    auto f = vtkSmartPointer<vtkFloatArray>::New();
-    f->SetName("f");
-    for (vtkIdType p = 0; p < points->GetNumberOfPoints(); ++p) {
-        double x[3];
-        points->GetPoint(p, x);
-        f->InsertNextValue(float(std::sin(1.3 * x[0]) + 0.5 * x[1] * x[2] + 0.2 * x[0] * x[1]));
-    }
-    grid->GetPointData()->AddArray(f);
-    return write_vtu(grid, dir + "/mixed.vtu");
-}
-
-std::string temp_dir() {
-    char pattern[] = "/tmp/shellmarch-marcher-XXXXXX";
-    return mkdtemp(pattern);
-}
 
 struct Case {
     const char* name;
@@ -257,40 +85,7 @@ TEST(Marcher, PartitionedFlangeEqualsTheWholeOne) {
 TEST(Marcher, ConstantFieldInATetBoxGivesBeerLambert) {
     // A 2 x 2 x 1 box of Kuhn tets (cell size 0.5), f = 1, viewed straight down its 1-unit thickness.
     std::string dir = temp_dir();
-    auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
-    auto points = vtkSmartPointer<vtkPoints>::New();
-    const int nx = 4, nz = 2;
-    auto id = [&](int i, int j, int k) { return vtkIdType(i + (nx + 1) * (j + (nx + 1) * k)); };
-    for (int k = 0; k <= nz; ++k)
-        for (int j = 0; j <= nx; ++j)
-            for (int i = 0; i <= nx; ++i) points->InsertNextPoint(0.5 * i, 0.5 * j, 0.5 * k);
-    grid->SetPoints(points);
-    const int paths[6][2] = {{1, 2}, {3, 2}, {1, 5}, {4, 5}, {3, 7}, {4, 7}};
-    for (int k = 0; k < nz; ++k)
-        for (int j = 0; j < nx; ++j)
-            for (int i = 0; i < nx; ++i) {
-                vtkIdType v[8] = {id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
-                                  id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
-                for (const auto& p : paths) {
-                    vtkIdType t[4] = {v[0], v[p[0]], v[p[1]], v[6]};
-                    // Half of the Kuhn tets come out mirrored; write them all positive.
-                    double a[3], b[3], c[3], o[3];
-                    points->GetPoint(t[0], o);
-                    points->GetPoint(t[1], a);
-                    points->GetPoint(t[2], b);
-                    points->GetPoint(t[3], c);
-                    glm::dvec3 e1(a[0] - o[0], a[1] - o[1], a[2] - o[2]), e2(b[0] - o[0], b[1] - o[1], b[2] - o[2]),
-                        e3(c[0] - o[0], c[1] - o[1], c[2] - o[2]);
-                    if (glm::dot(glm::cross(e1, e2), e3) < 0) std::swap(t[1], t[2]);
-                    grid->InsertNextCell(VTK_TETRA, 4, t);
-                }
-            }
-    auto f = vtkSmartPointer<vtkFloatArray>::New();
-    f->SetName("f");
-    for (vtkIdType p = 0; p < points->GetNumberOfPoints(); ++p) f->InsertNextValue(1.0f);
-    grid->GetPointData()->AddArray(f);
-    std::string path = write_vtu(grid, dir + "/box.vtu");
-
+    std::string path = write_tet_box(dir);
     Loaded l = load(path, "f");
     FrameSettings s;
     // An odd size puts the central ray exactly along the grid's vertical edges, through its
