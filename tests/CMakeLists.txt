@@ -37,6 +37,8 @@ target_link_libraries(shellmarch_vtk_oracle PUBLIC ${VTK_LIBRARIES})
 shellmarch_test(test_vtk_oracle unit oracle/test_vtk_oracle.cpp)
 target_link_libraries(test_vtk_oracle PRIVATE shellmarch_vtk_oracle)
 shellmarch_test(test_reference_marcher unit unit/test_reference_marcher.cpp)
+shellmarch_test(test_compositor unit unit/test_compositor.cpp)
+target_link_libraries(test_compositor PRIVATE shellmarch_vtk_oracle)
 target_link_libraries(test_reference_marcher PRIVATE shellmarch_vtk_oracle)
 
 # The marcher on lavapipe with validation on, against the CPU reference and the VTK oracle.

@@ -37,13 +37,13 @@ struct Loaded {
     Field field;
 };
 
-inline Loaded load(const std::string& path, const std::string& field, LoadOptions options = {}) {
+inline Loaded load(const std::string& path, const std::string& field, LoadOptions options = {}, size_t timestep = 0) {
     Progress quiet(false);
     Dataset ds = load_dataset(path, options, quiet);
     auto f = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& x) { return x.name == field; });
     if (f == ds.fields.end()) throw std::runtime_error(path + " has no field " + field);
     Field chosen = *f;
-    auto scalars = load_field(ds, field, 0, quiet);
+    auto scalars = load_field(ds, field, timestep, quiet);
     return {make_scene(std::move(ds.clusters), std::move(scalars)), chosen};
 }
 

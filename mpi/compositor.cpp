@@ -1,0 +1,103 @@
+#include "mpi/compositor.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace sm {
+
+Regions make_regions(uint width, uint height, uint ranks) {
+    if (ranks < 1) throw std::invalid_argument("make_regions: at least one rank is needed");
+    Regions r;
+    r.width = width;
+    r.height = height;
+    r.first_row.assign(ranks + 1, 0);
+    if (ranks == 1) {
+        r.first_row[1] = height;
+        return r;
+    }
+    uint workers = ranks - 1;
+    for (uint w = 0; w <= workers; ++w) r.first_row[1 + w] = uint(uint64_t(w) * height / workers);
+    return r;
+}
+
+SendBuffer pack(const FragmentLists& lists, const Regions& regions) {
+    SendBuffer b;
+    b.counts = lists.counts;
+    b.fragments.reserve(lists.total());
+    for (size_t p = 0; p < lists.counts.size(); ++p)
+        b.fragments.insert(b.fragments.end(), lists.fragments.begin() + lists.offsets[p],
+                           lists.fragments.begin() + lists.offsets[p] + lists.counts[p]);
+    b.per_destination.assign(regions.ranks(), 0);
+    for (uint d = 0; d < regions.ranks(); ++d)
+        for (uint64_t p = regions.first_pixel(d); p < regions.first_pixel(d) + regions.pixel_count(d); ++p)
+            b.per_destination[d] += b.counts[p];
+    return b;
+}
+
+std::vector<glm::vec4> composite_region(const Regions& regions, uint rank, const std::vector<std::vector<uint>>& counts,
+                                        const std::vector<std::vector<Fragment>>& fragments) {
+    uint64_t pixels = regions.pixel_count(rank);
+    std::vector<glm::vec4> image(pixels, glm::vec4(0.0f));
+    std::vector<size_t> next(counts.size(), 0);  // where each sender's next pixel's list starts
+    std::vector<Fragment> list;
+    for (uint64_t j = 0; j < pixels; ++j) {
+        list.clear();
+        for (size_t r = 0; r < counts.size(); ++r) {
+            uint n = counts[r][j];
+            list.insert(list.end(), fragments[r].begin() + next[r], fragments[r].begin() + next[r] + n);
+            next[r] += n;
+        }
+        std::stable_sort(list.begin(), list.end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
+        glm::vec4 acc(0.0f);
+        for (const Fragment& f : list) acc += (1.0f - acc.w) * f.rgba;
+        image[j] = acc;
+    }
+    return image;
+}
+
+std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank, const Regions& regions) {
+    std::vector<SendBuffer> sent;
+    for (const FragmentLists& l : per_rank) sent.push_back(pack(l, regions));
+    std::vector<glm::vec4> image(size_t(regions.width) * regions.height, glm::vec4(0.0f));
+    for (uint d = 0; d < regions.ranks(); ++d) {
+        // What every rank sends region d: its counts for d's pixels and the fragments behind them.
+        std::vector<std::vector<uint>> counts;
+        std::vector<std::vector<Fragment>> fragments;
+        uint64_t first = regions.first_pixel(d), n = regions.pixel_count(d);
+        for (const SendBuffer& b : sent) {
+            uint64_t before = std::accumulate(b.counts.begin(), b.counts.begin() + first, uint64_t(0));
+            counts.emplace_back(b.counts.begin() + first, b.counts.begin() + first + n);
+            fragments.emplace_back(b.fragments.begin() + before, b.fragments.begin() + before + b.per_destination[d]);
+        }
+        std::vector<glm::vec4> region = composite_region(regions, d, counts, fragments);
+        std::copy(region.begin(), region.end(), image.begin() + first);
+    }
+    return image;
+}
+
+std::vector<glm::vec4> single_fragment_composite(const std::vector<FragmentLists>& per_rank) {
+    if (per_rank.empty()) return {};
+    size_t pixels = per_rank[0].counts.size();
+    std::vector<std::vector<glm::vec4>> flat;
+    for (const FragmentLists& l : per_rank) flat.push_back(composite(l));
+    std::vector<glm::vec4> image(pixels, glm::vec4(0.0f));
+    std::vector<std::pair<float, size_t>> order;
+    for (size_t p = 0; p < pixels; ++p) {
+        order.clear();
+        for (size_t r = 0; r < per_rank.size(); ++r) {
+            const FragmentLists& l = per_rank[r];
+            float nearest = INFINITY;
+            for (uint k = 0; k < l.counts[p]; ++k) nearest = std::min(nearest, l.fragments[l.offsets[p] + k].depth);
+            if (l.counts[p] > 0) order.emplace_back(nearest, r);
+        }
+        std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        glm::vec4 acc(0.0f);
+        for (const auto& [depth, r] : order) acc += (1.0f - acc.w) * flat[r][p];
+        image[p] = acc;
+    }
+    return image;
+}
+
+}  // namespace sm
