@@ -31,7 +31,9 @@ ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology) 
         lo = glm::min(lo, p);
         hi = glm::max(hi, p);
     }
-    g.min_segment = 1e-6f * glm::length(hi - lo);
+    // The cracks that folded and overlapping cells open inside real meshes are thinner than this
+    // (motorBike: 3e-4 of 22); a real segment so thin holds at most a sample.
+    g.min_segment = 1e-4f * glm::length(hi - lo);
     g.shell_quad_triangles = topology.shell_quad_triangles;
     g.point_count = uint(cluster.points.size());
     g.shell_count = uint(topology.shell.size());

@@ -247,13 +247,15 @@ SM_INLINE bool sm_element_vertices(ClusterGpu c, uint code, SM_IN_ARRAY(uint, K,
     return ok;
 }
 
-// Integrates one segment from the element behind entry face K (n ids) at t_in to the shell:
-// samples t_k = k dt in [t_in, exit), each in the element that contains it.
+// Integrates one segment from the element behind entry face K (n ids) at t_in until the shell
+// or t_hi, whichever comes first: samples t_k = k dt in [max(t_in, t_lo), t_hi), each in the
+// element that contains it. t_lo (the previous segment's exit) and t_hi (this segment's exit)
+// keep segments from overlapping where folded or overlapping cells leave internal shell faces.
 SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4), uint n,
-                                float t_in) {
+                                float t_in, float t_lo, float t_hi) {
     vec4 acc = vec4(0.0f);
     uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
-    int k = max(int(ceil(t_in / fp.dt)), 0);
+    int k = max(int(ceil(max(t_in, t_lo) / fp.dt)), 0);
     for (uint step = 0u; step < fp.max_steps; ++step) {
         uint type = sm_element_type(code);
         uint v[8];
@@ -289,7 +291,8 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
             if (determinant(m) != 0.0f) to_bary = inverse(m);
         }
         vec3 pc = sm_parametric_centre(type);
-        for (; float(k) * fp.dt < t_out; ++k) {
+        float t_end = min(t_out, t_hi);
+        for (; float(k) * fp.dt < t_end; ++k) {
             vec3 x = ray.o + (float(k) * fp.dt) * ray.d;
             float value;
             if (type == SM_TET) {
@@ -307,7 +310,7 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
         }
 
         uint next = sm_neighbor(c, type, sm_element_index(code) * SM_FACE_COUNT[type] + exit_face);
-        if (next == SM_NO_ELEMENT) break;
+        if (next == SM_NO_ELEMENT || t_out >= t_hi) break;
         n = sm_entry_face(type, exit_face, v, K);
         code = next;
         t_in = t_out;
@@ -364,11 +367,14 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
     uint stored = 0u;
     uint limit = fp.list_mode == SM_LISTS_STORE ? sm_count(fp, pixel) : fp.capacity;
     float t_from = 0.0f;
+    float t_floor = 0.0f;  // the previous segment's exit: no sample before it is taken again
     for (uint s = 0u; s < fp.max_segments; ++s) {
         float t_exit;
         uint cluster, prim;
         if (!sm_find_exit(scene, ray.o, d, t_from, t_exit, cluster, prim) || cluster >= fp.cluster_count) break;
         t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
+        float t_lo = t_floor;
+        t_floor = t_exit;
         ClusterGpu c = sm_cluster(fp, cluster);
         uint entry_prim;
         if (!sm_find_entry(scene, ray.o + t_exit * d, -d, c.min_segment, cluster, entry_prim) || entry_prim >= c.shell_count)
@@ -389,7 +395,7 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
         float t_entry;
         if (!sm_plane_t(ray.o, d, sm_point(c, tri.v[0]), sm_point(c, tri.v[1]), sm_point(c, tri.v[2]), t_entry)) continue;
         Fragment fr;
-        fr.rgba = sm_march_segment(fp, c, ray, tri.element, K, n, t_entry);
+        fr.rgba = sm_march_segment(fp, c, ray, tri.element, K, n, t_entry, t_lo, t_exit);
         fr.depth = t_entry;
         if (fr.rgba.w <= 0.0f) continue;
         if (fp.list_mode == SM_LISTS_STORE) {

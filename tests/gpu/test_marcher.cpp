@@ -155,3 +155,34 @@ TEST(Marcher, ShellFacingConventionOnOneTet) {
     EXPECT_NEAR(lists.fragments[lists.offsets[0]].depth, 3.0 - 0.6, 1e-5);
     EXPECT_GT(lists.fragments[lists.offsets[0]].rgba.w, 0.0f);
 }
+
+TEST(Marcher, RayThroughFoldedCellsIsNotCutShort) {
+    // On this ray motorBike's folded cells leave an entry and an exit face 3e-4 apart inside the
+    // fluid; taking that entry cut the segment short (alpha 0.12 instead of 0.77).
+    Loaded l = load(shared + "/motorBike_100.vtu", "p");
+    FrameSettings s;
+    s.width = s.height = 1;
+    s.view.eye = {26.8748f, 12.7603f, 40.458f};
+    s.view.look = {21.4555f, 10.2065f, 32.4512f};
+    s.view.fovy_deg = 0.001f;
+    s.dt = 0.046f;
+    s.unit_distance = 0.26f;
+    s.list_mode = SM_LISTS_STORE;
+    TransferFunction tf = default_transfer_function(l.field.range[0], l.field.range[1]);
+    tf.opacity = {{float(l.field.range[0]), 0.02f}, {float(l.field.range[1]), 0.02f}};
+    s.tf = tabulate(tf, SM_TF_SIZE);
+    glm::vec4 reference = composite(render_cpu(l.scene, s))[0];
+    glm::vec4 gpu = gpu_image(l.scene, s)[0];
+    oracle::Params p;
+    p.width = p.height = 1;
+    p.dt = s.dt;
+    p.unit_distance = s.unit_distance;
+    p.field = "p";
+    oracle::TransferFunction o;
+    for (const auto& x : tf.rgb) o.rgb.push_back({x.x, x.y, x.z, x.w});
+    for (const auto& x : tf.opacity) o.opacity.push_back({x.x, x.y});
+    std::vector<float> vtk = oracle::render(shared + "/motorBike_100.vtu", p, oracle_camera(s.view), o);
+    EXPECT_GT(vtk[3], 0.3f);
+    EXPECT_NEAR(reference.w, vtk[3], 4.0 / 255) << "reference against VTK";
+    EXPECT_NEAR(gpu.w, reference.w, 1.0 / 255) << "GPU against reference";
+}
