@@ -15,6 +15,7 @@
 #include <fstream>
 #include <signal.h>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <sys/wait.h>
 #include <thread>
@@ -150,5 +151,20 @@ inline ::testing::AssertionResult rejects(const RunResult& r, const std::string&
         return ::testing::AssertionFailure() << "stderr does not name '" << what << "'" << r.describe();
     return ::testing::AssertionSuccess();
 }
+
+// A folder of the test's own, removed with everything in it when the test ends.
+struct TempDir {
+    fs::path path;
+    TempDir() {
+        std::string tmpl = (fs::temp_directory_path() / "shellmarch_app_test_XXXXXX").string();
+        if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
+        path = tmpl;
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(path, ec);
+    }
+    std::string operator/(const std::string& name) const { return (path / name).string(); }
+};
 
 }  // namespace app_test

@@ -121,20 +121,6 @@ bool info_json(const std::vector<std::string>& args, json& j, RunResult* run_out
 // ---------------------------------------------------------------------------------------------
 // Test inputs
 
-struct TempDir {
-    fs::path path;
-    TempDir() {
-        std::string tmpl = (fs::temp_directory_path() / "shellmarch_info_cli_XXXXXX").string();
-        if (!mkdtemp(tmpl.data())) throw std::runtime_error("mkdtemp failed for " + tmpl);
-        path = tmpl;
-    }
-    ~TempDir() {
-        std::error_code ec;
-        fs::remove_all(path, ec);
-    }
-    std::string operator/(const std::string& name) const { return (path / name).string(); }
-};
-
 void write_vtu(vtkUnstructuredGrid* grid, const std::string& path) {
     auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
     writer->SetInputData(grid);
