@@ -17,7 +17,6 @@ Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> 
             s.hi = glm::max(s.hi, p);
         }
         s.topology.push_back(build_topology(c));
-        s.max_cluster_cells = std::max(s.max_cluster_cells, c.cell_count());
     }
     s.clusters = std::move(clusters);
     s.scalars = std::move(scalars);
@@ -80,7 +79,9 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     f.capacity = s.capacity;
     f.max_segments = s.max_segments;
     // A segment cannot visit more elements than its cluster has without going round in circles.
-    f.max_steps = uint(std::min<uint64_t>(scene.max_cluster_cells + 16, UINT32_MAX));
+    uint64_t most_cells = 0;
+    for (const Cluster& c : scene.clusters) most_cells = std::max(most_cells, c.cell_count());
+    f.max_steps = uint(std::min<uint64_t>(most_cells + 16, UINT32_MAX));
     f.cluster_count = uint(scene.clusters.size());
     return f;
 }

@@ -22,7 +22,6 @@ struct Scene {
     std::vector<ClusterTopology> topology;
     std::vector<std::vector<float>> scalars;  // per cluster, per point
     glm::vec3 lo{0.0f}, hi{0.0f};             // bounds of every point, world units
-    uint64_t max_cluster_cells = 0;
 };
 
 Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> scalars);

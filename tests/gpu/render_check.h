@@ -225,4 +225,40 @@ inline std::string write_tet_box(const std::string& dir) {
 
 }
 
+// A constant colour and opacity over [lo, hi].
+inline TransferFunction constant_tf(glm::vec3 colour, float opacity, float lo = 0.0f, float hi = 2.0f) {
+    TransferFunction tf;
+    tf.rgb = {{lo, colour.x, colour.y, colour.z}, {hi, colour.x, colour.y, colour.z}};
+    tf.opacity = {{lo, opacity}, {hi, opacity}};
+    return tf;
+}
+
+// Straight down through write_tet_box's 1-unit thickness with a constant transfer function
+// (colour (1, 0.5, 0.25), opacity 0.2 per 0.1 units) and no early termination. An odd size puts
+// the central ray exactly along the grid's vertical edges and through its vertices, and the
+// diagonal pixels' rays in the planes of shared faces.
+inline FrameSettings tet_box_view(uint size) {
+    FrameSettings s;
+    s.width = s.height = size;
+    s.view.eye = {1.0f, 1.0f, 5.0f};
+    s.view.look = {1.0f, 1.0f, 0.0f};
+    s.view.up = {0.0f, 1.0f, 0.0f};
+    s.view.fovy_deg = 10.0f;  // every ray crosses the top and the bottom of the box
+    s.dt = 0.001f;
+    s.unit_distance = 0.1f;
+    s.termination = 1.0f;
+    s.tf = tabulate(constant_tf({1.0f, 0.5f, 0.25f}, 0.2f), SM_TF_SIZE);
+    return s;
+}
+
+// 1 - exp(-sigma d) for pixel (x, y) of tet_box_view, and how far one sample can move it.
+inline double tet_box_alpha(const FrameSettings& s, uint x, uint y, double& one_sample) {
+    double sigma = -std::log(1.0 - 0.2) / 0.1;
+    double h = std::tan(glm::radians(double(s.view.fovy_deg)) / 2);  // the contract's primary ray
+    double sx = (2 * (x + 0.5) / s.width - 1) * h, sy = (1 - 2 * (y + 0.5) / s.height) * h;
+    double thickness = std::sqrt(1 + sx * sx + sy * sy);
+    one_sample = std::exp(-sigma * thickness) * (std::exp(sigma * s.dt) - 1.0);
+    return 1.0 - std::exp(-sigma * thickness);
+}
+
 }  // namespace render_check

@@ -87,35 +87,15 @@ TEST(Marcher, ConstantFieldInATetBoxGivesBeerLambert) {
     std::string dir = temp_dir();
     std::string path = write_tet_box(dir);
     Loaded l = load(path, "f");
-    FrameSettings s;
-    // An odd size puts the central ray exactly along the grid's vertical edges, through its
-    // vertices, and the diagonal pixels' rays in the planes of shared faces.
-    s.width = s.height = 15;
-    s.view.eye = {1.0f, 1.0f, 5.0f};
-    s.view.look = {1.0f, 1.0f, 0.0f};
-    s.view.up = {0.0f, 1.0f, 0.0f};
-    s.view.fovy_deg = 10.0f;  // every ray crosses the top and the bottom of the box
-    s.dt = 0.001f;
-    s.unit_distance = 0.1f;
-    s.termination = 1.0f;
+    FrameSettings s = tet_box_view(15);
     s.list_mode = SM_LISTS_FIXED_MERGE;
-    TransferFunction tf;
-    tf.rgb = {{0.0f, 1.0f, 0.5f, 0.25f}, {2.0f, 1.0f, 0.5f, 0.25f}};
-    tf.opacity = {{0.0f, 0.2f}, {2.0f, 0.2f}};
-    s.tf = tabulate(tf, SM_TF_SIZE);
     std::vector<glm::vec4> image = gpu_image(l.scene, s);
     std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s));
-    double sigma = -std::log(1.0 - 0.2) / 0.1;
     for (uint y = 0; y < s.height; ++y)
         for (uint x = 0; x < s.width; ++x) {
-            // The contract's primary ray, looking straight down -z.
-            double h = std::tan(glm::radians(double(s.view.fovy_deg)) / 2);
-            double sx = (2 * (x + 0.5) / s.width - 1) * h, sy = (1 - 2 * (y + 0.5) / s.height) * h;
-            double thickness = std::sqrt(1 + sx * sx + sy * sy);  // the box is 1 thick along z
-            double expected = 1.0 - std::exp(-sigma * thickness);
+            double one_sample;
+            double expected = tet_box_alpha(s, x, y, one_sample);
             const glm::vec4& p = image[y * s.width + x];
-            // Within one sample of the continuous answer.
-            double one_sample = std::exp(-sigma * thickness) * (std::exp(sigma * s.dt) - 1.0);
             EXPECT_NEAR(p.w, expected, one_sample + 1e-5) << "pixel " << x << ", " << y;
             EXPECT_NEAR(p.x, p.w, 1e-5) << "pixel " << x << ", " << y;
             EXPECT_NEAR(p.y, 0.5 * p.w, 1e-5) << "pixel " << x << ", " << y;
@@ -142,10 +122,7 @@ TEST(Marcher, ShellFacingConventionOnOneTet) {
     s.view.up = {0.0f, 1.0f, 0.0f};
     s.dt = 0.01f;
     s.list_mode = SM_LISTS_STORE;
-    TransferFunction tf;
-    tf.rgb = {{0.0f, 1.0f, 1.0f, 1.0f}, {2.0f, 1.0f, 1.0f, 1.0f}};
-    tf.opacity = {{0.0f, 0.5f}, {2.0f, 0.5f}};
-    s.tf = tabulate(tf, SM_TF_SIZE);
+    s.tf = tabulate(constant_tf({1.0f, 1.0f, 1.0f}, 0.5f), SM_TF_SIZE);
     VulkanContext& ctx = vulkan();
     GpuMarcher m = create_gpu_marcher(ctx, scene);
     FragmentLists lists = render_gpu(m, scene, s);

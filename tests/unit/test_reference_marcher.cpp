@@ -28,27 +28,13 @@ TEST(ReferenceMarcher, MixedMeshMatchesVtk) {
 TEST(ReferenceMarcher, TetBoxGivesBeerLambert) {
     std::string dir = temp_dir();
     Loaded l = load(write_tet_box(dir), "f");
-    FrameSettings s;
-    s.width = s.height = 7;  // the central ray runs along grid edges and through vertices
-    s.view.eye = {1.0f, 1.0f, 5.0f};
-    s.view.look = {1.0f, 1.0f, 0.0f};
-    s.view.up = {0.0f, 1.0f, 0.0f};
-    s.view.fovy_deg = 10.0f;
-    s.dt = 0.001f;
-    s.unit_distance = 0.1f;
-    s.termination = 1.0f;
-    TransferFunction tf;
-    tf.rgb = {{0.0f, 1.0f, 0.5f, 0.25f}, {2.0f, 1.0f, 0.5f, 0.25f}};
-    tf.opacity = {{0.0f, 0.2f}, {2.0f, 0.2f}};
-    s.tf = tabulate(tf, SM_TF_SIZE);
+    FrameSettings s = tet_box_view(7);
     std::vector<glm::vec4> image = composite(render_cpu(l.scene, s));
-    double sigma = -std::log(1.0 - 0.2) / 0.1, h = std::tan(glm::radians(5.0));
     for (uint y = 0; y < s.height; ++y)
         for (uint x = 0; x < s.width; ++x) {
-            double sx = (2 * (x + 0.5) / s.width - 1) * h, sy = (1 - 2 * (y + 0.5) / s.height) * h;
-            double thickness = std::sqrt(1 + sx * sx + sy * sy);
-            double one_sample = std::exp(-sigma * thickness) * (std::exp(sigma * s.dt) - 1.0);
-            EXPECT_NEAR(image[y * s.width + x].w, 1.0 - std::exp(-sigma * thickness), one_sample + 1e-5) << "pixel " << x << ", " << y;
+            double one_sample;
+            double expected = tet_box_alpha(s, x, y, one_sample);
+            EXPECT_NEAR(image[y * s.width + x].w, expected, one_sample + 1e-5) << "pixel " << x << ", " << y;
         }
     std::filesystem::remove_all(dir);
 }
