@@ -110,11 +110,13 @@ int run_render(const RenderOptions& o) {
 
     Progress progress(!o.quiet);
     auto t_start = std::chrono::steady_clock::now();
-    Dataset ds = load_dataset(o.path, o.load, progress);
-    if (ds.fields.empty()) throw InputError(o.path + ": has no point or cell field to render");
-    std::string field = o.field.empty() ? ds.fields.front().name : o.field;
+    LoadOptions load = o.load;
+    load.values_field = o.field;
+    load.values_timestep = o.timestep;
+    Dataset ds = load_dataset(o.path, load, progress);
+    const std::string field = ds.values_field;
     auto fit = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == field; });
-    std::vector<std::vector<float>> scalars = load_field(ds, field, size_t(o.timestep), progress);
+    std::vector<std::vector<float>> scalars = std::move(ds.values);
     progress.stage("connectivity and shells");
     Scene scene = make_scene(std::move(ds.clusters), std::move(scalars));
     progress.done();

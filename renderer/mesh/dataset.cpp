@@ -250,6 +250,26 @@ Shape shape_of(vtkUnstructuredGrid* grid) {
     return {grid->GetNumberOfPoints(), grid->GetNumberOfCells(), h};
 }
 
+const Field& find_field(const std::string& path, const std::vector<Field>& fields, const std::string& name) {
+    auto it = std::find_if(fields.begin(), fields.end(), [&](const Field& f) { return f.name == name; });
+    if (it != fields.end()) return *it;
+    std::string names;
+    for (const Field& f : fields) names += (names.empty() ? "" : ", ") + f.name;
+    throw InputError(path + ": no field '" + name + "' (fields: " + (names.empty() ? "none" : names) + ")");
+}
+
+// Per cluster point, from per piece point.
+std::vector<std::vector<float>> gather(const std::vector<Cluster>& clusters, const std::vector<std::vector<float>>& per_piece) {
+    std::vector<std::vector<float>> values;
+    for (const Cluster& c : clusters) {
+        const std::vector<float>& source = per_piece[c.piece];
+        std::vector<float> v(c.piece_points.size());
+        for (size_t k = 0; k < v.size(); ++k) v[k] = source[c.piece_points[k]];
+        values.push_back(std::move(v));
+    }
+    return values;
+}
+
 }  // namespace
 
 Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress) {
@@ -290,14 +310,14 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     if (ds.clusters.empty()) throw InputError(path + ": no volume cells (tetrahedra, pyramids, wedges or hexahedra)");
 
     ds.fields = list_fields(first);
-    if (!options.field.empty()) {
-        auto it = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == options.field; });
-        if (it == ds.fields.end()) {
-            std::string names;
-            for (const Field& f : ds.fields) names += (names.empty() ? "" : ", ") + f.name;
-            throw InputError(path + ": no field '" + options.field + "' (fields: " + (names.empty() ? "none" : names) + ")");
-        }
-        ds.fields = {*it};
+    if (!options.field.empty()) ds.fields = {find_field(path, ds.fields, options.field)};
+    if (options.values_timestep >= 0) {
+        if (ds.fields.empty()) throw InputError(path + ": has no point or cell field to render");
+        ds.values_field = options.values_field.empty() ? ds.fields.front().name : options.values_field;
+        find_field(path, ds.fields, ds.values_field);
+        if (size_t(options.values_timestep) >= ds.times.size())
+            throw InputError(path + ": no timestep " + std::to_string(options.values_timestep) + " (it has " +
+                             std::to_string(ds.times.size()) + ", numbered from 0)");
     }
 
     for (Field& f : ds.fields) {
@@ -322,48 +342,24 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
         }
         progress.stage("field ranges, timestep " + std::to_string(step + 1) + " of " + std::to_string(ds.times.size()));
         for (Field& f : ds.fields) {
+            // The scan reads every value anyway: keep the ones asked for instead of reading again.
+            bool keep = long(step) == options.values_timestep && f.name == ds.values_field;
+            std::vector<std::vector<float>> kept;
             for (const Piece& p : pieces) {
-                for (float v : piece_values(p, f)) {
+                std::vector<float> values = piece_values(p, f);
+                for (float v : values) {
                     if (std::isnan(v)) continue;
                     f.range[0] = std::min(f.range[0], double(v));
                     f.range[1] = std::max(f.range[1], double(v));
                 }
+                if (keep) kept.push_back(std::move(values));
             }
+            if (keep) ds.values = gather(ds.clusters, kept);
         }
         progress.update(double(step + 1) / double(ds.times.size()));
     }
     progress.done();
     return ds;
-}
-
-std::vector<std::vector<float>> load_field(const Dataset& ds, const std::string& field, size_t timestep, Progress& progress) {
-    auto it = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == field; });
-    if (it == ds.fields.end()) {
-        std::string names;
-        for (const Field& f : ds.fields) names += (names.empty() ? "" : ", ") + f.name;
-        throw InputError(ds.path + ": no field '" + field + "' (fields: " + (names.empty() ? "none" : names) + ")");
-    }
-    if (timestep >= ds.times.size())
-        throw InputError(ds.path + ": no timestep " + std::to_string(timestep) + " (it has " + std::to_string(ds.times.size()) +
-                         ", numbered from 0)");
-    std::vector<Piece> pieces = read_step(open_series(ds.path), timestep, progress);
-    if (pieces.size() != ds.piece_count)
-        throw InputError(ds.path + ": timestep " + std::to_string(timestep) + " has " + std::to_string(pieces.size()) +
-                         " pieces but timestep 0 has " + std::to_string(ds.piece_count));
-    std::vector<std::vector<float>> per_piece;
-    for (const Piece& p : pieces) per_piece.push_back(piece_values(p, *it));
-    std::vector<std::vector<float>> values;
-    for (const Cluster& c : ds.clusters) {
-        const std::vector<float>& source = per_piece[c.piece];
-        std::vector<float> v(c.piece_points.size());
-        for (size_t k = 0; k < v.size(); ++k) {
-            if (c.piece_points[k] >= source.size())
-                throw InputError(ds.path + ": timestep " + std::to_string(timestep) + " has fewer points than timestep 0");
-            v[k] = source[c.piece_points[k]];
-        }
-        values.push_back(std::move(v));
-    }
-    return values;
 }
 
 }  // namespace sm

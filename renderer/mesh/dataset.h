@@ -57,21 +57,20 @@ struct Dataset {
     std::vector<Cluster> clusters;
     uint piece_count = 0;               // native pieces or blocks in the input
     InputReport report;
+    std::string values_field;           // LoadOptions::values_*: the field kept, and its values
+    std::vector<std::vector<float>> values;  // per cluster, per cluster point
 };
 
 struct LoadOptions {
     std::string cluster_array;  // a cell array of partition ids: one cluster per value
     int partition = 0;          // > 1: split each piece into this many clusters with METIS
     std::string field;          // when set, the only field listed; an error if it is missing
+    long values_timestep = -1;  // >= 0: keep values_field at this timestep in Dataset::values
+    std::string values_field;   // default: the first field
 };
 
 // Reads the file's first timestep for topology, scans every timestep for field ranges and
 // checks that the topology stays the same. Throws InputError on bad input.
 Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress);
-
-// One field at one timestep: per cluster, a value per cluster point. Throws InputError for an
-// unknown field or timestep.
-std::vector<std::vector<float>> load_field(const Dataset& dataset, const std::string& field, size_t timestep,
-                                           Progress& progress);
 
 }  // namespace sm

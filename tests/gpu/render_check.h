@@ -39,12 +39,11 @@ struct Loaded {
 
 inline Loaded load(const std::string& path, const std::string& field, LoadOptions options = {}, size_t timestep = 0) {
     Progress quiet(false);
+    options.values_field = field;
+    options.values_timestep = long(timestep);
     Dataset ds = load_dataset(path, options, quiet);
-    auto f = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& x) { return x.name == field; });
-    if (f == ds.fields.end()) throw std::runtime_error(path + " has no field " + field);
-    Field chosen = *f;
-    auto scalars = load_field(ds, field, timestep, quiet);
-    return {make_scene(std::move(ds.clusters), std::move(scalars)), chosen};
+    Field chosen = *std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& x) { return x.name == field; });
+    return {make_scene(std::move(ds.clusters), std::move(ds.values)), chosen};
 }
 
 // A view of the bounds from a fixed direction, dt and unit distance in proportion to their size.
