@@ -67,7 +67,7 @@ target_link_libraries(shellmarch_renderer PUBLIC ${VTK_LIBRARIES} Vulkan::Vulkan
   PRIVATE ${METIS_LIBRARY} nlohmann_json::nlohmann_json)
 
 # The only library that moves data with MPI.
-add_library(shellmarch_mpi STATIC mpi/assignment.cpp mpi/compositor.cpp)
+add_library(shellmarch_mpi STATIC mpi/assignment.cpp mpi/compositor.cpp mpi/exchange.cpp)
 target_include_directories(shellmarch_mpi PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shellmarch_mpi PUBLIC shellmarch_renderer MPI::MPI_CXX)
 

@@ -5,7 +5,10 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 
+#include <glm/common.hpp>
+
 #include <algorithm>
+#include <iterator>
 #include <cstdint>
 #include <fstream>
 
@@ -19,6 +22,18 @@ void write_png(const std::string& path, const std::vector<glm::vec4>& rgba, unsi
     }
     if (!stbi_write_png(path.c_str(), int(width), int(height), 3, rgb.data(), int(width * 3)))
         throw InputError(path + ": cannot write the PNG");
+}
+
+void write_heatmap(const std::string& path, const std::vector<float>& values, unsigned width, unsigned height, float most) {
+    static const glm::vec3 ramp[] = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0}, {1, 1, 0}, {1, 1, 1}};
+    constexpr int last = int(std::size(ramp)) - 1;
+    std::vector<glm::vec4> rgba(values.size());
+    for (size_t p = 0; p < values.size(); ++p) {
+        float x = most > 0.0f ? std::clamp(values[p] / most, 0.0f, 1.0f) * float(last) : 0.0f;
+        int k = std::min(int(x), last - 1);
+        rgba[p] = glm::vec4(glm::mix(ramp[k], ramp[k + 1], x - float(k)), 1.0f);
+    }
+    write_png(path, rgba, width, height, glm::vec3(0.0f));
 }
 
 void write_raw(const std::string& path, const std::vector<glm::vec4>& rgba) {

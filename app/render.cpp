@@ -2,6 +2,8 @@
 
 #include "app/image_io.h"
 #include "app/memory_json.h"
+#include "mpi/assignment.h"
+#include "mpi/exchange.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/reference/cpu_marcher.h"
 #include "renderer/vk/gpu_marcher.h"
@@ -10,7 +12,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 
 namespace sm {
@@ -81,11 +85,26 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
     s.list_mode = policy == "drop" ? SM_LISTS_FIXED_DROP : SM_LISTS_FIXED_MERGE;
 }
 
-}  // namespace
+// What a rank reports of its part of a frame, gathered on rank 0 for --stats.
+struct RankStats {
+    uint64_t clusters = 0, cells = 0, fragments = 0;
+    double integrate_ms = 0.0, segment_search_ms = 0.0;
+    ExchangeStats exchange;
+    MemoryReport memory;
+};
 
-int run_render(const RenderOptions& o) {
-    // Every option is checked before the mesh is read: a typo should not cost a long load.
-    FrameSettings s;
+// The options as a frame needs them, every one checked before the mesh is read: a typo should
+// not cost a long load. Every rank checks them alike, so a mistake ends every rank the same way.
+struct CheckedOptions {
+    FrameSettings settings;
+    std::vector<float> tf_range;  // empty, or lo, hi
+    glm::vec3 background{0.0f};
+    std::optional<TransferFunction> tf;
+};
+
+CheckedOptions check_options(const RenderOptions& o) {
+    CheckedOptions c;
+    FrameSettings& s = c.settings;
     auto size = numbers("--size", o.size, 'x', 2);
     if (size[0] < 1 || size[1] < 1 || size[0] > 16384 || size[1] > 16384 || size[0] != std::floor(size[0]) ||
         size[1] != std::floor(size[1]))
@@ -97,92 +116,276 @@ int run_render(const RenderOptions& o) {
     if (o.unit_distance && !(std::isfinite(*o.unit_distance) && *o.unit_distance > 0))
         throw InputError("--unit-distance: must be a positive number of world units");
     parse_fragments(o.fragments, s);
-    std::vector<float> tf_range;
     if (!o.tf_range.empty()) {
-        tf_range = numbers("--tf-range", o.tf_range, ',', 2);
-        if (!(tf_range[1] > tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
+        c.tf_range = numbers("--tf-range", o.tf_range, ',', 2);
+        if (!(c.tf_range[1] > c.tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
     }
     auto bg = numbers("--background", o.background, ',', 3);
-    for (float c : bg)
-        if (c < 0.0f || c > 1.0f) throw InputError("--background: each of r,g,b must be between 0 and 1");
-    TransferFunction tf;
-    if (!o.tf.empty()) tf = read_transfer_function(o.tf);
+    for (float x : bg)
+        if (x < 0.0f || x > 1.0f) throw InputError("--background: each of r,g,b must be between 0 and 1");
+    c.background = {bg[0], bg[1], bg[2]};
+    if (o.compositor != "deep" && o.compositor != "single")
+        throw InputError("--compositor: expected deep or single, got '" + o.compositor + "'");
+    if (!o.tf.empty()) c.tf = read_transfer_function(o.tf);
+    return c;
+}
 
-    Progress progress(!o.quiet);
+double ms_since(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+std::string cluster_list(const std::vector<int>& owner, int rank, uint64_t& cells, const std::vector<uint64_t>& sizes) {
+    std::string list;
+    cells = 0;
+    for (size_t c = 0; c < owner.size(); ++c) {
+        if (owner[c] != rank) continue;
+        list += (list.empty() ? "" : ", ") + std::to_string(c);
+        cells += sizes[c];
+    }
+    return list.empty() ? "none" : list;
+}
+
+// What renders this rank's clusters: the GPU marcher, or the CPU reference. Built before the
+// frame so that frame timings leave out BVH builds and pipeline compilation.
+struct RankRenderer {
+    std::optional<VulkanContext> ctx;
+    GpuMarcher marcher;
+    std::string device = "CPU reference";
+};
+
+void create_renderer(RankRenderer& r, const Scene& scene, bool reference) {
+    if (reference) return;
+    r.ctx = create_context(validation_requested());
+    r.device = r.ctx->device_name;
+    r.marcher = create_gpu_marcher(*r.ctx, scene);
+}
+
+FragmentLists render_lists(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankStats& stats) {
+    if (!r.ctx) {
+        auto t0 = std::chrono::steady_clock::now();
+        FragmentLists lists = render_cpu(scene, s);
+        stats.integrate_ms = ms_since(t0);
+        return lists;
+    }
+    GpuFrameTimes times;
+    FragmentLists lists = render_gpu(r.marcher, scene, s, &times);
+    stats.integrate_ms = times.integrate_ms;
+    if (s.list_mode == SM_LISTS_STORE) stats.segment_search_ms = times.count_ms;
+    return lists;
+}
+
+void destroy_renderer(RankRenderer& r) {
+    if (!r.ctx) return;
+    destroy_gpu_marcher(r.marcher);
+    uint32_t errors = *r.ctx->validation_errors;
+    destroy_context(*r.ctx);
+    r.ctx.reset();
+    if (errors) throw VulkanError(std::to_string(errors) + " Vulkan validation errors (printed above)");
+}
+
+void write_heatmaps(const std::string& dir, const std::vector<std::vector<uint>>& counts, uint width, uint height) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": cannot create the heatmap folder");
+    std::vector<float> all(counts[0].size(), 0.0f);
+    for (const auto& c : counts)
+        for (size_t p = 0; p < c.size(); ++p) all[p] += float(c[p]);
+    float most = *std::max_element(all.begin(), all.end());
+    for (size_t r = 0; r < counts.size(); ++r) {
+        std::vector<float> v(counts[r].begin(), counts[r].end());
+        write_heatmap(dir + "/fragments_rank" + std::to_string(r) + ".png", v, width, height, most);
+    }
+    write_heatmap(dir + "/fragments_all.png", all, width, height, most);
+}
+
+}  // namespace
+
+int run_render(const RenderOptions& o, const MpiJob& job) {
+    CheckedOptions checked;
+    try {
+        checked = check_options(o);
+    } catch (const InputError& e) {
+        throw OptionError(e.what());
+    }
+    FrameSettings s = checked.settings;
+    const bool whole = job.size == 1;  // one rank renders everything: no survey, no exchange partners
+    const bool talk = !o.quiet && job.rank == 0;
+    Progress progress(talk);
     auto t_start = std::chrono::steady_clock::now();
     LoadOptions load = o.load;
     load.values_field = o.field;
     load.values_timestep = o.timestep;
-    Dataset ds = load_dataset(o.path, load, progress);
-    const std::string field = ds.values_field;
-    auto fit = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == field; });
-    std::vector<std::vector<float>> scalars = std::move(ds.values);
-    progress.stage("connectivity and shells");
-    Scene scene = make_scene(std::move(ds.clusters), std::move(scalars));
-    progress.done();
 
-    if (!o.camera) s.view = default_view(scene);
-    float diagonal = glm::length(scene.hi - scene.lo);
-    uint64_t cells = 0;
-    for (const Cluster& c : scene.clusters) cells += c.cell_count();
-    s.dt = o.dt ? float(*o.dt) : diagonal / 500.0f;
-    // ParaView's default unit distance: the size of an average cell.
-    s.unit_distance =
-        o.unit_distance ? float(*o.unit_distance) : diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));
-    if (o.tf.empty()) tf = default_transfer_function(fit->range[0], fit->range[1]);
-    if (!tf_range.empty()) tf = rescale(tf, tf_range[0], tf_range[1]);
-    s.tf = tabulate(tf, SM_TF_SIZE);
-
-    FragmentLists lists;
-    double integrate_ms = 0.0, count_ms = 0.0;
-    std::string device = "CPU reference";
-    MemoryReport memory;
-    for (size_t i = 0; i < scene.clusters.size(); ++i) memory += memory_report(scene.clusters[i], scene.topology[i]);
-    if (o.reference) {
-        auto t0 = std::chrono::steady_clock::now();
-        lists = render_cpu(scene, s);
-        integrate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    } else {
-        VulkanContext ctx = create_context(validation_requested());
-        device = ctx.device_name;
-        GpuMarcher marcher = create_gpu_marcher(ctx, scene);
-        GpuFrameTimes times;
-        lists = render_gpu(marcher, scene, s, &times);
-        integrate_ms = times.integrate_ms;
-        count_ms = times.count_ms;
-        destroy_gpu_marcher(marcher);
-        uint32_t errors = *ctx.validation_errors;
-        destroy_context(ctx);
-        if (errors) throw VulkanError(std::to_string(errors) + " Vulkan validation errors (printed above)");
+    // Rank 0 surveys the clusters and assigns them to the workers; each rank then loads its own.
+    ClusterSurvey survey;
+    std::vector<int> owner;
+    if (!whole) {
+        if (job.rank == 0) {
+            survey = survey_clusters(o.path, load, progress);
+            owner = assign_clusters(survey.cells, job.size - 1);
+            for (int& r : owner) ++r;  // rank 0 displays
+        }
+        broadcast(owner);
+        broadcast(survey.piece);
+        load.cluster_pieces = survey.piece;
+        load.keep.resize(owner.size());
+        for (size_t c = 0; c < owner.size(); ++c) load.keep[c] = owner[c] == job.rank;
     }
-    auto t0 = std::chrono::steady_clock::now();
-    std::vector<glm::vec4> image = composite(lists);
-    double composite_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    double total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+    bool has_clusters = whole || std::find(owner.begin(), owner.end(), job.rank) != owner.end();
 
-    if (!o.out.empty()) write_png(o.out, image, s.width, s.height, {bg[0], bg[1], bg[2]});
+    Scene scene;
+    std::string field = survey.values_field;
+    double range[2] = {INFINITY, -INFINITY};
+    if (has_clusters) {
+        Dataset ds = load_dataset(o.path, load, progress);
+        field = ds.values_field;
+        auto fit = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == field; });
+        range[0] = fit->range[0];
+        range[1] = fit->range[1];
+        progress.stage("connectivity and shells");
+        scene = make_scene(std::move(ds.clusters), std::move(ds.values));
+        progress.done();
+    }
+    reduce_range(range);
+
+    RankStats mine;
+    for (size_t i = 0; i < scene.clusters.size(); ++i) {
+        mine.memory += memory_report(scene.clusters[i], scene.topology[i]);
+        mine.cells += scene.clusters[i].cell_count();
+    }
+    mine.clusters = scene.clusters.size();
+    if (job.rank == 0) {
+        glm::vec3 lo = whole ? scene.lo : survey.lo, hi = whole ? scene.hi : survey.hi;
+        uint64_t cells = whole ? mine.cells : std::accumulate(survey.cells.begin(), survey.cells.end(), uint64_t(0));
+        if (talk && whole) {
+            std::fprintf(stderr, "shellmarch: rank 0 renders all %zu clusters (%llu cells)\n", scene.clusters.size(),
+                         (unsigned long long)cells);
+        } else if (talk) {
+            std::fprintf(stderr, "shellmarch: %zu clusters over %d ranks; rank 0 displays\n", owner.size(), job.size);
+            for (int r = 1; r < job.size; ++r) {
+                uint64_t n = 0;
+                std::string list = cluster_list(owner, r, n, survey.cells);
+                std::fprintf(stderr, "shellmarch: rank %d renders clusters %s (%llu cells)\n", r, list.c_str(), (unsigned long long)n);
+            }
+        }
+        if (!o.camera) s.view = default_view(lo, hi);
+        float diagonal = glm::length(hi - lo);
+        s.dt = o.dt ? float(*o.dt) : diagonal / 500.0f;
+        // ParaView's default unit distance: the size of an average cell.
+        s.unit_distance = o.unit_distance ? float(*o.unit_distance)
+                                          : diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));
+        TransferFunction tf = checked.tf ? *checked.tf : default_transfer_function(range[0], range[1]);
+        if (!checked.tf_range.empty()) tf = rescale(tf, checked.tf_range[0], checked.tf_range[1]);
+        s.tf = tabulate(tf);
+    }
+    int timestep = o.timestep;
+    broadcast_frame(s, field, timestep);
+
+    RankRenderer renderer;
+    if (has_clusters) create_renderer(renderer, scene, o.reference);
+    // Barriers only where the timings need them: the frame starts when every rank is ready, and
+    // the exchange is not timed waiting for the slowest renderer.
+    if (!o.stats.empty() && !whole) barrier();
+    auto t_frame = std::chrono::steady_clock::now();
+    FragmentLists lists;
+    if (has_clusters) {
+        lists = render_lists(renderer, scene, s, mine);
+    } else {
+        lists.width = s.width;
+        lists.height = s.height;
+        lists.counts.assign(size_t(s.width) * s.height, 0);
+        lists.offsets.assign(lists.counts.size(), 0);
+    }
+    mine.fragments = lists.total();
+    if (!o.stats.empty() && !whole) barrier();
+    Regions regions = make_regions(s.width, s.height, uint(job.size));
+    const bool single = o.compositor == "single";
+    std::vector<glm::vec4> image = deep_composite(job, single ? flatten(lists) : lists, regions, &mine.exchange);
+    double frame_ms = ms_since(t_frame);
+    destroy_renderer(renderer);
+    std::vector<glm::vec4> other;  // the other compositor's image, for --error-heatmap
+    if (!o.error_heatmap.empty()) other = deep_composite(job, single ? lists : flatten(lists), regions, nullptr);
+    std::vector<std::vector<uint>> counts;
+    if (!o.heatmap.empty()) counts = gather_counts(job, lists.counts);
+    std::vector<RankStats> ranks = gather(mine);
+    if (job.rank != 0) return 0;
+    double total_ms = ms_since(t_start);
+
+    if (!o.out.empty()) write_png(o.out, image, s.width, s.height, checked.background);
     if (!o.out_raw.empty()) write_raw(o.out_raw, image);
+    if (!o.heatmap.empty()) write_heatmaps(o.heatmap, counts, s.width, s.height);
+    nlohmann::json error_stats;
+    if (!o.error_heatmap.empty()) {
+        std::vector<float> error(image.size());
+        double sum = 0.0;
+        uint64_t visible = 0;
+        for (size_t p = 0; p < image.size(); ++p) {
+            error[p] = glm::length(image[p] - other[p]);
+            sum += error[p];
+            visible += error[p] > 1.0f / 255.0f;
+        }
+        float most = *std::max_element(error.begin(), error.end());
+        write_heatmap(o.error_heatmap, error, s.width, s.height, most);
+        error_stats = {{"max_l2", most}, {"mean_l2", sum / double(image.size())}, {"pixels_over_1_255", visible}};
+        if (!o.quiet)
+            std::fprintf(stderr, "shellmarch: deep vs single-fragment: max L2 %.4f, mean %.5f, %llu pixels differ by more than 1/255\n",
+                         most, sum / double(image.size()), (unsigned long long)visible);
+    }
+
+    RankStats most;  // the slowest rank in each phase
+    uint64_t fragments = 0, bytes = 0;
+    MemoryReport memory;
+    nlohmann::json per_rank = nlohmann::json::array();
+    for (size_t r = 0; r < ranks.size(); ++r) {
+        const RankStats& x = ranks[r];
+        most.integrate_ms = std::max(most.integrate_ms, x.integrate_ms);
+        most.segment_search_ms = std::max(most.segment_search_ms, x.segment_search_ms);
+        most.exchange.exchange_ms = std::max(most.exchange.exchange_ms, x.exchange.exchange_ms);
+        most.exchange.composite_ms = std::max(most.exchange.composite_ms, x.exchange.composite_ms);
+        most.exchange.gather_ms = std::max(most.exchange.gather_ms, x.exchange.gather_ms);
+        fragments += x.fragments;
+        bytes += x.exchange.bytes_sent;
+        memory += x.memory;
+        per_rank.push_back({{"rank", r},
+                            {"clusters", x.clusters},
+                            {"cells", x.cells},
+                            {"fragments", x.fragments},
+                            {"integrate_ms", x.integrate_ms},
+                            {"exchange_ms", x.exchange.exchange_ms},
+                            {"composite_ms", x.exchange.composite_ms},
+                            {"gather_ms", x.exchange.gather_ms},
+                            {"bytes_sent", x.exchange.bytes_sent}});
+    }
     if (!o.stats.empty()) {
-        nlohmann::json frame = {{"integrate_ms", integrate_ms},
-                                 {"composite_ms", composite_ms},
-                                 {"total_ms", total_ms},
-                                 {"fragments", lists.total()}};
+        nlohmann::json frame = {{"integrate_ms", most.integrate_ms},
+                                {"exchange_ms", most.exchange.exchange_ms},
+                                {"composite_ms", most.exchange.composite_ms},
+                                {"gather_ms", most.exchange.gather_ms},
+                                {"frame_ms", frame_ms},
+                                {"compositing_share", frame_ms > 0.0 ? std::max(0.0, 1.0 - most.integrate_ms / frame_ms) : 0.0},
+                                {"total_ms", total_ms},
+                                {"fragments", fragments},
+                                {"bytes_exchanged", bytes}};
         // Two-pass frames run the shell traversal alone first: the cost of the segment search.
-        if (s.list_mode == SM_LISTS_STORE && !o.reference) frame["segment_search_ms"] = count_ms;
+        if (s.list_mode == SM_LISTS_STORE && !o.reference) frame["segment_search_ms"] = most.segment_search_ms;
         nlohmann::json j = {{"frames", {frame}},
+                            {"ranks", per_rank},
+                            {"compositor", o.compositor},
                             {"memory", memory_json(memory)},
-                            {"device", device},
+                            {"device", whole ? renderer.device : o.reference ? "CPU reference" : "Vulkan on each worker"},
                             {"field", field},
                             {"size", {s.width, s.height}},
                             {"dt", s.dt},
                             {"unit_distance", s.unit_distance}};
+        if (!error_stats.is_null()) j["error_heatmap"] = error_stats;
         std::ofstream out(o.stats);
         out << j.dump(2) << "\n";
         if (!out) throw InputError(o.stats + ": cannot write the statistics");
     }
     if (!o.quiet)
-        std::fprintf(stderr, "shellmarch: %ux%u on %s: integrate %.1f ms, composite %.1f ms, %llu fragments\n", s.width, s.height,
-                     device.c_str(), integrate_ms, composite_ms, (unsigned long long)lists.total());
+        std::fprintf(stderr, "shellmarch: %ux%u, %d rank%s: integrate %.1f ms, exchange %.1f ms, composite %.1f ms, gather %.1f ms, %llu fragments\n",
+                     s.width, s.height, job.size, job.size == 1 ? "" : "s", most.integrate_ms, most.exchange.exchange_ms,
+                     most.exchange.composite_ms, most.exchange.gather_ms, (unsigned long long)fragments);
     return 0;
 }
 

@@ -1,4 +1,4 @@
-// `shellmarch render`: one headless frame.
+// `shellmarch render`: one headless frame, on one rank or, under mpirun, on N.
 #pragma once
 
 #include "renderer/mesh/dataset.h"
@@ -21,10 +21,20 @@ struct RenderOptions {
     std::string background = "0,0,0";
     std::string fragments = "fixed:8:merge";
     std::string out, out_raw, stats;
+    std::string compositor = "deep";  // or "single": one fragment per rank and pixel, as IceT
+    std::string error_heatmap;        // PNG of the per-pixel L2 difference between the two compositors
+    std::string heatmap;              // folder for per-rank and combined fragment-count images
     bool reference = false;         // the CPU reference marcher instead of the GPU
     bool quiet = false;
 };
 
-int run_render(const RenderOptions& options);
+// A mistake in the command line: every rank finds it alike, before any rank waits for another.
+struct OptionError : InputError {
+    using InputError::InputError;
+};
+
+class MpiJob;
+
+int run_render(const RenderOptions& options, const MpiJob& job);
 
 }  // namespace sm

@@ -77,27 +77,29 @@ std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank
     return image;
 }
 
+FragmentLists flatten(const FragmentLists& lists) {
+    std::vector<glm::vec4> colour = composite(lists);
+    FragmentLists flat;
+    flat.width = lists.width;
+    flat.height = lists.height;
+    flat.counts.assign(lists.counts.size(), 0);
+    flat.offsets.assign(lists.counts.size(), 0);
+    for (size_t p = 0; p < lists.counts.size(); ++p) {
+        flat.offsets[p] = uint(flat.fragments.size());
+        if (lists.counts[p] == 0) continue;
+        float nearest = INFINITY;
+        for (uint k = 0; k < lists.counts[p]; ++k) nearest = std::min(nearest, lists.fragments[lists.offsets[p] + k].depth);
+        flat.fragments.push_back(Fragment{colour[p], nearest});
+        flat.counts[p] = 1;
+    }
+    return flat;
+}
+
 std::vector<glm::vec4> single_fragment_composite(const std::vector<FragmentLists>& per_rank) {
     if (per_rank.empty()) return {};
-    size_t pixels = per_rank[0].counts.size();
-    std::vector<std::vector<glm::vec4>> flat;
-    for (const FragmentLists& l : per_rank) flat.push_back(composite(l));
-    std::vector<glm::vec4> image(pixels, glm::vec4(0.0f));
-    std::vector<std::pair<float, size_t>> order;
-    for (size_t p = 0; p < pixels; ++p) {
-        order.clear();
-        for (size_t r = 0; r < per_rank.size(); ++r) {
-            const FragmentLists& l = per_rank[r];
-            float nearest = INFINITY;
-            for (uint k = 0; k < l.counts[p]; ++k) nearest = std::min(nearest, l.fragments[l.offsets[p] + k].depth);
-            if (l.counts[p] > 0) order.emplace_back(nearest, r);
-        }
-        std::stable_sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-        glm::vec4 acc(0.0f);
-        for (const auto& [depth, r] : order) acc += (1.0f - acc.w) * flat[r][p];
-        image[p] = acc;
-    }
-    return image;
+    std::vector<FragmentLists> flat;
+    for (const FragmentLists& l : per_rank) flat.push_back(flatten(l));
+    return deep_composite(flat, make_regions(per_rank[0].width, per_rank[0].height, 1));
 }
 
 }  // namespace sm

@@ -1,6 +1,6 @@
 // The deep compositor of thesis 4.1 as pure functions over per-rank fragment lists: screen
 // regions, the send buffer each rank packs, and the compositing a region's owner does with what
-// it receives. The MPI exchange (not built yet) only moves these buffers; tests run the whole
+// it receives. The MPI exchange (exchange.h) only moves these buffers; tests run the whole
 // scheme with virtual ranks in one process.
 #pragma once
 
@@ -41,9 +41,13 @@ std::vector<glm::vec4> composite_region(const Regions& regions, uint rank, const
 // The whole scheme with every rank in this process: pack, exchange, composite, gather.
 std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank, const Regions& regions);
 
-// What a single-fragment compositor (IceT) does: each rank flattens its own fragments into one
-// RGBA with its nearest depth, and ranks are blended in the order of those depths. Wrong when
-// clusters interlock; kept to show by how much.
+// What a single-fragment compositor (IceT) keeps of a rank's lists: per pixel, one fragment, its
+// fragments composited in depth order at the depth of the nearest. Deep-compositing the flattened
+// lists of every rank blends ranks in the order of those depths: wrong when clusters interlock,
+// kept to show by how much.
+FragmentLists flatten(const FragmentLists& lists);
+
+// flatten() on every rank, then deep_composite().
 std::vector<glm::vec4> single_fragment_composite(const std::vector<FragmentLists>& per_rank);
 
 }  // namespace sm

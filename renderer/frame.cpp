@@ -40,10 +40,10 @@ ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology) 
     return g;
 }
 
-View default_view(const Scene& scene) {
+View default_view(glm::vec3 lo, glm::vec3 hi) {
     View v;
-    glm::vec3 centre = 0.5f * (scene.lo + scene.hi);
-    float radius = 0.5f * glm::length(scene.hi - scene.lo);
+    glm::vec3 centre = 0.5f * (lo + hi);
+    float radius = 0.5f * glm::length(hi - lo);
     v.look = centre;
     v.fovy_deg = 30.0f;
     float distance = radius / std::sin(glm::radians(v.fovy_deg) * 0.5f);

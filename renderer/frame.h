@@ -35,8 +35,8 @@ struct View {
     float fovy_deg = 30.0f;
 };
 
-// Looks at the centre of the bounds from far enough away that they fill most of the height.
-View default_view(const Scene& scene);
+// Looks at the centre of the bounds (world units) from far enough away that they fill most of the height.
+View default_view(glm::vec3 lo, glm::vec3 hi);
 
 struct FrameSettings {
     View view;

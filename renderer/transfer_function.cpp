@@ -101,12 +101,13 @@ glm::vec4 evaluate(const TransferFunction& tf, double x) {
     return {c, a};
 }
 
-TransferTable tabulate(const TransferFunction& tf, unsigned n) {
+TransferTable tabulate(const TransferFunction& tf) {
     TransferTable t;
     t.lo = std::min(tf.rgb.front().x, tf.opacity.front().x);
     t.hi = std::max(tf.rgb.back().x, tf.opacity.back().x);
     if (!(t.hi > t.lo)) t.hi = t.lo + 1.0f;
-    for (unsigned i = 0; i < n; ++i) t.entries.push_back(evaluate(tf, t.lo + (double(t.hi) - t.lo) * i / (n - 1)));
+    for (unsigned i = 0; i < SM_TF_SIZE; ++i)
+        t.entries[i] = evaluate(tf, t.lo + (double(t.hi) - t.lo) * i / (SM_TF_SIZE - 1));
     return t;
 }
 

@@ -2,9 +2,12 @@
 // in between and clamped outside, read from and written to ParaView's colour-map JSON.
 #pragma once
 
+#include "shaders/shared/frame.h"
+
 #include <glm/vec2.hpp>
 #include <glm/vec4.hpp>
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -29,11 +32,12 @@ TransferFunction rescale(const TransferFunction& tf, double lo, double hi);
 // r, g, b and a at scalar x.
 glm::vec4 evaluate(const TransferFunction& tf, double x);
 
-// The x range the table covers and n samples of evaluate() spread evenly over it, ends included.
+// The x range the table covers and SM_TF_SIZE samples of evaluate() spread evenly over it, ends
+// included: a fixed size, so that frame settings are plain data a rank can send.
 struct TransferTable {
     float lo = 0.0f, hi = 1.0f;
-    std::vector<glm::vec4> entries;
+    std::array<glm::vec4, SM_TF_SIZE> entries{};
 };
-TransferTable tabulate(const TransferFunction& tf, unsigned n);
+TransferTable tabulate(const TransferFunction& tf);
 
 }  // namespace sm

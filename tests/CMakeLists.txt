@@ -3,7 +3,7 @@ include(GoogleTest)
 
 set(SHELLMARCH_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "the shared real datasets")
 
-# Unit tests run in both builds; app tests drive the shellmarch binary.
+# Unit tests run in both builds; app and mpi tests drive the shellmarch binary.
 function(shellmarch_test name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE shellmarch_renderer shellmarch_mpi GTest::gtest_main nlohmann_json::nlohmann_json)
@@ -11,7 +11,7 @@ function(shellmarch_test name label)
     SHELLMARCH_SHARED_DATA="${SHELLMARCH_SHARED_DATA}"
     SHELLMARCH_DATA="${CMAKE_SOURCE_DIR}/data"
     SHELLMARCH_BINARY="$<TARGET_FILE:shellmarch>")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 900 DISCOVERY_TIMEOUT 60)
 endfunction()
 
 shellmarch_test(test_elements unit unit/test_elements.cpp)
@@ -44,7 +44,12 @@ target_link_libraries(test_reference_marcher PRIVATE shellmarch_vtk_oracle)
 # The marcher on lavapipe with validation on, against the CPU reference and the VTK oracle.
 shellmarch_test(test_marcher gpu gpu/test_marcher.cpp)
 target_link_libraries(test_marcher PRIVATE shellmarch_vtk_oracle)
-set_tests_properties(${test_marcher_TESTS} PROPERTIES TIMEOUT 600)
 
 shellmarch_test(test_render_cli app app/test_render_cli.cpp)
 add_dependencies(test_render_cli shellmarch)
+
+# mpirun at 1 to 4 ranks against the one-process image, the VTK oracle, and failing ranks.
+shellmarch_test(test_mpi_render mpi mpi/test_mpi_render.cpp)
+target_link_libraries(test_mpi_render PRIVATE shellmarch_vtk_oracle)
+target_compile_definitions(test_mpi_render PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(test_mpi_render shellmarch)

@@ -174,9 +174,11 @@ void add_arrays(vtkFieldData* data, FieldSource source, std::vector<Field>& fiel
 // The fields every piece has. A cell array whose name a point array has is offered as "NAME (cell)".
 std::vector<Field> list_fields(const std::vector<Piece>& pieces) {
     std::vector<Field> fields;
-    add_arrays(pieces[0].grid->GetPointData(), FieldSource::Point, fields);
+    auto read = std::find_if(pieces.begin(), pieces.end(), [](const Piece& p) { return p.grid != nullptr; });
+    if (read == pieces.end()) return fields;
+    add_arrays(read->grid->GetPointData(), FieldSource::Point, fields);
     std::vector<Field> cell_fields;
-    add_arrays(pieces[0].grid->GetCellData(), FieldSource::Cell, cell_fields);
+    add_arrays(read->grid->GetCellData(), FieldSource::Cell, cell_fields);
     for (Field& f : cell_fields) {
         bool taken = std::any_of(fields.begin(), fields.end(), [&](const Field& g) { return g.name == f.name; });
         if (taken) f.name += " (cell)";
@@ -186,6 +188,7 @@ std::vector<Field> list_fields(const std::vector<Piece>& pieces) {
     for (const Field& f : fields) {
         bool everywhere = true;
         for (const Piece& p : pieces) {
+            if (!p.grid) continue;
             vtkFieldData* data = f.source == FieldSource::Point ? static_cast<vtkFieldData*>(p.grid->GetPointData())
                                                                 : static_cast<vtkFieldData*>(p.grid->GetCellData());
             vtkDataArray* a = data->GetArray(f.array.c_str());
@@ -270,40 +273,111 @@ std::vector<std::vector<float>> gather(const std::vector<Cluster>& clusters, con
     return values;
 }
 
-}  // namespace
+// The clusters a piece is cut into: one, one per value of the cluster array, or METIS's parts.
+std::vector<Cluster> cut_piece(const Piece& piece, uint index, const LoadOptions& options, InputReport& report) {
+    Cluster whole = convert_piece(piece, index, report);
+    report.duplicate_points += count_duplicate_points(whole.points);
+    orient_cells(whole, report);
+    std::vector<uint> labels;
+    uint parts = 1;
+    if (!options.cluster_array.empty()) {
+        labels = labels_from_array(piece, options.cluster_array, parts);
+    } else if (options.partition > 1) {
+        parts = uint(options.partition);
+        labels = metis_labels(whole, parts);
+    } else {
+        labels.assign(whole.cell_count(), 0u);
+    }
+    if (whole.cell_count() == 0) Progress::warn(piece.name + " has no volume cells");
+    std::vector<Cluster> clusters = split_cluster(whole, labels, parts);
+    for (Cluster& c : clusters) canonicalize_cells(c);
+    return clusters;
+}
 
-Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress) {
+// The field and timestep LoadOptions::values_* ask for exist; returns the field's name.
+std::string check_values_request(const std::string& path, const std::vector<Field>& fields, size_t timesteps,
+                                 const LoadOptions& options) {
+    if (fields.empty()) throw InputError(path + ": has no point or cell field to render");
+    std::string name = options.values_field.empty() ? fields.front().name : options.values_field;
+    find_field(path, fields, name);
+    if (size_t(options.values_timestep) >= timesteps)
+        throw InputError(path + ": no timestep " + std::to_string(options.values_timestep) + " (it has " +
+                         std::to_string(timesteps) + ", numbered from 0)");
+    return name;
+}
+
+void check_cluster_options(const LoadOptions& options) {
     if (!options.cluster_array.empty() && options.partition > 1)
         throw InputError("--cluster-array and --partition both choose the clusters; give one of them");
+    if (options.keep.size() != options.cluster_pieces.size())
+        throw std::logic_error("LoadOptions: keep and cluster_pieces must come from the same survey");
+}
+
+}  // namespace
+
+ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& options, Progress& progress) {
+    check_cluster_options(options);
     Series series = open_series(path);
     std::vector<Piece> first = read_step(series, 0, progress);
+    std::vector<Field> fields = list_fields(first);
+    if (!options.field.empty()) fields = {find_field(path, fields, options.field)};
+    ClusterSurvey survey;
+    if (options.values_timestep >= 0) survey.values_field = check_values_request(path, fields, series.times.size(), options);
+    survey.lo = glm::vec3(INFINITY);
+    survey.hi = glm::vec3(-INFINITY);
+    InputReport report;
+    for (uint i = 0; i < first.size(); ++i) {
+        progress.stage("surveying " + first[i].name);
+        for (const Cluster& c : cut_piece(first[i], i, options, report)) {
+            survey.piece.push_back(i);
+            survey.cells.push_back(c.cell_count());
+            for (const glm::vec3& p : c.points) {
+                survey.lo = glm::min(survey.lo, p);
+                survey.hi = glm::max(survey.hi, p);
+            }
+        }
+        first[i].grid = nullptr;  // one piece's clusters at a time
+    }
+    progress.done();
+    if (survey.piece.empty()) throw InputError(path + ": no volume cells (tetrahedra, pyramids, wedges or hexahedra)");
+    return survey;
+}
+
+Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress) {
+    check_cluster_options(options);
+    Series series = open_series(path);
+    // With a survey's keep list, only the pieces that hold a kept cluster are read.
+    std::vector<bool> wanted;
+    if (!options.keep.empty()) {
+        for (size_t c = 0; c < options.keep.size(); ++c) {
+            uint piece = options.cluster_pieces[c];
+            if (wanted.size() <= piece) wanted.resize(piece + 1, false);
+            if (options.keep[c]) wanted[piece] = true;
+        }
+    }
+    std::vector<Piece> first = read_step(series, 0, progress, wanted);
 
     Dataset ds;
     ds.path = path;
     ds.times = series.times;
     ds.piece_count = uint(first.size());
-    std::vector<Shape> shapes;
+    std::vector<Shape> shapes(first.size());
+    size_t next_cluster = 0;  // the survey's number of this piece's first cluster
     for (uint i = 0; i < first.size(); ++i) {
-        progress.stage("preparing " + first[i].name);
-        shapes.push_back(shape_of(first[i].grid));
-        Cluster whole = convert_piece(first[i], i, ds.report);
-        ds.report.duplicate_points += count_duplicate_points(whole.points);
-        orient_cells(whole, ds.report);
-        std::vector<uint> labels;
-        uint parts = 1;
-        if (!options.cluster_array.empty()) {
-            labels = labels_from_array(first[i], options.cluster_array, parts);
-        } else if (options.partition > 1) {
-            parts = uint(options.partition);
-            labels = metis_labels(whole, parts);
-        } else {
-            labels.assign(whole.cell_count(), 0u);
+        size_t expected = size_t(std::count(options.cluster_pieces.begin(), options.cluster_pieces.end(), i));
+        if (!first[i].grid) {
+            next_cluster += expected;
+            continue;
         }
-        std::vector<Cluster> clusters = split_cluster(whole, labels, parts);
-        if (whole.cell_count() == 0) Progress::warn(first[i].name + " has no volume cells");
+        progress.stage("preparing " + first[i].name);
+        shapes[i] = shape_of(first[i].grid);
+        std::vector<Cluster> clusters = cut_piece(first[i], i, options, ds.report);
+        if (!options.keep.empty() && clusters.size() != expected)
+            throw std::runtime_error(first[i].name + ": cut into " + std::to_string(clusters.size()) +
+                                     " clusters, but the survey found " + std::to_string(expected));
         for (Cluster& c : clusters) {
-            canonicalize_cells(c);
-            ds.clusters.push_back(std::move(c));
+            if (options.keep.empty() || options.keep[next_cluster]) ds.clusters.push_back(std::move(c));
+            ++next_cluster;
         }
     }
     progress.done();
@@ -311,27 +385,21 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
 
     ds.fields = list_fields(first);
     if (!options.field.empty()) ds.fields = {find_field(path, ds.fields, options.field)};
-    if (options.values_timestep >= 0) {
-        if (ds.fields.empty()) throw InputError(path + ": has no point or cell field to render");
-        ds.values_field = options.values_field.empty() ? ds.fields.front().name : options.values_field;
-        find_field(path, ds.fields, ds.values_field);
-        if (size_t(options.values_timestep) >= ds.times.size())
-            throw InputError(path + ": no timestep " + std::to_string(options.values_timestep) + " (it has " +
-                             std::to_string(ds.times.size()) + ", numbered from 0)");
-    }
+    if (options.values_timestep >= 0) ds.values_field = check_values_request(path, ds.fields, ds.times.size(), options);
 
     for (Field& f : ds.fields) {
         f.range[0] = std::numeric_limits<double>::infinity();
         f.range[1] = -std::numeric_limits<double>::infinity();
     }
     for (size_t step = 0; step < ds.times.size(); ++step) {
-        std::vector<Piece> pieces = step == 0 ? first : read_step(series, step, progress);
+        std::vector<Piece> pieces = step == 0 ? first : read_step(series, step, progress, wanted);
         if (step > 0) {
             if (pieces.size() != first.size())
                 throw InputError(path + ": timestep " + std::to_string(step) + " has " + std::to_string(pieces.size()) +
                                  " pieces but timestep 0 has " + std::to_string(first.size()) +
                                  "; every timestep must have the same topology");
             for (size_t i = 0; i < pieces.size(); ++i) {
+                if (!pieces[i].grid) continue;
                 Shape s = shape_of(pieces[i].grid);
                 if (!(s == shapes[i]))
                     throw InputError(path + ": timestep " + std::to_string(step) + " (" + pieces[i].name + ": " +
@@ -346,6 +414,10 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
             bool keep = long(step) == options.values_timestep && f.name == ds.values_field;
             std::vector<std::vector<float>> kept;
             for (const Piece& p : pieces) {
+                if (!p.grid) {
+                    if (keep) kept.emplace_back();
+                    continue;
+                }
                 std::vector<float> values = piece_values(p, f);
                 for (float v : values) {
                     if (std::isnan(v)) continue;

@@ -67,10 +67,27 @@ struct LoadOptions {
     std::string field;          // when set, the only field listed; an error if it is missing
     long values_timestep = -1;  // >= 0: keep values_field at this timestep in Dataset::values
     std::string values_field;   // default: the first field
+    // A part of the dataset, as a rank loads it: keep flags clusters in the survey's numbering
+    // and cluster_pieces is the survey's ClusterSurvey::piece. Both empty: every cluster.
+    std::vector<bool> keep;
+    std::vector<uint> cluster_pieces;
 };
 
 // Reads the file's first timestep for topology, scans every timestep for field ranges and
-// checks that the topology stays the same. Throws InputError on bad input.
+// checks that the topology stays the same. With LoadOptions::keep, reads only the pieces that
+// hold the kept clusters, and the field ranges are theirs alone. Throws InputError on bad input.
 Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress);
+
+// What assigning clusters to ranks needs before any rank loads them, in load_dataset's cluster order.
+struct ClusterSurvey {
+    std::vector<uint> piece;       // per cluster: the input piece it is cut from
+    std::vector<uint64_t> cells;   // per cluster
+    glm::vec3 lo{0.0f}, hi{0.0f};  // bounds of every cluster's points, world units
+    std::string values_field;      // LoadOptions::values_*: the field that will be kept
+};
+
+// Reads timestep 0 and cuts it into clusters as load_dataset does, one piece at a time, keeping
+// only their sizes and bounds; checks the field and timestep that LoadOptions asks for.
+ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& options, Progress& progress);
 
 }  // namespace sm

@@ -150,7 +150,11 @@ void add_leaves(vtkMultiBlockDataSet* tree, const std::string& file, std::vector
     }
 }
 
-std::vector<Piece> read_file(const std::string& path, Format format, size_t exodus_step, Progress& progress) {
+// wanted: by piece index from first_piece on; empty: every piece. Unwanted .pvtu pieces are not
+// read at all; in other formats they are dropped as soon as their file is read.
+std::vector<Piece> read_file(const std::string& path, Format format, size_t exodus_step, Progress& progress,
+                             const std::vector<bool>& wanted, size_t first_piece) {
+    auto is_wanted = [&](size_t i) { return wanted.empty() || (first_piece + i < wanted.size() && wanted[first_piece + i]); };
     check_file(path);
     std::string file = fs::path(path).filename().string();
     progress.stage("reading " + file);
@@ -188,10 +192,15 @@ std::vector<Piece> read_file(const std::string& path, Format format, size_t exod
             int n = reader->GetNumberOfPieces();
             if (n <= 0) throw InputError(path + ": the file lists no pieces");
             for (int i = 0; i < n; ++i) {
+                std::string name = file + " piece " + std::to_string(i);
+                if (!is_wanted(size_t(i))) {
+                    pieces.push_back({name, nullptr});
+                    continue;
+                }
                 begin_read();
                 reader->UpdatePiece(i, n, 0);
                 end_read(path + " piece " + std::to_string(i));
-                pieces.push_back({file + " piece " + std::to_string(i), keep(reader->GetOutput())});
+                pieces.push_back({name, keep(reader->GetOutput())});
             }
             break;
         }
@@ -231,6 +240,8 @@ std::vector<Piece> read_file(const std::string& path, Format format, size_t exod
     }
     progress.done();
     if (pieces.empty()) throw InputError(path + ": holds no unstructured grid");
+    for (size_t i = 0; i < pieces.size(); ++i)
+        if (!is_wanted(i)) pieces[i].grid = nullptr;
     return pieces;
 }
 
@@ -296,11 +307,11 @@ Series open_series(const std::string& path) {
     return {path, format, {0.0}, {}};
 }
 
-std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress) {
-    if (series.format != Format::Pvd) return read_file(series.path, series.format, step, progress);
+std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted) {
+    if (series.format != Format::Pvd) return read_file(series.path, series.format, step, progress, wanted, 0);
     std::vector<Piece> pieces;
     for (const std::string& file : series.files[step]) {
-        std::vector<Piece> more = read_file(file, format_of(file), 0, progress);
+        std::vector<Piece> more = read_file(file, format_of(file), 0, progress, wanted, pieces.size());
         pieces.insert(pieces.end(), more.begin(), more.end());
     }
     return pieces;

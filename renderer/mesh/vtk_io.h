@@ -25,10 +25,11 @@ Series open_series(const std::string& path);
 
 struct Piece {
     std::string name;  // file, piece or block, for messages
-    vtkSmartPointer<vtkUnstructuredGrid> grid;
+    vtkSmartPointer<vtkUnstructuredGrid> grid;  // null for a piece that was not wanted
 };
 
-// Every piece of one timestep. Throws InputError with VTK's message when a reader fails.
-std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress);
+// Every piece of one timestep, or, with wanted (one flag per piece), only those it flags: the
+// others keep their place with a null grid. Throws InputError with VTK's message when a reader fails.
+std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted = {});
 
 }  // namespace sm

@@ -77,7 +77,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     const VulkanContext& ctx = *m.ctx;
     const size_t pixels = size_t(settings.width) * settings.height;
     FrameParams fp = frame_params(scene, settings);
-    Buffer tf = upload(ctx, settings.tf.entries);
+    Buffer tf = create_buffer(ctx, sizeof settings.tf.entries, storage, settings.tf.entries.data());
     Buffer counts = create_buffer(ctx, pixels * sizeof(uint), storage);
     Buffer offsets = create_buffer(ctx, pixels * sizeof(uint), storage);
     Buffer fragments;

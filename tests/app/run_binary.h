@@ -69,12 +69,10 @@ inline std::string temp_file(const char* tag) {
     return tmpl;
 }
 
-// Runs `shellmarch ARGS...` with the Vulkan validation layer on, stdin from /dev/null, stdout
-// and stderr captured separately, killed after timeout_s seconds.
-inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120) {
+// Runs argv_s with the Vulkan validation layer on, stdin from /dev/null, stdout and stderr
+// captured separately; it and everything it started are killed after timeout_s seconds.
+inline RunResult run_argv(std::vector<std::string> argv_s, int timeout_s) {
     RunResult r;
-    std::vector<std::string> argv_s{SHELLMARCH_BINARY};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
     for (const std::string& a : argv_s) r.command += (r.command.empty() ? "" : " ") + quote(a);
 
     std::string out_path = temp_file("out"), err_path = temp_file("err");
@@ -89,6 +87,7 @@ inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120) 
         return r;
     }
     if (pid == 0) {
+        setpgid(0, 0);  // its own process group, so that a timeout also ends what it started
         int in = open("/dev/null", O_RDONLY);
         int out = open(out_path.c_str(), O_WRONLY | O_TRUNC);
         int err = open(err_path.c_str(), O_WRONLY | O_TRUNC);
@@ -97,6 +96,8 @@ inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120) 
         dup2(out, STDOUT_FILENO);
         dup2(err, STDERR_FILENO);
         setenv("SHELLMARCH_VALIDATION", "1", 1);
+        setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);  // the test machines run as root
+        setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
         execv(argv[0], argv.data());
         std::fprintf(stderr, "exec %s: %s\n", argv[0], std::strerror(errno));
         _exit(127);
@@ -108,7 +109,7 @@ inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120) 
         if (w == pid) break;
         if (w < 0 && errno != EINTR) break;
         if (std::chrono::steady_clock::now() > deadline) {
-            kill(pid, SIGKILL);
+            kill(-pid, SIGKILL);
             waitpid(pid, &status, 0);
             r.timed_out = true;
             break;
@@ -130,6 +131,24 @@ inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120) 
     fs::remove(err_path);
     return r;
 }
+
+// `shellmarch ARGS...`.
+inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120) {
+    std::vector<std::string> argv{SHELLMARCH_BINARY};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return run_argv(argv, timeout_s);
+}
+
+#ifdef SHELLMARCH_MPIEXEC
+// `mpirun -np RANKS shellmarch ARGS...`, more ranks than cores allowed, idle ranks yielding
+// their core to the ranks that render.
+inline RunResult run_mpi(int ranks, const std::vector<std::string>& args, int timeout_s = 180) {
+    std::vector<std::string> argv{SHELLMARCH_MPIEXEC, "--oversubscribe", "--mca", "mpi_yield_when_idle", "1",
+                                  "-np", std::to_string(ranks), SHELLMARCH_BINARY};
+    argv.insert(argv.end(), args.begin(), args.end());
+    return run_argv(argv, timeout_s);
+}
+#endif
 
 inline ::testing::AssertionResult exits_with(const RunResult& r, int code) {
     if (r.exited && r.code == code) return ::testing::AssertionSuccess();

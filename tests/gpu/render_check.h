@@ -59,7 +59,7 @@ inline FrameSettings settings_for(const Scene& scene, const Field& field, uint s
     s.dt = diagonal / 400.0f;
     s.unit_distance = diagonal / 40.0f;
     s.list_mode = SM_LISTS_STORE;
-    s.tf = tabulate(default_transfer_function(field.range[0], field.range[1]), SM_TF_SIZE);
+    s.tf = tabulate(default_transfer_function(field.range[0], field.range[1]));
     return s;
 }
 
@@ -246,7 +246,7 @@ inline FrameSettings tet_box_view(uint size) {
     s.dt = 0.001f;
     s.unit_distance = 0.1f;
     s.termination = 1.0f;
-    s.tf = tabulate(constant_tf({1.0f, 0.5f, 0.25f}, 0.2f), SM_TF_SIZE);
+    s.tf = tabulate(constant_tf({1.0f, 0.5f, 0.25f}, 0.2f));
     return s;
 }
 

@@ -122,7 +122,7 @@ TEST(Marcher, ShellFacingConventionOnOneTet) {
     s.view.up = {0.0f, 1.0f, 0.0f};
     s.dt = 0.01f;
     s.list_mode = SM_LISTS_STORE;
-    s.tf = tabulate(constant_tf({1.0f, 1.0f, 1.0f}, 0.5f), SM_TF_SIZE);
+    s.tf = tabulate(constant_tf({1.0f, 1.0f, 1.0f}, 0.5f));
     VulkanContext& ctx = vulkan();
     GpuMarcher m = create_gpu_marcher(ctx, scene);
     FragmentLists lists = render_gpu(m, scene, s);
@@ -147,7 +147,7 @@ TEST(Marcher, RayThroughFoldedCellsIsNotCutShort) {
     s.list_mode = SM_LISTS_STORE;
     TransferFunction tf = default_transfer_function(l.field.range[0], l.field.range[1]);
     tf.opacity = {{float(l.field.range[0]), 0.02f}, {float(l.field.range[1]), 0.02f}};
-    s.tf = tabulate(tf, SM_TF_SIZE);
+    s.tf = tabulate(tf);
     glm::vec4 reference = composite(render_cpu(l.scene, s))[0];
     glm::vec4 gpu = gpu_image(l.scene, s)[0];
     oracle::Params p;
