@@ -12,7 +12,8 @@ if(SHELLMARCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
-add_compile_options(-Wall -Wextra)
+# Vulkan structs are written Type t{VK_STRUCTURE_TYPE_...} and zero the rest on purpose.
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
 find_package(VTK 9.1 REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonExecutionModel FiltersCore IOCore IOLegacy IOXML IOXMLParser IOExodus)
@@ -41,6 +42,9 @@ function(shellmarch_shader name)
   set_property(GLOBAL APPEND PROPERTY SHELLMARCH_SHADERS ${out})
 endfunction()
 shellmarch_shader(march)
+shellmarch_shader(scan)
+shellmarch_shader(compact)
+shellmarch_shader(composite)
 get_property(shader_headers GLOBAL PROPERTY SHELLMARCH_SHADERS)
 
 # Everything one rank does to turn its clusters into fragments: no MPI, no window.
@@ -54,6 +58,7 @@ add_library(shellmarch_renderer STATIC
   renderer/vk/compute.cpp
   renderer/vk/context.cpp
   renderer/vk/gpu_marcher.cpp
+  renderer/vk/lists.cpp
   renderer/mesh/cells.cpp
   renderer/mesh/dataset.cpp
   renderer/mesh/netcdf_size.cpp

@@ -89,6 +89,7 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
 struct RankStats {
     uint64_t clusters = 0, cells = 0, fragments = 0;
     double integrate_ms = 0.0, segment_search_ms = 0.0;
+    double compact_ms = 0.0;  // prefix sum and compaction on the device (step 1)
     ExchangeStats exchange;
     MemoryReport memory;
 };
@@ -171,6 +172,7 @@ FragmentLists render_lists(RankRenderer& r, const Scene& scene, const FrameSetti
     FragmentLists lists = render_gpu(r.marcher, scene, s, &times);
     stats.integrate_ms = times.integrate_ms;
     if (s.list_mode == SM_LISTS_STORE) stats.segment_search_ms = times.count_ms;
+    stats.compact_ms = times.compact_ms;
     return lists;
 }
 
@@ -300,11 +302,18 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
     if (!o.stats.empty() && !whole) barrier();
     Regions regions = make_regions(s.width, s.height, uint(job.size));
     const bool single = o.compositor == "single";
-    std::vector<glm::vec4> image = deep_composite(job, single ? flatten(lists) : lists, regions, &mine.exchange);
+    // A rank with a device composites its region there; one without (--reference, or no clusters
+    // of its own) on the CPU.
+    RegionCompositor compositor = composite_region;
+    if (renderer.ctx)
+        compositor = [&](uint senders, uint64_t pixels, const std::vector<uint>& counts, const std::vector<Fragment>& fragments) {
+            return composite_on_device(*renderer.ctx, renderer.marcher.lists, senders, pixels, counts, fragments);
+        };
+    std::vector<glm::vec4> image = deep_composite(job, single ? flatten(lists) : lists, regions, compositor, &mine.exchange);
     double frame_ms = ms_since(t_frame);
-    destroy_renderer(renderer);
     std::vector<glm::vec4> other;  // the other compositor's image, for --error-heatmap
-    if (!o.error_heatmap.empty()) other = deep_composite(job, single ? lists : flatten(lists), regions, nullptr);
+    if (!o.error_heatmap.empty()) other = deep_composite(job, single ? lists : flatten(lists), regions, compositor, nullptr);
+    destroy_renderer(renderer);
     std::vector<std::vector<uint>> counts;
     if (!o.heatmap.empty()) counts = gather_counts(job, lists.counts);
     std::vector<RankStats> ranks = gather(mine);
@@ -340,6 +349,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
         const RankStats& x = ranks[r];
         most.integrate_ms = std::max(most.integrate_ms, x.integrate_ms);
         most.segment_search_ms = std::max(most.segment_search_ms, x.segment_search_ms);
+        most.compact_ms = std::max(most.compact_ms, x.compact_ms);
         most.exchange.exchange_ms = std::max(most.exchange.exchange_ms, x.exchange.exchange_ms);
         most.exchange.composite_ms = std::max(most.exchange.composite_ms, x.exchange.composite_ms);
         most.exchange.gather_ms = std::max(most.exchange.gather_ms, x.exchange.gather_ms);
@@ -351,6 +361,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
                             {"cells", x.cells},
                             {"fragments", x.fragments},
                             {"integrate_ms", x.integrate_ms},
+                            {"compact_ms", x.compact_ms},
                             {"exchange_ms", x.exchange.exchange_ms},
                             {"composite_ms", x.exchange.composite_ms},
                             {"gather_ms", x.exchange.gather_ms},
@@ -358,6 +369,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
     }
     if (!o.stats.empty()) {
         nlohmann::json frame = {{"integrate_ms", most.integrate_ms},
+                                {"compact_ms", most.compact_ms},
                                 {"exchange_ms", most.exchange.exchange_ms},
                                 {"composite_ms", most.exchange.composite_ms},
                                 {"gather_ms", most.exchange.gather_ms},

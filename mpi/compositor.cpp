@@ -36,18 +36,20 @@ SendBuffer pack(const FragmentLists& lists, const Regions& regions) {
     return b;
 }
 
-std::vector<glm::vec4> composite_region(const Regions& regions, uint rank, const std::vector<std::vector<uint>>& counts,
-                                        const std::vector<std::vector<Fragment>>& fragments) {
-    uint64_t pixels = regions.pixel_count(rank);
+std::vector<glm::vec4> composite_region(uint senders, uint64_t pixels, const std::vector<uint>& counts,
+                                        const std::vector<Fragment>& fragments) {
+    if (counts.size() != uint64_t(senders) * pixels) throw std::invalid_argument("composite_region: counts are not senders x pixels");
+    std::vector<uint64_t> start(senders, 0);  // where each sender's fragments begin
+    for (uint r = 1; r < senders; ++r)
+        start[r] = start[r - 1] + std::accumulate(counts.begin() + (r - 1) * pixels, counts.begin() + r * pixels, uint64_t(0));
     std::vector<glm::vec4> image(pixels, glm::vec4(0.0f));
-    std::vector<size_t> next(counts.size(), 0);  // where each sender's next pixel's list starts
     std::vector<Fragment> list;
     for (uint64_t j = 0; j < pixels; ++j) {
         list.clear();
-        for (size_t r = 0; r < counts.size(); ++r) {
-            uint n = counts[r][j];
-            list.insert(list.end(), fragments[r].begin() + next[r], fragments[r].begin() + next[r] + n);
-            next[r] += n;
+        for (uint r = 0; r < senders; ++r) {
+            uint n = counts[r * pixels + j];
+            list.insert(list.end(), fragments.begin() + start[r], fragments.begin() + start[r] + n);
+            start[r] += n;
         }
         std::stable_sort(list.begin(), list.end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
         glm::vec4 acc(0.0f);
@@ -63,15 +65,15 @@ std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank
     std::vector<glm::vec4> image(size_t(regions.width) * regions.height, glm::vec4(0.0f));
     for (uint d = 0; d < regions.ranks(); ++d) {
         // What every rank sends region d: its counts for d's pixels and the fragments behind them.
-        std::vector<std::vector<uint>> counts;
-        std::vector<std::vector<Fragment>> fragments;
+        std::vector<uint> counts;
+        std::vector<Fragment> fragments;
         uint64_t first = regions.first_pixel(d), n = regions.pixel_count(d);
         for (const SendBuffer& b : sent) {
             uint64_t before = std::accumulate(b.counts.begin(), b.counts.begin() + first, uint64_t(0));
-            counts.emplace_back(b.counts.begin() + first, b.counts.begin() + first + n);
-            fragments.emplace_back(b.fragments.begin() + before, b.fragments.begin() + before + b.per_destination[d]);
+            counts.insert(counts.end(), b.counts.begin() + first, b.counts.begin() + first + n);
+            fragments.insert(fragments.end(), b.fragments.begin() + before, b.fragments.begin() + before + b.per_destination[d]);
         }
-        std::vector<glm::vec4> region = composite_region(regions, d, counts, fragments);
+        std::vector<glm::vec4> region = composite_region(uint(sent.size()), n, counts, fragments);
         std::copy(region.begin(), region.end(), image.begin() + first);
     }
     return image;

@@ -6,6 +6,8 @@
 
 #include "renderer/frame.h"
 
+#include <functional>
+
 namespace sm {
 
 // Rows [first_row[r], first_row[r + 1]) of the image belong to region r. With one rank it owns
@@ -31,12 +33,15 @@ struct SendBuffer {
 
 SendBuffer pack(const FragmentLists& lists, const Regions& regions);
 
-// Steps 2-4 on the owner of region `rank`: counts[r] and fragments[r] are what rank r sent it
-// (counts for the region's pixels only). Returns the region's premultiplied RGBA, each pixel's
-// fragments from all ranks composited front to back in depth order; equal depths go by rank,
-// then by their order in that rank's list.
-std::vector<glm::vec4> composite_region(const Regions& regions, uint rank, const std::vector<std::vector<uint>>& counts,
-                                        const std::vector<std::vector<Fragment>>& fragments);
+// Step 4 on the owner of a region of `pixels` pixels, with what it received as it arrives:
+// counts[r * pixels + j] fragments from rank r for the region's pixel j, stored rank by rank and
+// within a rank pixel by pixel. Returns the region's premultiplied RGBA, each pixel's fragments
+// from all ranks composited front to back in depth order; equal depths go by rank, then by their
+// order in that rank's list. composite_on_device (renderer/vk/lists.h) is its device twin.
+std::vector<glm::vec4> composite_region(uint senders, uint64_t pixels, const std::vector<uint>& counts,
+                                        const std::vector<Fragment>& fragments);
+using RegionCompositor = std::function<std::vector<glm::vec4>(uint senders, uint64_t pixels, const std::vector<uint>& counts,
+                                                              const std::vector<Fragment>& fragments)>;
 
 // The whole scheme with every rank in this process: pack, exchange, composite, gather.
 std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank, const Regions& regions);

@@ -97,7 +97,7 @@ std::vector<std::vector<uint>> gather_counts(const MpiJob& job, const std::vecto
 }
 
 std::vector<glm::vec4> deep_composite(const MpiJob& job, const FragmentLists& mine, const Regions& regions,
-                                      ExchangeStats* stats) {
+                                      const RegionCompositor& composite, ExchangeStats* stats) {
     static_assert(sizeof(Fragment) == 5 * sizeof(float) && sizeof(glm::vec4) == 4 * sizeof(float));
     if (regions.ranks() != uint(job.size)) throw std::logic_error("deep_composite: the regions are not the job's");
     const uint me = uint(job.rank), ranks = uint(job.size);
@@ -127,12 +127,10 @@ std::vector<glm::vec4> deep_composite(const MpiJob& job, const FragmentLists& mi
         if (d != me) s.bytes_sent += regions.pixel_count(d) * sizeof(uint);
 
     // Step 3: the received counts say how many fragments come from each rank.
-    std::vector<std::vector<uint>> counts(ranks);
     uint64_t at = 0, received = 0;
     for (uint r = 0; r < ranks; ++r) {
-        counts[r].assign(received_counts.begin() + ptrdiff_t(r) * mine_pixels,
-                         received_counts.begin() + ptrdiff_t(r + 1) * mine_pixels);
-        uint64_t n = std::accumulate(counts[r].begin(), counts[r].end(), uint64_t(0));
+        uint64_t n = std::accumulate(received_counts.begin() + ptrdiff_t(r) * mine_pixels,
+                                     received_counts.begin() + ptrdiff_t(r + 1) * mine_pixels, uint64_t(0));
         recv_n[r] = checked_int(n, "fragments");
         recv_at[r] = checked_int(received, "fragments");
         received += n;
@@ -151,10 +149,7 @@ std::vector<glm::vec4> deep_composite(const MpiJob& job, const FragmentLists& mi
 
     // Step 4: this rank's region, from every rank's fragments.
     t0 = Clock::now();
-    std::vector<std::vector<Fragment>> fragments(ranks);
-    for (uint r = 0; r < ranks; ++r)
-        fragments[r].assign(incoming.begin() + recv_at[r], incoming.begin() + recv_at[r] + recv_n[r]);
-    std::vector<glm::vec4> region = composite_region(regions, me, counts, fragments);
+    std::vector<glm::vec4> region = composite(ranks, uint64_t(mine_pixels), received_counts, incoming);
     s.composite_ms = ms_since(t0);
 
     // Step 5: rank 0 collects the regions.

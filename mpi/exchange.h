@@ -76,8 +76,9 @@ struct ExchangeStats {
     uint64_t bytes_sent = 0;    // counts and fragments this rank sent to other ranks
 };
 
-// Thesis 4.1, steps 1-5, for this rank's lists: returns the image on rank 0, empty elsewhere.
+// Thesis 4.1, steps 1-5, for this rank's lists, step 4 by `composite` (composite_region, or its
+// device twin): returns the image on rank 0, empty elsewhere.
 std::vector<glm::vec4> deep_composite(const MpiJob& job, const FragmentLists& mine, const Regions& regions,
-                                      ExchangeStats* stats);
+                                      const RegionCompositor& composite, ExchangeStats* stats);
 
 }  // namespace sm

@@ -53,3 +53,6 @@ shellmarch_test(test_mpi_render mpi mpi/test_mpi_render.cpp)
 target_link_libraries(test_mpi_render PRIVATE shellmarch_vtk_oracle)
 target_compile_definitions(test_mpi_render PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(test_mpi_render shellmarch)
+
+shellmarch_test(test_lists gpu gpu/test_lists.cpp)
+target_link_libraries(test_lists PRIVATE shellmarch_vtk_oracle)

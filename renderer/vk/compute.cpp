@@ -1,13 +1,38 @@
 #include "renderer/vk/compute.h"
 
-namespace sm {
+#include "shaders/shared/frame.h"
 
-MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes) {
-    MarchPipeline p;
+#include <algorithm>
+
+namespace sm {
+namespace {
+
+VkShaderModule create_module(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes) {
     VkShaderModuleCreateInfo smci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
     smci.codeSize = bytes;
     smci.pCode = spirv;
-    VK_CHECK(vkCreateShaderModule(ctx.device, &smci, nullptr, &p.module));
+    VkShaderModule module = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateShaderModule(ctx.device, &smci, nullptr, &module));
+    return module;
+}
+
+VkPipeline create_pipeline(const VulkanContext& ctx, VkShaderModule module, VkPipelineLayout layout) {
+    VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    cp.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
+    cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    cp.stage.module = module;
+    cp.stage.pName = "main";
+    cp.layout = layout;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &cp, nullptr, &pipeline));
+    return pipeline;
+}
+
+}  // namespace
+
+MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes) {
+    MarchPipeline p;
+    p.module = create_module(ctx, spirv, bytes);
 
     VkDescriptorSetLayoutBinding bindings[2] = {};
     bindings[0].binding = 0;
@@ -26,13 +51,7 @@ MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* sp
     pl.setLayoutCount = 1;
     pl.pSetLayouts = &p.set_layout;
     VK_CHECK(vkCreatePipelineLayout(ctx.device, &pl, nullptr, &p.layout));
-    VkComputePipelineCreateInfo cp{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-    cp.stage.sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO;
-    cp.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-    cp.stage.module = p.module;
-    cp.stage.pName = "main";
-    cp.layout = p.layout;
-    VK_CHECK(vkCreateComputePipelines(ctx.device, VK_NULL_HANDLE, 1, &cp, nullptr, &p.pipeline));
+    p.pipeline = create_pipeline(ctx, p.module, p.layout);
 
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
     VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -74,6 +93,49 @@ void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p) {
     if (p.set_layout) vkDestroyDescriptorSetLayout(ctx.device, p.set_layout, nullptr);
     if (p.module) vkDestroyShaderModule(ctx.device, p.module, nullptr);
     p = MarchPipeline{};
+}
+
+ComputePipeline create_compute_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes, uint32_t push_bytes) {
+    ComputePipeline p;
+    p.push_bytes = push_bytes;
+    p.module = create_module(ctx, spirv, bytes);
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes};
+    VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    pl.pushConstantRangeCount = 1;
+    pl.pPushConstantRanges = &range;
+    VK_CHECK(vkCreatePipelineLayout(ctx.device, &pl, nullptr, &p.layout));
+    p.pipeline = create_pipeline(ctx, p.module, p.layout);
+    return p;
+}
+
+void destroy_pipeline(const VulkanContext& ctx, ComputePipeline& p) {
+    if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
+    if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
+    if (p.module) vkDestroyShaderModule(ctx.device, p.module, nullptr);
+    p = ComputePipeline{};
+}
+
+void dispatch_blocks(const VulkanContext& ctx, VkCommandBuffer cmd, const ComputePipeline& p, uint64_t items, const void* push,
+                     uint32_t push_bytes) {
+    if (items == 0) throw std::invalid_argument("dispatch_blocks: no work items");
+    if (push_bytes != p.push_bytes)
+        throw std::invalid_argument("dispatch_blocks: " + std::to_string(push_bytes) + " bytes of push constants for a pass that takes " +
+                                    std::to_string(p.push_bytes));
+    uint64_t groups = (items + SM_BLOCK_SIZE - 1) / SM_BLOCK_SIZE;
+    uint64_t gx = std::min<uint64_t>(groups, ctx.limits.maxComputeWorkGroupCount[0]), gy = (groups + gx - 1) / gx;
+    if (gy > ctx.limits.maxComputeWorkGroupCount[1])
+        throw std::invalid_argument("dispatch_blocks: " + std::to_string(items) + " work items exceed the device's limits");
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+    vkCmdPushConstants(cmd, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
+    vkCmdDispatch(cmd, uint32_t(gx), uint32_t(gy), 1);
+}
+
+void compute_barrier(VkCommandBuffer cmd) {
+    VkMemoryBarrier b{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+    b.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+    b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+    vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &b, 0, nullptr, 0,
+                         nullptr);
 }
 
 void dispatch_pixels(const VulkanContext& ctx, VkCommandBuffer cmd, const MarchPipeline& p, uint32_t width, uint32_t height,

@@ -21,6 +21,26 @@ MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* sp
 void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame);
 void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p);
 
+// A pass whose buffers all hang off its push constants: no descriptors.
+struct ComputePipeline {
+    VkShaderModule module = VK_NULL_HANDLE;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    uint32_t push_bytes = 0;
+};
+
+ComputePipeline create_compute_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes, uint32_t push_bytes);
+void destroy_pipeline(const VulkanContext& ctx, ComputePipeline& p);
+
+// Dispatches workgroups of SM_BLOCK_SIZE invocations over `items` work items, in rows of
+// workgroups when one row would exceed the device's limit; throws on no items, push constants
+// of the wrong size, or a grid the device cannot take.
+void dispatch_blocks(const VulkanContext& ctx, VkCommandBuffer cmd, const ComputePipeline& p, uint64_t items, const void* push,
+                     uint32_t push_bytes);
+
+// Makes one pass's buffer writes visible to the next pass.
+void compute_barrier(VkCommandBuffer cmd);
+
 // Dispatches enough workgroups of local_size^2 invocations to cover width x height; throws on
 // an empty grid or one beyond the device's limits instead of letting the driver decide.
 void dispatch_pixels(const VulkanContext& ctx, VkCommandBuffer cmd, const MarchPipeline& p, uint32_t width, uint32_t height,

@@ -57,12 +57,14 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene) {
     m.cluster_table = upload(ctx, table);
     m.tlas = build_tlas(ctx, blas);
     m.pipeline = create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv));
+    m.lists = create_list_passes(ctx);
     return m;
 }
 
 void destroy_gpu_marcher(GpuMarcher& m) {
     const VulkanContext& ctx = *m.ctx;
     destroy_pipeline(ctx, m.pipeline);
+    destroy_list_passes(ctx, m.lists);
     destroy_accel(ctx, m.tlas);
     destroy_buffer(ctx, m.cluster_table);
     for (GpuCluster& g : m.clusters) {
@@ -90,7 +92,6 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     FragmentLists lists;
     lists.width = settings.width;
     lists.height = settings.height;
-    lists.counts.resize(pixels);
     auto run = [&](uint mode) {
         fp.list_mode = mode;
         std::memcpy(frame.mapped, &fp, sizeof fp);
@@ -103,26 +104,49 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
             if (mode == SM_LISTS_COUNT) times->count_ms = ms;
         }
     };
+    double compact_ms = 0.0;
+    std::vector<Buffer> scratch;
+    // Scans the counts into `into` on the device; returns the total.
+    auto prefix_sum = [&](const Buffer& into) {
+        auto t0 = std::chrono::steady_clock::now();
+        submit_and_wait(ctx, [&](VkCommandBuffer cmd) { record_prefix_sum(ctx, cmd, m.lists, counts.address, into.address, pixels, scratch); });
+        compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        return uint64_t(static_cast<const uint*>(into.mapped)[pixels - 1]) + static_cast<const uint*>(counts.mapped)[pixels - 1];
+    };
     if (times) *times = GpuFrameTimes{};
+    CompactParams c{};
+    c.counts = counts.address;
+    c.pixels = uint(pixels);
     if (settings.list_mode == SM_LISTS_COUNT || settings.list_mode == SM_LISTS_STORE) {
         run(SM_LISTS_COUNT);
-        std::memcpy(lists.counts.data(), counts.mapped, pixels * sizeof(uint));
-        uint64_t total = prefix_offsets(lists.counts, lists.offsets);
-        std::memcpy(offsets.mapped, lists.offsets.data(), pixels * sizeof(uint));
-        fragments = create_buffer(ctx, total * sizeof(Fragment), storage);
+        fragments = create_buffer(ctx, prefix_sum(offsets) * sizeof(Fragment), storage);
         fp.fragments = fragments.address;
         run(SM_LISTS_STORE);
+        c.from_offsets = offsets.address;
     } else {
         fragments = create_buffer(ctx, pixels * settings.capacity * sizeof(Fragment), storage);
         fp.fragments = fragments.address;
-        lists.offsets.resize(pixels);
-        for (size_t p = 0; p < pixels; ++p) lists.offsets[p] = uint(p * settings.capacity);
         run(settings.list_mode);
+        c.capacity = settings.capacity;
     }
+    Buffer packed_offsets = create_buffer(ctx, pixels * sizeof(uint), storage);
+    uint64_t total = prefix_sum(packed_offsets);
+    auto t0 = std::chrono::steady_clock::now();
+    Buffer packed = create_buffer(ctx, total * sizeof(Fragment), storage);
+    c.from = fragments.address;
+    c.to = packed.address;
+    c.to_offsets = packed_offsets.address;
+    submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_blocks(ctx, cmd, m.lists.compact, pixels, &c, sizeof c); });
+    lists.counts.resize(pixels);
+    lists.offsets.resize(pixels);
     std::memcpy(lists.counts.data(), counts.mapped, pixels * sizeof(uint));
-    lists.fragments.resize(fragments.size / sizeof(Fragment));
-    std::memcpy(lists.fragments.data(), fragments.mapped, lists.fragments.size() * sizeof(Fragment));
-    for (Buffer* b : {&tf, &counts, &offsets, &fragments, &frame}) destroy_buffer(ctx, *b);
+    std::memcpy(lists.offsets.data(), packed_offsets.mapped, pixels * sizeof(uint));
+    lists.fragments.resize(total);
+    std::memcpy(lists.fragments.data(), packed.mapped, total * sizeof(Fragment));
+    compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (times) times->compact_ms = compact_ms;
+    for (Buffer& b : scratch) destroy_buffer(ctx, b);
+    for (Buffer* b : {&tf, &counts, &offsets, &fragments, &packed_offsets, &packed, &frame}) destroy_buffer(ctx, *b);
     return lists;
 }
 

@@ -2,7 +2,7 @@
 #pragma once
 
 #include "renderer/frame.h"
-#include "renderer/vk/compute.h"
+#include "renderer/vk/lists.h"
 
 namespace sm {
 
@@ -18,6 +18,7 @@ struct GpuMarcher {
     Buffer cluster_table;                // ClusterGpu[]
     AccelStructure tlas;
     MarchPipeline pipeline;
+    ListPasses lists;
 };
 
 GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene);
@@ -26,8 +27,11 @@ void destroy_gpu_marcher(GpuMarcher& m);
 struct GpuFrameTimes {
     double integrate_ms = 0.0;  // both passes in two-pass mode
     double count_ms = 0.0;      // two-pass mode: the first pass, shell traversal without marching
+    double compact_ms = 0.0;    // prefix sum and compaction on the device, and reading the lists back
 };
 
+// The frame's fragment lists, compacted on the device: pixel by pixel in one buffer, offsets the
+// prefix sum of the counts, as the deep compositor sends them.
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
 
 }  // namespace sm

@@ -18,6 +18,7 @@ layout(buffer_reference, scalar) readonly buffer UintRef { uint u[]; };
 layout(buffer_reference, scalar) readonly buffer ShellRef { ShellTriangle t[]; };
 layout(buffer_reference, scalar) readonly buffer Vec4Ref { vec4 v[]; };
 layout(buffer_reference, scalar) buffer CountRef { uint u[]; };
+layout(buffer_reference, scalar) writeonly buffer ImageRef { vec4 v[]; };
 layout(buffer_reference) buffer ClusterRef;
 layout(buffer_reference) buffer FragmentRef;
 #endif
@@ -28,6 +29,7 @@ SM_CONST uint SM_BINDING_TLAS = 0u;       // accelerationStructureEXT: one insta
 SM_CONST uint SM_BINDING_FRAME = 1u;      // FrameParams; every other buffer hangs off it
 
 SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels
+SM_CONST uint SM_BLOCK_SIZE = 256u;       // list passes (scan, compact, composite): items per workgroup
 SM_CONST uint SM_TF_SIZE = 1024u;         // transfer function table entries over [tf_lo, tf_hi]
 
 // Fragment list modes (thesis 4.2).
@@ -100,6 +102,46 @@ struct FrameParams {
     SM_REF(CountRef) counts;        // per pixel: fragments stored (or, counting, segments)
     SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
+};
+
+// The list passes of the deep compositor on the device, one shader each, their parameters in
+// push constants. Work items are numbered across a 2D grid of workgroups, row by row.
+
+SM_CONST uint SM_SCAN_BLOCKS = 0u;  // scan.comp: scan each block of SM_BLOCK_SIZE, write its total
+SM_CONST uint SM_SCAN_ADD = 1u;     // scan.comp: add the scanned totals of the blocks before
+
+// Exclusive prefix sum of n uints from `from` into `to` (which may be the same buffer).
+struct ScanParams {
+    SM_REF(CountRef) from;
+    SM_REF(CountRef) to;
+    SM_REF(CountRef) totals;  // one per block
+    uint n;
+    uint phase;               // SM_SCAN_*
+};
+
+// Lists with gaps into one contiguous buffer: pixel p's counts[p] fragments from
+// from[p * capacity] (fixed lists), or with capacity 0 from from[from_offsets[p]] (two-pass lists,
+// which may keep fewer than they counted), to to[to_offsets[p]].
+struct CompactParams {
+    SM_REF(FragmentRef) from;
+    SM_REF(FragmentRef) to;
+    SM_REF(CountRef) counts;
+    SM_REF(CountRef) from_offsets;
+    SM_REF(CountRef) to_offsets;
+    uint pixels;
+    uint capacity;
+};
+
+// Each pixel's fragments from `lists` lists (a rank's own, or those every rank sent a region's
+// owner), composited front to back in depth order, ties in the order they are stored: list l's
+// fragments for pixel p are counts[l * pixels + p] at offsets[l * pixels + p].
+struct CompositeParams {
+    SM_REF(CountRef) counts;
+    SM_REF(CountRef) offsets;
+    SM_REF(FragmentRef) fragments;
+    SM_REF(ImageRef) image;  // premultiplied RGBA per pixel
+    uint pixels;
+    uint lists;
 };
 
 SM_END

@@ -1,0 +1,78 @@
+#include "renderer/vk/lists.h"
+
+#include "shaders/compact.spv.h"
+#include "shaders/composite.spv.h"
+#include "shaders/scan.spv.h"
+
+#include <cstring>
+
+namespace sm {
+
+ListPasses create_list_passes(const VulkanContext& ctx) {
+    ListPasses p;
+    p.scan = create_compute_pipeline(ctx, sm_scan_spv, sizeof sm_scan_spv, sizeof(ScanParams));
+    p.compact = create_compute_pipeline(ctx, sm_compact_spv, sizeof sm_compact_spv, sizeof(CompactParams));
+    p.composite = create_compute_pipeline(ctx, sm_composite_spv, sizeof sm_composite_spv, sizeof(CompositeParams));
+    return p;
+}
+
+void destroy_list_passes(const VulkanContext& ctx, ListPasses& p) {
+    destroy_pipeline(ctx, p.scan);
+    destroy_pipeline(ctx, p.compact);
+    destroy_pipeline(ctx, p.composite);
+}
+
+void record_prefix_sum(const VulkanContext& ctx, VkCommandBuffer cmd, const ListPasses& passes, VkDeviceAddress from,
+                       VkDeviceAddress to, uint64_t n, std::vector<Buffer>& scratch) {
+    if (n > UINT32_MAX) throw std::invalid_argument("record_prefix_sum: more than 2^32 - 1 counts");
+    uint64_t blocks = (n + SM_BLOCK_SIZE - 1) / SM_BLOCK_SIZE;
+    scratch.push_back(create_buffer(ctx, blocks * sizeof(uint), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
+    ScanParams s{from, to, scratch.back().address, uint(n), SM_SCAN_BLOCKS};
+    dispatch_blocks(ctx, cmd, passes.scan, n, &s, sizeof s);
+    if (blocks == 1) return;  // one block: its scan is the whole answer
+    compute_barrier(cmd);
+    // The block totals, scanned in place, are what each block adds.
+    record_prefix_sum(ctx, cmd, passes, s.totals, s.totals, blocks, scratch);
+    compute_barrier(cmd);
+    s.phase = SM_SCAN_ADD;
+    dispatch_blocks(ctx, cmd, passes.scan, n, &s, sizeof s);
+}
+
+std::vector<uint> prefix_sum_on_device(const VulkanContext& ctx, const ListPasses& passes, const std::vector<uint>& counts) {
+    Buffer buffer = create_buffer(ctx, counts.size() * sizeof(uint), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, counts.data());
+    std::vector<Buffer> scratch;
+    submit_and_wait(ctx, [&](VkCommandBuffer cmd) {
+        record_prefix_sum(ctx, cmd, passes, buffer.address, buffer.address, counts.size(), scratch);
+    });
+    std::vector<uint> offsets(counts.size());
+    std::memcpy(offsets.data(), buffer.mapped, counts.size() * sizeof(uint));
+    for (Buffer& b : scratch) destroy_buffer(ctx, b);
+    destroy_buffer(ctx, buffer);
+    return offsets;
+}
+
+std::vector<glm::vec4> composite_on_device(const VulkanContext& ctx, const ListPasses& passes, uint lists, uint64_t pixels,
+                                           const std::vector<uint>& counts, const std::vector<Fragment>& fragments) {
+    if (counts.size() != uint64_t(lists) * pixels) throw std::invalid_argument("composite_on_device: counts are not lists x pixels");
+    if (pixels == 0) return {};
+    constexpr VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    Buffer count_buffer = create_buffer(ctx, counts.size() * sizeof(uint), storage, counts.data());
+    Buffer offsets = create_buffer(ctx, counts.size() * sizeof(uint), storage);
+    Buffer fragment_buffer = create_buffer(ctx, fragments.size() * sizeof(Fragment), storage, fragments.data());
+    Buffer image = create_buffer(ctx, pixels * sizeof(glm::vec4), storage);
+    std::vector<Buffer> scratch;
+    CompositeParams c{count_buffer.address, offsets.address, fragment_buffer.address, image.address, uint(pixels), lists};
+    submit_and_wait(ctx, [&](VkCommandBuffer cmd) {
+        // List-major storage: the scan over every list's counts is where each list's pixel starts.
+        record_prefix_sum(ctx, cmd, passes, count_buffer.address, offsets.address, counts.size(), scratch);
+        compute_barrier(cmd);
+        dispatch_blocks(ctx, cmd, passes.composite, pixels, &c, sizeof c);
+    });
+    std::vector<glm::vec4> out(pixels);
+    std::memcpy(out.data(), image.mapped, pixels * sizeof(glm::vec4));
+    for (Buffer& b : scratch) destroy_buffer(ctx, b);
+    for (Buffer* b : {&count_buffer, &offsets, &fragment_buffer, &image}) destroy_buffer(ctx, *b);
+    return out;
+}
+
+}  // namespace sm

@@ -1,0 +1,31 @@
+// The deep compositor's list passes on the device (thesis 4.1): prefix sums over per-pixel
+// counts, compaction of fixed-capacity lists into one contiguous buffer, and compositing each
+// pixel's fragments in depth order. Their CPU twins: prefix_offsets, pack and composite_region.
+#pragma once
+
+#include "renderer/frame.h"
+#include "renderer/vk/compute.h"
+
+namespace sm {
+
+struct ListPasses {
+    ComputePipeline scan, compact, composite;
+};
+
+ListPasses create_list_passes(const VulkanContext& ctx);
+void destroy_list_passes(const VulkanContext& ctx, ListPasses& p);
+
+// Records the exclusive prefix sum of n uints at `from` into `to` (may be the same address);
+// scratch holds the block totals until the command buffer has run.
+void record_prefix_sum(const VulkanContext& ctx, VkCommandBuffer cmd, const ListPasses& passes, VkDeviceAddress from,
+                       VkDeviceAddress to, uint64_t n, std::vector<Buffer>& scratch);
+
+// The prefix sum alone: uploads, scans, reads back.
+std::vector<uint> prefix_sum_on_device(const VulkanContext& ctx, const ListPasses& passes, const std::vector<uint>& counts);
+
+// Composites `lists` lists of per-pixel fragments as composite_region does: counts[l * pixels + p]
+// fragments of list l for pixel p, stored list by list and in each list pixel by pixel.
+std::vector<glm::vec4> composite_on_device(const VulkanContext& ctx, const ListPasses& passes, uint lists, uint64_t pixels,
+                                           const std::vector<uint>& counts, const std::vector<Fragment>& fragments);
+
+}  // namespace sm
