@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Where an MPI frame's time goes: integrate, exchange, composite, gather, the compositing share
+# Where an MPI frame's time goes: integrate, compact (device prefix sum, compaction, read-back),
+# exchange, composite, gather, the compositing share
 # of the frame (thesis 5.x: under 22.7%) and the bytes exchanged, at 1 and more ranks, in one run.
 #
 #   bench/mpi_share.sh FILE FIELD SIZE RANKS... [-- RENDER OPTIONS]
@@ -41,12 +42,12 @@ done
 python3 - "$out" "$runs" "${ranks[@]}" <<'PY' | tee "$out/table.md"
 import json, statistics, sys
 out, runs, ranks = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
-print("| ranks | integrate (slowest rank) | exchange | composite | gather | frame | compositing share | bytes exchanged | fragments |")
-print("|---|---|---|---|---|---|---|---|---|")
+print("| ranks | integrate (slowest rank) | compact | exchange | composite | gather | frame | compositing share | bytes exchanged | fragments |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 for n in ranks:
     frames = [json.load(open(f"{out}/ranks{n}_run{r}.json"))["frames"][0] for r in range(1, runs + 1)]
     f = sorted(frames, key=lambda x: x["frame_ms"])[len(frames) // 2]
-    print(f"| {n} | {f['integrate_ms']:.0f} ms | {f['exchange_ms']:.1f} ms | {f['composite_ms']:.1f} ms | "
+    print(f"| {n} | {f['integrate_ms']:.0f} ms | {f['compact_ms']:.1f} ms | {f['exchange_ms']:.1f} ms | {f['composite_ms']:.1f} ms | "
           f"{f['gather_ms']:.1f} ms | {f['frame_ms']:.0f} ms | {100 * f['compositing_share']:.1f}% | "
           f"{f['bytes_exchanged']:,} | {f['fragments']:,} |")
 PY

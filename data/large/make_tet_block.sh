@@ -2,8 +2,9 @@
 # Writes a large non-convex tetrahedral mesh for preprocessing benchmarks: a block with two
 # crossing cylindrical holes, meshed by gmsh (Debian package gmsh). Not committed: it is large.
 #
-# Usage: data/large/make_tet_block.sh OUT.vtk [MESH_SIZE]
+# Usage: data/large/make_tet_block.sh OUT.vtk|OUT.vtu [MESH_SIZE]
 #   MESH_SIZE 0.012 gives about 4 million tetrahedra (about a minute on one core).
+#   OUT.vtu gets a point field f = sin(6x) cos(5y) + z, to render (VTK's Python, python3-vtk9).
 set -euo pipefail
 out=${1:?usage: make_tet_block.sh OUT.vtk [MESH_SIZE]}
 size=${2:-0.012}
@@ -21,6 +22,28 @@ Mesh.MeshSizeMin = $size;
 Mesh.MeshSizeMax = $size;
 Mesh.SaveAll = 0;
 GEO
-gmsh -3 -nt 1 -format vtk -bin "$work/block.geo" -o "$out" > "$work/gmsh.log" 2>&1 \
+mesh=$out
+[[ $out == *.vtu ]] && mesh=$work/block.vtk
+gmsh -3 -nt 1 -format vtk -bin "$work/block.geo" -o "$mesh" > "$work/gmsh.log" 2>&1 \
   || { tail -20 "$work/gmsh.log" >&2; exit 1; }
+if [[ $out == *.vtu ]]; then
+  /usr/bin/python3 - "$mesh" "$out" <<'PY'
+import math, sys
+import vtk
+reader = vtk.vtkUnstructuredGridReader()
+reader.SetFileName(sys.argv[1])
+reader.Update()
+grid = reader.GetOutput()
+f = vtk.vtkFloatArray()
+f.SetName("f")
+for i in range(grid.GetNumberOfPoints()):
+    x, y, z = grid.GetPoint(i)
+    f.InsertNextValue(math.sin(6 * x) * math.cos(5 * y) + z)
+grid.GetPointData().AddArray(f)
+writer = vtk.vtkXMLUnstructuredGridWriter()
+writer.SetFileName(sys.argv[2])
+writer.SetInputData(grid)
+writer.Write()
+PY
+fi
 grep -E "tetrahedra|Info    : [0-9]+ nodes" "$work/gmsh.log" | tail -3

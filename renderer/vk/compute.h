@@ -32,7 +32,7 @@ struct ComputePipeline {
 ComputePipeline create_compute_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes, uint32_t push_bytes);
 void destroy_pipeline(const VulkanContext& ctx, ComputePipeline& p);
 
-// Dispatches workgroups of SM_BLOCK_SIZE invocations over `items` work items, in rows of
+// Dispatches workgroups of SM_BLOCK_SIZE invocations, one per work item, in rows of
 // workgroups when one row would exceed the device's limit; throws on no items, push constants
 // of the wrong size, or a grid the device cannot take.
 void dispatch_blocks(const VulkanContext& ctx, VkCommandBuffer cmd, const ComputePipeline& p, uint64_t items, const void* push,

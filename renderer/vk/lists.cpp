@@ -25,17 +25,18 @@ void destroy_list_passes(const VulkanContext& ctx, ListPasses& p) {
 void record_prefix_sum(const VulkanContext& ctx, VkCommandBuffer cmd, const ListPasses& passes, VkDeviceAddress from,
                        VkDeviceAddress to, uint64_t n, std::vector<Buffer>& scratch) {
     if (n > UINT32_MAX) throw std::invalid_argument("record_prefix_sum: more than 2^32 - 1 counts");
-    uint64_t blocks = (n + SM_BLOCK_SIZE - 1) / SM_BLOCK_SIZE;
+    const uint64_t per_block = uint64_t(SM_BLOCK_SIZE) * SM_SCAN_PER_INVOCATION;
+    const uint64_t blocks = (n + per_block - 1) / per_block, invocations = (n + SM_SCAN_PER_INVOCATION - 1) / SM_SCAN_PER_INVOCATION;
     scratch.push_back(create_buffer(ctx, blocks * sizeof(uint), VK_BUFFER_USAGE_STORAGE_BUFFER_BIT));
     ScanParams s{from, to, scratch.back().address, uint(n), SM_SCAN_BLOCKS};
-    dispatch_blocks(ctx, cmd, passes.scan, n, &s, sizeof s);
+    dispatch_blocks(ctx, cmd, passes.scan, invocations, &s, sizeof s);
     if (blocks == 1) return;  // one block: its scan is the whole answer
     compute_barrier(cmd);
     // The block totals, scanned in place, are what each block adds.
     record_prefix_sum(ctx, cmd, passes, s.totals, s.totals, blocks, scratch);
     compute_barrier(cmd);
     s.phase = SM_SCAN_ADD;
-    dispatch_blocks(ctx, cmd, passes.scan, n, &s, sizeof s);
+    dispatch_blocks(ctx, cmd, passes.scan, invocations, &s, sizeof s);
 }
 
 std::vector<uint> prefix_sum_on_device(const VulkanContext& ctx, const ListPasses& passes, const std::vector<uint>& counts) {

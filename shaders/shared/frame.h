@@ -29,7 +29,8 @@ SM_CONST uint SM_BINDING_TLAS = 0u;       // accelerationStructureEXT: one insta
 SM_CONST uint SM_BINDING_FRAME = 1u;      // FrameParams; every other buffer hangs off it
 
 SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels
-SM_CONST uint SM_BLOCK_SIZE = 256u;       // list passes (scan, compact, composite): items per workgroup
+SM_CONST uint SM_BLOCK_SIZE = 256u;       // list passes (scan, compact, composite): invocations per workgroup
+SM_CONST uint SM_SCAN_PER_INVOCATION = 8u;  // scan.comp: consecutive counts each invocation sums alone
 SM_CONST uint SM_TF_SIZE = 1024u;         // transfer function table entries over [tf_lo, tf_hi]
 
 // Fragment list modes (thesis 4.2).
@@ -107,14 +108,15 @@ struct FrameParams {
 // The list passes of the deep compositor on the device, one shader each, their parameters in
 // push constants. Work items are numbered across a 2D grid of workgroups, row by row.
 
-SM_CONST uint SM_SCAN_BLOCKS = 0u;  // scan.comp: scan each block of SM_BLOCK_SIZE, write its total
+// scan.comp: scan each block of SM_BLOCK_SIZE * SM_SCAN_PER_INVOCATION, write its total
+SM_CONST uint SM_SCAN_BLOCKS = 0u;
 SM_CONST uint SM_SCAN_ADD = 1u;     // scan.comp: add the scanned totals of the blocks before
 
 // Exclusive prefix sum of n uints from `from` into `to` (which may be the same buffer).
 struct ScanParams {
     SM_REF(CountRef) from;
     SM_REF(CountRef) to;
-    SM_REF(CountRef) totals;  // one per block
+    SM_REF(CountRef) totals;  // one per block of SM_BLOCK_SIZE * SM_SCAN_PER_INVOCATION
     uint n;
     uint phase;               // SM_SCAN_*
 };

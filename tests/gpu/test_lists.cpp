@@ -35,9 +35,9 @@ void expect_no_validation_errors() {
 
 TEST(DevicePrefixSum, EqualsPrefixOffsets) {
     std::mt19937 rng(7);
-    const uint b = SM_BLOCK_SIZE;
-    for (uint64_t n : {uint64_t(1), uint64_t(5), uint64_t(b - 1), uint64_t(b), uint64_t(b + 1), uint64_t(b * b),
-                       uint64_t(b * b + 3), uint64_t(b * b * 3 + 17)}) {
+    const uint b = SM_BLOCK_SIZE * SM_SCAN_PER_INVOCATION;  // counts per block
+    for (uint64_t n : {uint64_t(1), uint64_t(5), uint64_t(b - 1), uint64_t(b), uint64_t(b + 1), uint64_t(7 * b + 5),
+                       uint64_t(b * b + 3)}) {  // the last needs three levels of block totals
         std::vector<uint> counts(n);
         for (uint& c : counts) c = rng() % 10;
         std::vector<uint> expected;
