@@ -171,37 +171,47 @@ void add_arrays(vtkFieldData* data, FieldSource source, std::vector<Field>& fiel
     }
 }
 
-// The fields every piece has. A cell array whose name a point array has is offered as "NAME (cell)".
-std::vector<Field> list_fields(const std::vector<Piece>& pieces) {
+// The fields of one piece. A cell array whose name a point array has is offered as "NAME (cell)".
+std::vector<Field> piece_fields(const Piece& piece) {
     std::vector<Field> fields;
-    auto read = std::find_if(pieces.begin(), pieces.end(), [](const Piece& p) { return p.grid != nullptr; });
-    if (read == pieces.end()) return fields;
-    add_arrays(read->grid->GetPointData(), FieldSource::Point, fields);
+    add_arrays(piece.grid->GetPointData(), FieldSource::Point, fields);
     std::vector<Field> cell_fields;
-    add_arrays(read->grid->GetCellData(), FieldSource::Cell, cell_fields);
+    add_arrays(piece.grid->GetCellData(), FieldSource::Cell, cell_fields);
     for (Field& f : cell_fields) {
         bool taken = std::any_of(fields.begin(), fields.end(), [&](const Field& g) { return g.name == f.name; });
         if (taken) f.name += " (cell)";
         fields.push_back(f);
     }
-    std::vector<Field> common;
-    for (const Field& f : fields) {
-        bool everywhere = true;
-        for (const Piece& p : pieces) {
-            if (!p.grid) continue;
-            vtkFieldData* data = f.source == FieldSource::Point ? static_cast<vtkFieldData*>(p.grid->GetPointData())
-                                                                : static_cast<vtkFieldData*>(p.grid->GetCellData());
-            vtkDataArray* a = data->GetArray(f.array.c_str());
-            if (!a || a->GetNumberOfComponents() != f.components) {
-                Progress::warn(p.name + " has no " + std::to_string(f.components) + "-component array '" + f.array +
-                               "': field '" + f.name + "' is not offered");
-                everywhere = false;
-                break;
-            }
-        }
-        if (everywhere) common.push_back(f);
+    return fields;
+}
+
+// Drops, with a warning, the fields that the piece lacks.
+void keep_common(std::vector<Field>& fields, const Piece& piece) {
+    fields.erase(std::remove_if(fields.begin(), fields.end(),
+                                [&](const Field& f) {
+                                    vtkFieldData* data = f.source == FieldSource::Point
+                                                             ? static_cast<vtkFieldData*>(piece.grid->GetPointData())
+                                                             : static_cast<vtkFieldData*>(piece.grid->GetCellData());
+                                    vtkDataArray* a = data->GetArray(f.array.c_str());
+                                    if (a && a->GetNumberOfComponents() == f.components) return false;
+                                    Progress::warn(piece.name + " has no " + std::to_string(f.components) + "-component array '" +
+                                                   f.array + "': field '" + f.name + "' is not offered");
+                                    return true;
+                                }),
+                 fields.end());
+}
+
+// The fields every piece that was read has.
+std::vector<Field> list_fields(const std::vector<Piece>& pieces) {
+    std::vector<Field> fields;
+    bool first = true;
+    for (const Piece& p : pieces) {
+        if (!p.grid) continue;
+        if (first) fields = piece_fields(p);
+        else keep_common(fields, p);
+        first = false;
     }
-    return common;
+    return fields;
 }
 
 // A field's values at every point of a piece: vectors as magnitudes, cell data averaged to the
@@ -318,27 +328,27 @@ void check_cluster_options(const LoadOptions& options) {
 ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& options, Progress& progress) {
     check_cluster_options(options);
     Series series = open_series(path);
-    std::vector<Piece> first = read_step(series, 0, progress);
-    std::vector<Field> fields = list_fields(first);
-    if (!options.field.empty()) fields = {find_field(path, fields, options.field)};
     ClusterSurvey survey;
-    if (options.values_timestep >= 0) survey.values_field = check_values_request(path, fields, series.times.size(), options);
     survey.lo = glm::vec3(INFINITY);
     survey.hi = glm::vec3(-INFINITY);
     InputReport report;
-    for (uint i = 0; i < first.size(); ++i) {
-        progress.stage("surveying " + first[i].name);
-        for (const Cluster& c : cut_piece(first[i], i, options, report)) {
-            survey.piece.push_back(i);
+    std::vector<Field> fields;
+    visit_step(series, 0, progress, {}, [&](size_t i, Piece& piece) {
+        if (i == 0) fields = piece_fields(piece);
+        else keep_common(fields, piece);
+        progress.stage("surveying " + piece.name);
+        for (const Cluster& c : cut_piece(piece, uint(i), options, report)) {
+            survey.piece.push_back(uint(i));
             survey.cells.push_back(c.cell_count());
             for (const glm::vec3& p : c.points) {
                 survey.lo = glm::min(survey.lo, p);
                 survey.hi = glm::max(survey.hi, p);
             }
         }
-        first[i].grid = nullptr;  // one piece's clusters at a time
-    }
-    progress.done();
+        progress.done();
+    });
+    if (!options.field.empty()) fields = {find_field(path, fields, options.field)};
+    if (options.values_timestep >= 0) survey.values_field = check_values_request(path, fields, series.times.size(), options);
     if (survey.piece.empty()) throw InputError(path + ": no volume cells (tetrahedra, pyramids, wedges or hexahedra)");
     return survey;
 }

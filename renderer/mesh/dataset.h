@@ -86,8 +86,9 @@ struct ClusterSurvey {
     std::string values_field;      // LoadOptions::values_*: the field that will be kept
 };
 
-// Reads timestep 0 and cuts it into clusters as load_dataset does, one piece at a time, keeping
-// only their sizes and bounds; checks the field and timestep that LoadOptions asks for.
+// Reads timestep 0 one piece at a time (a single-file format is read whole first) and cuts each
+// into clusters as load_dataset does, keeping only their sizes and bounds; checks the field and
+// timestep that LoadOptions asks for.
 ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& options, Progress& progress);
 
 }  // namespace sm

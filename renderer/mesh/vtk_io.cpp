@@ -131,8 +131,10 @@ vtkSmartPointer<vtkUnstructuredGrid> keep(vtkUnstructuredGrid* output) {
     return grid;
 }
 
+using Emit = std::function<void(const std::string& name, vtkUnstructuredGrid* grid)>;
+
 // The unstructured-grid leaves of a multiblock tree; other leaves are skipped with a warning.
-void add_leaves(vtkMultiBlockDataSet* tree, const std::string& file, std::vector<Piece>& pieces) {
+void add_leaves(vtkMultiBlockDataSet* tree, const std::string& file, const Emit& emit) {
     vtkSmartPointer<vtkCompositeDataIterator> it;
     it.TakeReference(tree->NewIterator());
     uint block = 0;
@@ -143,22 +145,28 @@ void add_leaves(vtkMultiBlockDataSet* tree, const std::string& file, std::vector
             name = file + " block '" + meta->Get(vtkCompositeDataSet::NAME()) + "'";
         }
         if (auto* grid = vtkUnstructuredGrid::SafeDownCast(leaf)) {
-            pieces.push_back({name, keep(grid)});
+            emit(name, grid);
         } else if (leaf) {
             Progress::warn(name + " is a " + leaf->GetClassName() + ", not an unstructured grid: skipped");
         }
     }
 }
 
-// wanted: by piece index from first_piece on; empty: every piece. Unwanted .pvtu pieces are not
-// read at all; in other formats they are dropped as soon as their file is read.
-std::vector<Piece> read_file(const std::string& path, Format format, size_t exodus_step, Progress& progress,
-                             const std::vector<bool>& wanted, size_t first_piece) {
-    auto is_wanted = [&](size_t i) { return wanted.empty() || (first_piece + i < wanted.size() && wanted[first_piece + i]); };
+// Hands each piece of the file to visit as it is read, numbered from first_piece on; returns how
+// many there were. wanted: by piece number; empty: every piece. Unwanted .pvtu pieces are not
+// read at all; in other formats they go as soon as their file is read.
+size_t read_file(const std::string& path, Format format, size_t exodus_step, Progress& progress, const std::vector<bool>& wanted,
+                 size_t first_piece, const PieceVisitor& visit) {
+    auto is_wanted = [&](size_t i) { return wanted.empty() || (i < wanted.size() && wanted[i]); };
     check_file(path);
     std::string file = fs::path(path).filename().string();
     progress.stage("reading " + file);
-    std::vector<Piece> pieces;
+    size_t count = 0;
+    Emit emit = [&](const std::string& name, vtkUnstructuredGrid* grid) {
+        size_t index = first_piece + count++;
+        Piece piece{name, grid && is_wanted(index) ? keep(grid) : nullptr};
+        visit(index, piece);
+    };
     begin_read();
     switch (format) {
         case Format::Vtu: {
@@ -167,7 +175,7 @@ std::vector<Piece> read_file(const std::string& path, Format format, size_t exod
             reader->SetFileName(path.c_str());
             reader->Update();
             end_read(path);
-            pieces.push_back({file, keep(reader->GetOutput())});
+            emit(file, reader->GetOutput());
             break;
         }
         case Format::LegacyVtk: {
@@ -180,7 +188,7 @@ std::vector<Piece> read_file(const std::string& path, Format format, size_t exod
             }
             reader->Update();
             end_read(path);
-            pieces.push_back({file, keep(reader->GetOutput())});
+            emit(file, reader->GetOutput());
             break;
         }
         case Format::Pvtu: {
@@ -193,14 +201,14 @@ std::vector<Piece> read_file(const std::string& path, Format format, size_t exod
             if (n <= 0) throw InputError(path + ": the file lists no pieces");
             for (int i = 0; i < n; ++i) {
                 std::string name = file + " piece " + std::to_string(i);
-                if (!is_wanted(size_t(i))) {
-                    pieces.push_back({name, nullptr});
+                if (!is_wanted(first_piece + size_t(i))) {
+                    emit(name, nullptr);
                     continue;
                 }
                 begin_read();
                 reader->UpdatePiece(i, n, 0);
                 end_read(path + " piece " + std::to_string(i));
-                pieces.push_back({name, keep(reader->GetOutput())});
+                emit(name, reader->GetOutput());
             }
             break;
         }
@@ -212,7 +220,7 @@ std::vector<Piece> read_file(const std::string& path, Format format, size_t exod
             end_read(path);
             auto* tree = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
             if (!tree) throw InputError(path + ": not a multiblock dataset");
-            add_leaves(tree, file, pieces);
+            add_leaves(tree, file, emit);
             break;
         }
         case Format::Exodus: {
@@ -232,17 +240,15 @@ std::vector<Piece> read_file(const std::string& path, Format format, size_t exod
             end_read(path);
             auto* tree = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
             if (!tree) throw InputError(path + ": the Exodus reader returned no blocks");
-            add_leaves(tree, file, pieces);
+            add_leaves(tree, file, emit);
             break;
         }
         case Format::Pvd:
             throw InputError(path + ": a .pvd may not list another .pvd");
     }
     progress.done();
-    if (pieces.empty()) throw InputError(path + ": holds no unstructured grid");
-    for (size_t i = 0; i < pieces.size(); ++i)
-        if (!is_wanted(i)) pieces[i].grid = nullptr;
-    return pieces;
+    if (count == 0) throw InputError(path + ": holds no unstructured grid");
+    return count;
 }
 
 Series open_pvd(const std::string& path) {
@@ -307,13 +313,19 @@ Series open_series(const std::string& path) {
     return {path, format, {0.0}, {}};
 }
 
-std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted) {
-    if (series.format != Format::Pvd) return read_file(series.path, series.format, step, progress, wanted, 0);
-    std::vector<Piece> pieces;
-    for (const std::string& file : series.files[step]) {
-        std::vector<Piece> more = read_file(file, format_of(file), 0, progress, wanted, pieces.size());
-        pieces.insert(pieces.end(), more.begin(), more.end());
+void visit_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted,
+                const PieceVisitor& visit) {
+    if (series.format != Format::Pvd) {
+        read_file(series.path, series.format, step, progress, wanted, 0, visit);
+        return;
     }
+    size_t pieces = 0;
+    for (const std::string& file : series.files[step]) pieces += read_file(file, format_of(file), 0, progress, wanted, pieces, visit);
+}
+
+std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted) {
+    std::vector<Piece> pieces;
+    visit_step(series, step, progress, wanted, [&](size_t, Piece& p) { pieces.push_back(std::move(p)); });
     return pieces;
 }
 

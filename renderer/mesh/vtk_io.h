@@ -4,6 +4,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -31,5 +32,11 @@ struct Piece {
 // Every piece of one timestep, or, with wanted (one flag per piece), only those it flags: the
 // others keep their place with a null grid. Throws InputError with VTK's message when a reader fails.
 std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted = {});
+
+// The same pieces one at a time, each handed to visit (with its number) as soon as it is read;
+// what visit does not keep is gone before the next piece is read.
+using PieceVisitor = std::function<void(size_t index, Piece& piece)>;
+void visit_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted,
+                const PieceVisitor& visit);
 
 }  // namespace sm

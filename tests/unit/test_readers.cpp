@@ -1,6 +1,8 @@
-// Readers on files written at test time: .vtm blocks, voxels, cell data, mixed dimensions.
+// Readers on files written at test time: .vtm blocks, voxels, cell data, mixed dimensions; and
+// loading part of a dataset, as one rank does.
 #include "renderer/mesh/cells.h"
 #include "renderer/mesh/progress.h"
+#include "renderer/mesh/vtk_io.h"
 
 #include <vtkCellData.h>
 #include <vtkCellType.h>
@@ -166,4 +168,70 @@ TEST(Readers, MirroredMeshIsRelabelledAsAWhole) {
     for (uint e = 0; e < 2; ++e) EXPECT_GT(signed_volume(SM_HEX, &c.cells[SM_HEX][8 * e], c.points), 0.0) << "hex " << e;
     EXPECT_EQ(ds.report.inverted_cells, 0u);
     fs::remove_all(fs::path(path).parent_path());
+}
+
+// What a rank loads of a survey's clusters is exactly those clusters of the whole load, with the
+// field range of its own pieces only; pieces it does not own are not read.
+TEST(PartialLoad, KeepsExactlyTheSurveyedClustersItIsGiven) {
+    const std::string shared = SHELLMARCH_SHARED_DATA;
+    struct Input {
+        std::string path;
+        LoadOptions options;
+    };
+    LoadOptions metis;
+    metis.partition = 3;
+    for (const Input& in : {Input{shared + "/flange/partitioned/flange_p4.pvd", {}}, Input{shared + "/bluntfin_tet.vtu", metis}}) {
+        SCOPED_TRACE(in.path);
+        Progress quiet(false);
+        LoadOptions options = in.options;
+        options.values_timestep = 0;
+        Dataset whole = load_dataset(in.path, options, quiet);
+        ClusterSurvey survey = survey_clusters(in.path, options, quiet);
+        ASSERT_EQ(survey.cells.size(), whole.clusters.size());
+        glm::vec3 lo(INFINITY), hi(-INFINITY);
+        for (size_t c = 0; c < whole.clusters.size(); ++c) {
+            EXPECT_EQ(survey.cells[c], whole.clusters[c].cell_count()) << "cluster " << c;
+            EXPECT_EQ(survey.piece[c], whole.clusters[c].piece) << "cluster " << c;
+            for (const glm::vec3& p : whole.clusters[c].points) {
+                lo = glm::min(lo, p);
+                hi = glm::max(hi, p);
+            }
+        }
+        EXPECT_EQ(survey.lo, lo);
+        EXPECT_EQ(survey.hi, hi);
+        EXPECT_EQ(survey.values_field, whole.values_field);
+
+        // Every other cluster, as one rank of two would hold them.
+        options.cluster_pieces = survey.piece;
+        options.keep.assign(survey.piece.size(), false);
+        for (size_t c = 1; c < options.keep.size(); c += 2) options.keep[c] = true;
+        Dataset part = load_dataset(in.path, options, quiet);
+        ASSERT_EQ(part.clusters.size(), whole.clusters.size() / 2);
+        for (size_t k = 0; k < part.clusters.size(); ++k) {
+            const Cluster &a = part.clusters[k], &b = whole.clusters[2 * k + 1];
+            EXPECT_EQ(a.cells, b.cells) << "cluster " << 2 * k + 1;
+            EXPECT_EQ(a.points, b.points) << "cluster " << 2 * k + 1;
+            EXPECT_EQ(part.values[k], whole.values[2 * k + 1]) << "cluster " << 2 * k + 1;
+        }
+        EXPECT_GE(part.fields[0].range[0], whole.fields[0].range[0]);
+        EXPECT_LE(part.fields[0].range[1], whole.fields[0].range[1]);
+    }
+}
+
+TEST(PartialLoad, PiecesNotWantedAreNotRead) {
+    const std::string pvtu = std::string(SHELLMARCH_SHARED_DATA) + "/flange/partitioned/flange_000.pvtu";
+    Progress quiet(false);
+    Series series = open_series(pvtu);
+    std::vector<Piece> pieces = read_step(series, 0, quiet, {false, true, false, true});
+    ASSERT_EQ(pieces.size(), 4u);
+    for (size_t i = 0; i < pieces.size(); ++i) {
+        EXPECT_EQ(pieces[i].grid != nullptr, i % 2 == 1) << pieces[i].name;
+        EXPECT_NE(pieces[i].name.find("piece " + std::to_string(i)), std::string::npos) << pieces[i].name;
+    }
+    std::vector<size_t> visited;
+    visit_step(series, 0, quiet, {}, [&](size_t i, Piece& p) {
+        EXPECT_TRUE(p.grid) << p.name;
+        visited.push_back(i);
+    });
+    EXPECT_EQ(visited, (std::vector<size_t>{0, 1, 2, 3}));
 }
