@@ -81,3 +81,7 @@ target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nloh
 
 enable_testing()
 add_subdirectory(tests)
+
+# Benchmarks, run by hand (bench/): the compositor's device passes against their CPU twins.
+add_executable(bench_list_passes bench/list_passes.cpp)
+target_link_libraries(bench_list_passes PRIVATE shellmarch_renderer shellmarch_mpi)
