@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--out", render.out, "PNG, RGB over the background");
     render_cmd->add_option("--out-raw", render.out_raw, "float32 RGBA premultiplied, row-major from the top row, no background");
     render_cmd->add_option("--stats", render.stats,
-                           "JSON with frame timings (integrate, exchange, composite, gather), fragments and bytes "
+                           "JSON with frame timings (integrate, compact, exchange, composite, gather), fragments and bytes "
                            "exchanged per rank, memory report and device");
     render_cmd->add_option("--compositor", render.compositor,
                            "deep (every fragment in depth order), or single (one fragment per rank and pixel, as "

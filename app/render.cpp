@@ -88,6 +88,7 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
 // What a rank reports of its part of a frame, gathered on rank 0 for --stats.
 struct RankStats {
     uint64_t clusters = 0, cells = 0, fragments = 0;
+    uint64_t received_clusters = 0;  // cut from a shared piece and sent by rank 0
     double integrate_ms = 0.0, segment_search_ms = 0.0;
     double compact_ms = 0.0;  // prefix sum and compaction on the device (step 1)
     ExchangeStats exchange;
@@ -218,9 +219,12 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
     load.values_field = o.field;
     load.values_timestep = o.timestep;
 
-    // Rank 0 surveys the clusters and assigns them to the workers; each rank then loads its own.
+    // Rank 0 surveys the clusters and assigns them to the workers. A piece that is one cluster is
+    // read by its owner alone; a piece cut into several is read once, by rank 0, which sends each
+    // of its clusters to its owner, so that no worker reads a piece whole for a part of it.
     ClusterSurvey survey;
     std::vector<int> owner;
+    std::vector<bool> shipped;  // per cluster: rank 0 sends it
     if (!whole) {
         if (job.rank == 0) {
             survey = survey_clusters(o.path, load, progress);
@@ -231,26 +235,60 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
         broadcast(survey.piece);
         load.cluster_pieces = survey.piece;
         load.keep.resize(owner.size());
-        for (size_t c = 0; c < owner.size(); ++c) load.keep[c] = owner[c] == job.rank;
+        shipped.resize(owner.size());
+        for (size_t c = 0; c < owner.size(); ++c) {
+            shipped[c] = std::count(survey.piece.begin(), survey.piece.end(), survey.piece[c]) > 1;
+            load.keep[c] = owner[c] == job.rank && !shipped[c];
+        }
     }
-    bool has_clusters = whole || std::find(owner.begin(), owner.end(), job.rank) != owner.end();
 
-    Scene scene;
+    std::vector<Cluster> clusters;
+    std::vector<std::vector<float>> values;
     std::string field = survey.values_field;
     double range[2] = {INFINITY, -INFINITY};
-    if (has_clusters) {
-        Dataset ds = load_dataset(o.path, load, progress);
+    auto load_part = [&](const LoadOptions& options) {
+        Dataset ds = load_dataset(o.path, options, progress);
         field = ds.values_field;
         auto fit = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == field; });
-        range[0] = fit->range[0];
-        range[1] = fit->range[1];
-        progress.stage("connectivity and shells");
-        scene = make_scene(std::move(ds.clusters), std::move(ds.values));
+        range[0] = std::min(range[0], fit->range[0]);
+        range[1] = std::max(range[1], fit->range[1]);
+        return ds;
+    };
+    if (whole || std::find(load.keep.begin(), load.keep.end(), true) != load.keep.end()) {
+        Dataset ds = load_part(load);
+        clusters = std::move(ds.clusters);
+        values = std::move(ds.values);
+    }
+    RankStats mine;
+    if (job.rank == 0 && std::find(shipped.begin(), shipped.end(), true) != shipped.end()) {
+        LoadOptions cut = load;
+        cut.keep = shipped;
+        Dataset ds = load_part(cut);
+        progress.stage("sending clusters to their ranks");
+        for (size_t c = 0, k = 0; c < shipped.size(); ++c)
+            if (shipped[c]) {
+                send_bytes(owner[c], serialize_cluster(ds.clusters[k], ds.values[k]));
+                ++k;
+            }
         progress.done();
+    } else {
+        for (size_t c = 0; c < shipped.size(); ++c)
+            if (shipped[c] && owner[c] == job.rank) {
+                clusters.emplace_back();
+                values.emplace_back();
+                deserialize_cluster(receive_bytes(0), clusters.back(), values.back());
+                ++mine.received_clusters;
+            }
     }
     reduce_range(range);
+    const bool has_clusters = !clusters.empty();
+    Scene scene;
+    if (has_clusters) {
+        progress.stage("connectivity and shells");
+        scene = make_scene(std::move(clusters), std::move(values));
+        progress.done();
+    }
 
-    RankStats mine;
     for (size_t i = 0; i < scene.clusters.size(); ++i) {
         mine.memory += memory_report(scene.clusters[i], scene.topology[i]);
         mine.cells += scene.clusters[i].cell_count();
@@ -358,6 +396,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
         memory += x.memory;
         per_rank.push_back({{"rank", r},
                             {"clusters", x.clusters},
+                            {"clusters_from_rank0", x.received_clusters},
                             {"cells", x.cells},
                             {"fragments", x.fragments},
                             {"integrate_ms", x.integrate_ms},

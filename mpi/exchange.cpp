@@ -85,6 +85,22 @@ std::vector<uint8_t> gather_bytes(const void* data, uint64_t bytes) {
     return all;
 }
 
+void send_bytes(int to, const std::vector<uint8_t>& bytes) {
+    uint64_t n = bytes.size();
+    MPI_Send(&n, 1, MPI_UINT64_T, to, 1, MPI_COMM_WORLD);
+    for (uint64_t at = 0; at < n; at += INT_MAX)
+        MPI_Send(bytes.data() + at, int(std::min<uint64_t>(n - at, INT_MAX)), MPI_BYTE, to, 1, MPI_COMM_WORLD);
+}
+
+std::vector<uint8_t> receive_bytes(int from) {
+    uint64_t n = 0;
+    MPI_Recv(&n, 1, MPI_UINT64_T, from, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    std::vector<uint8_t> bytes(n);
+    for (uint64_t at = 0; at < n; at += INT_MAX)
+        MPI_Recv(bytes.data() + at, int(std::min<uint64_t>(n - at, INT_MAX)), MPI_BYTE, from, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    return bytes;
+}
+
 std::vector<std::vector<uint>> gather_counts(const MpiJob& job, const std::vector<uint>& counts) {
     int n = checked_int(counts.size(), "pixels");
     std::vector<uint> all(job.rank == 0 ? size_t(job.size) * counts.size() : 0);

@@ -66,6 +66,10 @@ std::vector<T> gather(const T& mine) {
     return v;
 }
 
+// Not collectives: bytes from this rank to `to`, and from `from` to this rank, in the order sent.
+void send_bytes(int to, const std::vector<uint8_t>& bytes);
+std::vector<uint8_t> receive_bytes(int from);
+
 // Each rank's per-pixel counts, rank by rank, on rank 0; empty elsewhere. For --heatmap.
 std::vector<std::vector<uint>> gather_counts(const MpiJob& job, const std::vector<uint>& counts);
 

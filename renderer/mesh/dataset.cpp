@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -323,7 +324,57 @@ void check_cluster_options(const LoadOptions& options) {
         throw std::logic_error("LoadOptions: keep and cluster_pieces must come from the same survey");
 }
 
+template <class T>
+void put(std::vector<uint8_t>& out, const T* data, uint64_t n) {
+    const auto* bytes = reinterpret_cast<const uint8_t*>(&n);
+    out.insert(out.end(), bytes, bytes + sizeof n);
+    bytes = reinterpret_cast<const uint8_t*>(data);
+    out.insert(out.end(), bytes, bytes + n * sizeof(T));
+}
+
+template <class T>
+void get(const std::vector<uint8_t>& in, size_t& at, std::vector<T>& v) {
+    uint64_t n = 0;
+    if (in.size() - at < sizeof n) throw std::runtime_error("a serialized cluster ends early");
+    std::memcpy(&n, in.data() + at, sizeof n);
+    at += sizeof n;
+    if (n > (in.size() - at) / sizeof(T)) throw std::runtime_error("a serialized cluster ends early");
+    v.resize(n);
+    std::memcpy(v.data(), in.data() + at, n * sizeof(T));
+    at += n * sizeof(T);
+}
+
 }  // namespace
+
+std::vector<uint8_t> serialize_cluster(const Cluster& c, const std::vector<float>& values) {
+    std::vector<uint8_t> out;
+    put(out, c.name.data(), c.name.size());
+    put(out, &c.piece, 1);
+    put(out, c.points.data(), c.points.size());
+    for (const std::vector<uint>& cells : c.cells) put(out, cells.data(), cells.size());
+    put(out, c.piece_points.data(), c.piece_points.size());
+    put(out, values.data(), values.size());
+    return out;
+}
+
+void deserialize_cluster(const std::vector<uint8_t>& bytes, Cluster& c, std::vector<float>& values) {
+    size_t at = 0;
+    std::vector<char> name;
+    std::vector<uint> piece;
+    get(bytes, at, name);
+    get(bytes, at, piece);
+    get(bytes, at, c.points);
+    for (std::vector<uint>& cells : c.cells) get(bytes, at, cells);
+    get(bytes, at, c.piece_points);
+    get(bytes, at, values);
+    bool whole_cells = true;
+    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) whole_cells = whole_cells && c.cells[t].size() % SM_VERTEX_COUNT[t] == 0;
+    if (piece.size() != 1 || at != bytes.size() || values.size() != c.points.size() || c.piece_points.size() != c.points.size() ||
+        !whole_cells)
+        throw std::runtime_error("malformed serialized cluster");
+    c.name.assign(name.begin(), name.end());
+    c.piece = piece[0];
+}
 
 ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& options, Progress& progress) {
     check_cluster_options(options);

@@ -78,6 +78,11 @@ struct LoadOptions {
 // hold the kept clusters, and the field ranges are theirs alone. Throws InputError on bad input.
 Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress);
 
+// A cluster and its values (one field, one timestep) as bytes, for the rank that renders it, and
+// back. Throws std::runtime_error on bytes that are not such a cluster.
+std::vector<uint8_t> serialize_cluster(const Cluster& cluster, const std::vector<float>& values);
+void deserialize_cluster(const std::vector<uint8_t>& bytes, Cluster& cluster, std::vector<float>& values);
+
 // What assigning clusters to ranks needs before any rank loads them, in load_dataset's cluster order.
 struct ClusterSurvey {
     std::vector<uint> piece;       // per cluster: the input piece it is cut from

@@ -215,6 +215,8 @@ TEST(MpiStats, EveryRankReportsItsShareAndHeatmapsAddUp) {
     for (const char* phase : {"integrate_ms", "exchange_ms", "composite_ms", "gather_ms", "frame_ms"})
         EXPECT_GE(frame[phase].get<double>(), 0.0) << phase;
 
+    for (const auto& rank : j["ranks"]) EXPECT_EQ(rank["clusters_from_rank0"], 0) << "each piece of flange_p4 is one cluster";
+
     // Heatmaps: rank 0's is black; where the image is empty, so is the combined one.
     std::vector<glm::vec4> img = read_raw(dir / "img.raw", s);
     ASSERT_FALSE(img.empty());
@@ -231,6 +233,22 @@ TEST(MpiStats, EveryRankReportsItsShareAndHeatmapsAddUp) {
             EXPECT_TRUE(drawn) << "pixel " << p << " has fragments but no heat";
         }
     }
+}
+
+TEST(MpiStats, ClustersCutFromOnePieceAreSentByRankZero) {
+    const Case c = cases()[1];  // bluntfin_tet, one piece, METIS into 8
+    Loaded l = load_case(c);
+    FrameSettings s = settings_for(l.scene, l.field, 16);
+    TempDir dir;
+    RunResult r = render_mpi(3, c, s, dir / "img.raw", {"--stats", dir / "stats.json"});
+    ASSERT_TRUE(exits_with(r, 0));
+    nlohmann::json j = nlohmann::json::parse(slurp(dir / "stats.json"));
+    uint64_t received = 0;
+    for (const auto& rank : j["ranks"]) {
+        EXPECT_EQ(rank["clusters_from_rank0"], rank["clusters"]) << "rank " << rank["rank"] << " should read no part of the piece itself";
+        received += rank["clusters_from_rank0"].get<uint64_t>();
+    }
+    EXPECT_EQ(received, 8u) << j.dump(2);
 }
 
 // A copy of flange_p4's first timesteps, with a piece of the last one cut short: rank 0's survey

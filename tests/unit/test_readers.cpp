@@ -235,3 +235,27 @@ TEST(PartialLoad, PiecesNotWantedAreNotRead) {
     });
     EXPECT_EQ(visited, (std::vector<size_t>{0, 1, 2, 3}));
 }
+
+TEST(PartialLoad, SerializedClustersComeBackTheSame) {
+    Progress quiet(false);
+    LoadOptions options;
+    options.partition = 3;
+    options.values_timestep = 0;
+    Dataset ds = load_dataset(std::string(SHELLMARCH_SHARED_DATA) + "/bluntfin_tet.vtu", options, quiet);
+    for (size_t k = 0; k < ds.clusters.size(); ++k) {
+        std::vector<uint8_t> bytes = serialize_cluster(ds.clusters[k], ds.values[k]);
+        Cluster c;
+        std::vector<float> values;
+        deserialize_cluster(bytes, c, values);
+        EXPECT_EQ(c.name, ds.clusters[k].name);
+        EXPECT_EQ(c.piece, ds.clusters[k].piece);
+        EXPECT_EQ(c.points, ds.clusters[k].points);
+        EXPECT_EQ(c.cells, ds.clusters[k].cells);
+        EXPECT_EQ(c.piece_points, ds.clusters[k].piece_points);
+        EXPECT_EQ(values, ds.values[k]);
+        for (size_t cut : {size_t(0), size_t(5), bytes.size() / 2, bytes.size() - 1}) {
+            std::vector<uint8_t> short_bytes(bytes.begin(), bytes.begin() + ptrdiff_t(cut));
+            EXPECT_THROW(deserialize_cluster(short_bytes, c, values), std::runtime_error) << "cut at " << cut;
+        }
+    }
+}
