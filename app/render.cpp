@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numeric>
 #include <sstream>
 
@@ -186,6 +187,79 @@ void destroy_renderer(RankRenderer& r) {
     if (errors) throw VulkanError(std::to_string(errors) + " Vulkan validation errors (printed above)");
 }
 
+// What one rank holds of the dataset, and what rank 0 learnt assigning it.
+struct RankPart {
+    ClusterSurvey survey;     // rank 0 of several: the whole dataset's clusters
+    std::vector<int> owner;   // several ranks: each cluster's rank
+    std::vector<Cluster> clusters;
+    std::vector<std::vector<float>> values;
+    std::string field;
+    double range[2] = {INFINITY, -INFINITY};  // the field's, over what this rank read
+};
+
+// Rank 0 surveys the clusters and assigns them to the workers. A piece that is one cluster is
+// read by its owner alone; a piece cut into several is read once, by rank 0, which sends each of
+// its clusters to its owner, so that no worker reads a piece whole for a part of it.
+RankPart load_rank_part(const std::string& path, LoadOptions load, const MpiJob& job, Progress& progress, RankStats& stats) {
+    RankPart part;
+    std::vector<bool> shipped;  // per cluster: rank 0 sends it
+    if (job.size > 1) {
+        if (job.rank == 0) {
+            part.survey = survey_clusters(path, load, progress);
+            part.owner = assign_clusters(part.survey.cells, job.size - 1);
+            for (int& r : part.owner) ++r;  // rank 0 displays
+        }
+        broadcast(part.owner);
+        broadcast(part.survey.piece);
+        const std::vector<uint>& pieces = part.survey.piece;
+        std::map<uint, size_t> clusters_of;
+        for (uint p : pieces) ++clusters_of[p];
+        load.cluster_pieces = pieces;
+        load.keep.resize(pieces.size());
+        shipped.resize(pieces.size());
+        for (size_t c = 0; c < pieces.size(); ++c) {
+            shipped[c] = clusters_of[pieces[c]] > 1;
+            load.keep[c] = part.owner[c] == job.rank && !shipped[c];
+        }
+    }
+    part.field = part.survey.values_field;
+    auto load_some = [&](const LoadOptions& options) {
+        Dataset ds = load_dataset(path, options, progress);
+        part.field = ds.values_field;
+        auto fit = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == part.field; });
+        part.range[0] = std::min(part.range[0], fit->range[0]);
+        part.range[1] = std::max(part.range[1], fit->range[1]);
+        return ds;
+    };
+    auto any = [](const std::vector<bool>& v) { return std::find(v.begin(), v.end(), true) != v.end(); };
+    if (job.size == 1 || any(load.keep)) {
+        Dataset ds = load_some(load);
+        part.clusters = std::move(ds.clusters);
+        part.values = std::move(ds.values);
+    }
+    if (job.rank == 0 && any(shipped)) {
+        LoadOptions cut = load;
+        cut.keep = shipped;
+        Dataset ds = load_some(cut);
+        progress.stage("sending clusters to their ranks");
+        for (size_t c = 0, k = 0; c < shipped.size(); ++c) {
+            if (!shipped[c]) continue;
+            send_bytes(part.owner[c], serialize_cluster(ds.clusters[k], ds.values[k]));
+            ++k;
+        }
+        progress.done();
+        return part;
+    }
+    for (size_t c = 0; c < shipped.size(); ++c) {
+        if (!shipped[c] || part.owner[c] != job.rank) continue;
+        part.clusters.emplace_back();
+        part.values.emplace_back();
+        deserialize_cluster(receive_bytes(0), part.clusters.back(), part.values.back());
+        ++stats.received_clusters;
+    }
+    return part;
+}
+
 void write_heatmaps(const std::string& dir, const std::vector<std::vector<uint>>& counts, uint width, uint height) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -219,73 +293,18 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
     load.values_field = o.field;
     load.values_timestep = o.timestep;
 
-    // Rank 0 surveys the clusters and assigns them to the workers. A piece that is one cluster is
-    // read by its owner alone; a piece cut into several is read once, by rank 0, which sends each
-    // of its clusters to its owner, so that no worker reads a piece whole for a part of it.
-    ClusterSurvey survey;
-    std::vector<int> owner;
-    std::vector<bool> shipped;  // per cluster: rank 0 sends it
-    if (!whole) {
-        if (job.rank == 0) {
-            survey = survey_clusters(o.path, load, progress);
-            owner = assign_clusters(survey.cells, job.size - 1);
-            for (int& r : owner) ++r;  // rank 0 displays
-        }
-        broadcast(owner);
-        broadcast(survey.piece);
-        load.cluster_pieces = survey.piece;
-        load.keep.resize(owner.size());
-        shipped.resize(owner.size());
-        for (size_t c = 0; c < owner.size(); ++c) {
-            shipped[c] = std::count(survey.piece.begin(), survey.piece.end(), survey.piece[c]) > 1;
-            load.keep[c] = owner[c] == job.rank && !shipped[c];
-        }
-    }
-
-    std::vector<Cluster> clusters;
-    std::vector<std::vector<float>> values;
-    std::string field = survey.values_field;
-    double range[2] = {INFINITY, -INFINITY};
-    auto load_part = [&](const LoadOptions& options) {
-        Dataset ds = load_dataset(o.path, options, progress);
-        field = ds.values_field;
-        auto fit = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == field; });
-        range[0] = std::min(range[0], fit->range[0]);
-        range[1] = std::max(range[1], fit->range[1]);
-        return ds;
-    };
-    if (whole || std::find(load.keep.begin(), load.keep.end(), true) != load.keep.end()) {
-        Dataset ds = load_part(load);
-        clusters = std::move(ds.clusters);
-        values = std::move(ds.values);
-    }
     RankStats mine;
-    if (job.rank == 0 && std::find(shipped.begin(), shipped.end(), true) != shipped.end()) {
-        LoadOptions cut = load;
-        cut.keep = shipped;
-        Dataset ds = load_part(cut);
-        progress.stage("sending clusters to their ranks");
-        for (size_t c = 0, k = 0; c < shipped.size(); ++c)
-            if (shipped[c]) {
-                send_bytes(owner[c], serialize_cluster(ds.clusters[k], ds.values[k]));
-                ++k;
-            }
-        progress.done();
-    } else {
-        for (size_t c = 0; c < shipped.size(); ++c)
-            if (shipped[c] && owner[c] == job.rank) {
-                clusters.emplace_back();
-                values.emplace_back();
-                deserialize_cluster(receive_bytes(0), clusters.back(), values.back());
-                ++mine.received_clusters;
-            }
-    }
+    RankPart part = load_rank_part(o.path, load, job, progress, mine);
+    const ClusterSurvey& survey = part.survey;
+    const std::vector<int>& owner = part.owner;
+    std::string field = part.field;
+    double* range = part.range;
     reduce_range(range);
-    const bool has_clusters = !clusters.empty();
+    const bool has_clusters = !part.clusters.empty();
     Scene scene;
     if (has_clusters) {
         progress.stage("connectivity and shells");
-        scene = make_scene(std::move(clusters), std::move(values));
+        scene = make_scene(std::move(part.clusters), std::move(part.values));
         progress.done();
     }
 
