@@ -317,8 +317,8 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
         glm::vec3 lo = whole ? scene.lo : survey.lo, hi = whole ? scene.hi : survey.hi;
         uint64_t cells = whole ? mine.cells : std::accumulate(survey.cells.begin(), survey.cells.end(), uint64_t(0));
         if (talk && whole) {
-            std::fprintf(stderr, "shellmarch: rank 0 renders all %zu clusters (%llu cells)\n", scene.clusters.size(),
-                         (unsigned long long)cells);
+            std::fprintf(stderr, "shellmarch: rank 0 renders %zu cluster%s (%llu cells)\n", scene.clusters.size(),
+                         scene.clusters.size() == 1 ? "" : "s", (unsigned long long)cells);
         } else if (talk) {
             std::fprintf(stderr, "shellmarch: %zu clusters over %d ranks; rank 0 displays\n", owner.size(), job.size);
             for (int r = 1; r < job.size; ++r) {
