@@ -142,7 +142,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     std::memcpy(lists.counts.data(), counts.mapped, pixels * sizeof(uint));
     std::memcpy(lists.offsets.data(), packed_offsets.mapped, pixels * sizeof(uint));
     lists.fragments.resize(total);
-    std::memcpy(lists.fragments.data(), packed.mapped, total * sizeof(Fragment));
+    if (total > 0) std::memcpy(lists.fragments.data(), packed.mapped, total * sizeof(Fragment));
     compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (times) times->compact_ms = compact_ms;
     for (Buffer& b : scratch) destroy_buffer(ctx, b);
