@@ -51,10 +51,7 @@ std::vector<glm::vec4> composite_region(uint senders, uint64_t pixels, const std
             list.insert(list.end(), fragments.begin() + start[r], fragments.begin() + start[r] + n);
             start[r] += n;
         }
-        std::stable_sort(list.begin(), list.end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
-        glm::vec4 acc(0.0f);
-        for (const Fragment& f : list) acc += (1.0f - acc.w) * f.rgba;
-        image[j] = acc;
+        image[j] = composite_pixel(list);
     }
     return image;
 }

@@ -96,15 +96,19 @@ uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offs
     return sum;
 }
 
+glm::vec4 composite_pixel(std::vector<Fragment>& list) {
+    std::stable_sort(list.begin(), list.end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
+    glm::vec4 acc(0.0f);
+    for (const Fragment& f : list) acc += (1.0f - acc.w) * f.rgba;
+    return acc;
+}
+
 std::vector<glm::vec4> composite(const FragmentLists& lists) {
     std::vector<glm::vec4> image(size_t(lists.width) * lists.height, glm::vec4(0.0f));
     std::vector<Fragment> f;
     for (size_t p = 0; p < image.size(); ++p) {
         f.assign(lists.fragments.begin() + lists.offsets[p], lists.fragments.begin() + lists.offsets[p] + lists.counts[p]);
-        std::stable_sort(f.begin(), f.end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
-        glm::vec4 acc(0.0f);
-        for (const Fragment& x : f) acc += (1.0f - acc.w) * x.rgba;
-        image[p] = acc;
+        image[p] = composite_pixel(f);
     }
     return image;
 }

@@ -68,6 +68,10 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& settings);
 // Exclusive prefix sum of the counts: where each pixel's list starts, and the total.
 uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets);
 
+// One pixel's fragments, sorted by depth (stably: equal depths keep their order) and blended
+// front to back into premultiplied RGBA. Every CPU compositor blends through this.
+glm::vec4 composite_pixel(std::vector<Fragment>& list);
+
 // Composites each pixel's fragments front to back in depth order (equal depths: the order they
 // are listed in), premultiplied RGBA. The local step of the deep compositor.
 std::vector<glm::vec4> composite(const FragmentLists& lists);
