@@ -40,10 +40,10 @@ int run_info(const InfoOptions& options) {
 
     nlohmann::json clusters = nlohmann::json::array();
     MemoryReport total;
-    std::array<uint64_t, SM_ELEMENT_TYPES> total_cells{};
-    uint64_t total_points = 0, total_shell = 0, nonmanifold = 0;
+    std::array<uint64_t, SM_ELEMENT_TYPES> total_cells{}, rewound{};
+    uint64_t total_points = 0, total_shell = 0, nonmanifold = 0, unorientable = 0, inverted = 0, degenerate = 0;
     for (size_t i = 0; i < ds.clusters.size(); ++i) {
-        const Cluster& c = ds.clusters[i];
+        Cluster& c = ds.clusters[i];
         progress.stage("connectivity and shell, cluster " + std::to_string(i + 1) + " of " + std::to_string(ds.clusters.size()));
         ClusterTopology topo = build_topology(c);
         progress.update(double(i + 1) / double(ds.clusters.size()));
@@ -53,16 +53,21 @@ int run_info(const InfoOptions& options) {
         for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
             cells[t] = c.cell_count(t);
             total_cells[t] += cells[t];
+            rewound[t] += topo.rewound[t];
         }
         total_points += c.points.size();
         total_shell += topo.shell.size();
         nonmanifold += topo.nonmanifold_faces;
+        unorientable += topo.unorientable_cells;
+        inverted += topo.inverted_cells;
+        degenerate += topo.degenerate_cells;
         clusters.push_back({{"name", c.name},
                             {"cells", cells_json(cells)},
                             {"points", c.points.size()},
                             {"shell_triangles", topo.shell.size()},
                             {"shell_quad_triangles", topo.shell_quad_triangles},
                             {"nonmanifold_faces", topo.nonmanifold_faces},
+                            {"rewound_cells", cells_json(topo.rewound)},
                             {"memory", memory_json(m)}});
     }
     progress.done();
@@ -92,8 +97,10 @@ int run_info(const InfoOptions& options) {
                         {"times", ds.times},
                         {"skipped_cells", ds.report.skipped_cells},
                         {"nonmanifold_faces", nonmanifold},
-                        {"inverted_cells", ds.report.inverted_cells},
-                        {"degenerate_cells", ds.report.degenerate_cells},
+                        {"rewound_cells", cells_json(rewound)},
+                        {"unorientable_cells", unorientable},
+                        {"inverted_cells", inverted},
+                        {"degenerate_cells", degenerate},
                         {"duplicate_points", ds.report.duplicate_points},
                         {"memory", memory_json(total)},
                         {"timing", {{"load_s", load_s}, {"topology_s", topology_s}}}};
@@ -110,10 +117,14 @@ int run_info(const InfoOptions& options) {
         if (total_cells[t]) std::printf(" %llu %s", (unsigned long long)total_cells[t], type_names[t]);
     std::printf("\n  points %llu (summed over clusters), shell triangles %llu\n", (unsigned long long)total_points,
                 (unsigned long long)total_shell);
-    std::printf("  skipped 0-3D cells %llu, non-manifold faces %llu, inverted cells %llu, degenerate cells %llu, duplicate points %llu\n",
-                (unsigned long long)ds.report.skipped_cells, (unsigned long long)nonmanifold,
-                (unsigned long long)ds.report.inverted_cells, (unsigned long long)ds.report.degenerate_cells,
-                (unsigned long long)ds.report.duplicate_points);
+    std::printf("  skipped 0-3D cells %llu, non-manifold faces %llu, inverted (folded) cells %llu, degenerate cells %llu, duplicate points %llu\n",
+                (unsigned long long)ds.report.skipped_cells, (unsigned long long)nonmanifold, (unsigned long long)inverted,
+                (unsigned long long)degenerate, (unsigned long long)ds.report.duplicate_points);
+    uint64_t rewound_total = rewound[0] + rewound[1] + rewound[2] + rewound[3];
+    std::printf("  re-wound to agree with their neighbours: %llu cells", (unsigned long long)rewound_total);
+    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
+        if (rewound[t]) std::printf(", %llu %s", (unsigned long long)rewound[t], type_names[t]);
+    std::printf("; on faces no winding makes agree: %llu cells\n", (unsigned long long)unorientable);
     std::printf("\nfields\n");
     for (const Field& f : ds.fields) {
         std::printf("  %-24s %-26s [%g, %g]\n", f.name.c_str(),

@@ -90,6 +90,7 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
 struct RankStats {
     uint64_t clusters = 0, cells = 0, fragments = 0;
     uint64_t received_clusters = 0;  // cut from a shared piece and sent by rank 0
+    uint64_t lost_segments = 0;      // marches cut short where they lost their way: a broken mesh
     double integrate_ms = 0.0, segment_search_ms = 0.0;
     double compact_ms = 0.0;  // prefix sum and compaction on the device (step 1)
     ExchangeStats exchange;
@@ -356,6 +357,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
         lists.offsets.assign(lists.counts.size(), 0);
     }
     mine.fragments = lists.total();
+    mine.lost_segments = lists.lost_segments;
     if (!o.stats.empty() && !whole) barrier();
     Regions regions = make_regions(s.width, s.height, uint(job.size));
     const bool single = o.compositor == "single";
@@ -399,7 +401,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
     }
 
     RankStats most;  // the slowest rank in each phase
-    uint64_t fragments = 0, bytes = 0;
+    uint64_t fragments = 0, bytes = 0, lost = 0;
     MemoryReport memory;
     nlohmann::json per_rank = nlohmann::json::array();
     for (size_t r = 0; r < ranks.size(); ++r) {
@@ -411,6 +413,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
         most.exchange.composite_ms = std::max(most.exchange.composite_ms, x.exchange.composite_ms);
         most.exchange.gather_ms = std::max(most.exchange.gather_ms, x.exchange.gather_ms);
         fragments += x.fragments;
+        lost += x.lost_segments;
         bytes += x.exchange.bytes_sent;
         memory += x.memory;
         per_rank.push_back({{"rank", r},
@@ -425,6 +428,10 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
                             {"gather_ms", x.exchange.gather_ms},
                             {"bytes_sent", x.exchange.bytes_sent}});
     }
+    if (lost > 0)
+        Progress::warn(o.path + ": " + std::to_string(lost) +
+                       " ray segments lost their way through the mesh and were cut short; its connectivity is broken "
+                       "(cells that share no face with the neighbour their face names)");
     if (!o.stats.empty()) {
         nlohmann::json frame = {{"integrate_ms", most.integrate_ms},
                                 {"compact_ms", most.compact_ms},
@@ -435,6 +442,7 @@ int run_render(const RenderOptions& o, const MpiJob& job) {
                                 {"compositing_share", frame_ms > 0.0 ? std::max(0.0, 1.0 - most.integrate_ms / frame_ms) : 0.0},
                                 {"total_ms", total_ms},
                                 {"fragments", fragments},
+                                {"lost_segments", lost},
                                 {"bytes_exchanged", bytes}};
         // Two-pass frames run the shell traversal alone first: the cost of the segment search.
         if (s.list_mode == SM_LISTS_STORE && !o.reference) frame["segment_search_ms"] = most.segment_search_ms;

@@ -11,7 +11,7 @@ Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> 
     Scene s;
     s.lo = glm::vec3(INFINITY);
     s.hi = glm::vec3(-INFINITY);
-    for (const Cluster& c : clusters) {
+    for (Cluster& c : clusters) {
         for (const glm::vec3& p : c.points) {
             s.lo = glm::min(s.lo, p);
             s.hi = glm::max(s.hi, p);

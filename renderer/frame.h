@@ -14,7 +14,7 @@ namespace sm {
 static_assert(sizeof(Camera) == 64, "Camera");
 static_assert(sizeof(ClusterGpu) == 128, "ClusterGpu: 11 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
-static_assert(sizeof(FrameParams) == 152, "FrameParams");
+static_assert(sizeof(FrameParams) == 160, "FrameParams");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
 static_assert(sizeof(CompositeParams) == 40, "CompositeParams: four references, then pixels and lists");
@@ -59,6 +59,8 @@ struct FragmentLists {
     uint width = 0, height = 0;
     std::vector<uint> counts, offsets;
     std::vector<Fragment> fragments;
+    uint lost_segments = 0;  // segments cut short where the march lost its way: a broken mesh
+    uint element_steps = 0;  // elements marched; the CPU reference counts them, the GPU does not
     uint64_t total() const;
 };
 

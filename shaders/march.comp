@@ -29,6 +29,10 @@ void sm_set_fragment(FrameParams f, uint i, Fragment fr) { f.fragments.f[i] = fr
 uint sm_count(FrameParams f, uint pixel) { return f.counts.u[pixel]; }
 void sm_set_count(FrameParams f, uint pixel, uint n) { f.counts.u[pixel] = n; }
 uint sm_offset(FrameParams f, uint pixel) { return f.offsets.u[pixel]; }
+// Only lost segments: an atomic per segment for the step count would cost a real GPU dearly.
+void sm_note_segment(FrameParams f, uint steps, bool lost) {
+    if (lost) atomicAdd(f.march_stats.u[SM_STAT_LOST_SEGMENTS], 1u);
+}
 
 // The nearest shell triangle the ray leaves through: outward triangles the ray enters by face
 // it, and front faces are culled.

@@ -56,3 +56,7 @@ add_dependencies(test_mpi_render shellmarch)
 
 shellmarch_test(test_lists gpu gpu/test_lists.cpp)
 target_link_libraries(test_lists PRIVATE shellmarch_vtk_oracle)
+
+# Cells wound either way, broken neighbour tables, quads shared by two pieces (issue 8).
+shellmarch_test(test_winding gpu gpu/test_winding.cpp)
+target_link_libraries(test_winding PRIVATE shellmarch_vtk_oracle)

@@ -1,5 +1,7 @@
 #include "renderer/mesh/cells.h"
 
+#include "renderer/mesh/topology.h"
+
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 #include <glm/common.hpp>
@@ -17,6 +19,10 @@ uint64_t Cluster::cell_count() const {
 }
 
 double signed_volume(uint type, const uint* ids, const std::vector<glm::vec3>& points) {
+    if (type == SM_TET) {  // the faces' sum below, in one determinant
+        glm::dvec3 a(points[ids[0]]);
+        return glm::dot(glm::dvec3(points[ids[1]]) - a, glm::cross(glm::dvec3(points[ids[2]]) - a, glm::dvec3(points[ids[3]]) - a)) / 6.0;
+    }
     glm::dvec3 c(0.0);
     for (uint k = 0; k < SM_VERTEX_COUNT[type]; ++k) c += glm::dvec3(points[ids[k]]);
     c /= double(SM_VERTEX_COUNT[type]);
@@ -57,7 +63,48 @@ void mirror(uint type, uint* ids) {
     }
 }
 
+namespace {
+
+// Whether a wedge's XOR record rebuilds exactly its ids from each of its faces, entered at any
+// of the face's corners. Always so for six distinct ids; a wedge that repeats an id (an edge
+// collapsed, as OpenFOAM's polyhedron decomposition writes them) rebuilds only in some orders.
+bool wedge_rebuilds(const uint* ids) {
+    uint v[8] = {ids[0], ids[1], ids[2], ids[3], ids[4], ids[5]};
+    WedRecord r = wed_record(v);
+    for (uint f = 0; f < SM_FACE_COUNT[SM_WED]; ++f) {
+        uint n = sm_face_size(SM_WED, f);
+        for (uint start = 0; start < n; ++start) {
+            uint K[4] = {SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT}, out[8] = {};
+            for (uint k = 0; k < n; ++k) K[k] = v[sm_face_vertex(SM_WED, f, (start + k) % n)];
+            if (!sm_wed_vertices(r, K, n, out) || !std::equal(v, v + 6, out)) return false;
+        }
+    }
+    return true;
+}
+
+bool repeats_an_id(const uint* ids, uint n) {
+    for (uint i = 0; i < n; ++i)
+        for (uint j = i + 1; j < n; ++j)
+            if (ids[i] == ids[j]) return true;
+    return false;
+}
+
+}  // namespace
+
 void canonicalize(uint type, uint* ids) {
+    if (type == SM_WED && repeats_an_id(ids, 6) && !wedge_rebuilds(ids)) {
+        // The wedge's rotations: three turns of its triangles, each with or without the half
+        // turn that swaps them.
+        const uint turns[6][6] = {{0, 1, 2, 3, 4, 5}, {1, 2, 0, 4, 5, 3}, {2, 0, 1, 5, 3, 4},
+                                  {3, 5, 4, 0, 2, 1}, {4, 3, 5, 1, 0, 2}, {5, 4, 3, 2, 1, 0}};
+        uint v[6];
+        std::copy(ids, ids + 6, v);
+        for (const auto& turn : turns) {
+            for (uint k = 0; k < 6; ++k) ids[k] = v[turn[k]];
+            if (wedge_rebuilds(ids)) return;
+        }
+        std::copy(v, v + 6, ids);
+    }
     if (type == SM_TET) {
         uint v[8] = {ids[0], ids[1], ids[2], ids[3]};
         sm_tet_canonical(v);
@@ -67,32 +114,6 @@ void canonicalize(uint type, uint* ids) {
         std::swap(ids[0], ids[2]);
         std::swap(ids[1], ids[3]);
     }
-}
-
-void orient_cells(Cluster& cluster, InputReport& report) {
-    // Below this fraction of its size cubed an element has no volume to speak of.
-    constexpr double degenerate_ratio = 1e-9;
-    uint64_t inverted = 0, degenerate = 0, cells = cluster.cell_count();
-    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
-        uint nv = SM_VERTEX_COUNT[t];
-        for (size_t i = 0; i < cluster.cells[t].size(); i += nv) {
-            const uint* ids = &cluster.cells[t][i];
-            double v = signed_volume(t, ids, cluster.points);
-            double s = element_size(t, ids, cluster.points);
-            if (std::abs(v) <= degenerate_ratio * s * s * s) ++degenerate;
-            else if (v < 0.0) ++inverted;
-        }
-    }
-    // A mesh written in the mirrored convention is inverted as a whole and is relabelled as a
-    // whole. A few inverted cells in an otherwise positive mesh are folded, not mislabelled:
-    // relabelling them alone would break the agreement between neighbours on shared faces.
-    if (2 * inverted > cells) {
-        for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
-            for (size_t i = 0; i < cluster.cells[t].size(); i += SM_VERTEX_COUNT[t]) mirror(t, &cluster.cells[t][i]);
-        inverted = cells - inverted - degenerate;
-    }
-    report.inverted_cells += inverted;
-    report.degenerate_cells += degenerate;
 }
 
 void canonicalize_cells(Cluster& cluster) {

@@ -17,12 +17,10 @@ double element_size(uint type, const uint* ids, const std::vector<glm::vec3>& po
 void mirror(uint type, uint* ids);
 
 // Puts an element in the order its XOR record assumes: a tet as sm_tet_canonical orders it, a
-// pyramid's base turned half way when v0 > v2. Only relabels by rotations: the cell and its
-// interpolation stay the same.
+// pyramid's base turned half way when v0 > v2, a wedge that repeats an id turned until its record
+// rebuilds it from every face. Only relabels by rotations: the cell and its interpolation stay
+// the same.
 void canonicalize(uint type, uint* ids);
-
-// Relabels a piece written in the mirrored convention; counts inverted and degenerate cells.
-void orient_cells(Cluster& cluster, InputReport& report);
 
 // Canonicalizes every element. Vertex ids decide the order, so this comes after any renumbering.
 void canonicalize_cells(Cluster& cluster);

@@ -288,7 +288,6 @@ std::vector<std::vector<float>> gather(const std::vector<Cluster>& clusters, con
 std::vector<Cluster> cut_piece(const Piece& piece, uint index, const LoadOptions& options, InputReport& report) {
     Cluster whole = convert_piece(piece, index, report);
     report.duplicate_points += count_duplicate_points(whole.points);
-    orient_cells(whole, report);
     std::vector<uint> labels;
     uint parts = 1;
     if (!options.cluster_array.empty()) {

@@ -45,8 +45,6 @@ struct Field {
 // What the readers met that did not stop them.
 struct InputReport {
     uint64_t skipped_cells = 0;     // 0-D, 1-D and 2-D cells
-    uint64_t inverted_cells = 0;    // negative volume, after the piece as a whole is oriented
-    uint64_t degenerate_cells = 0;  // (near) zero volume
     uint64_t duplicate_points = 0;  // points at the same position as an earlier point of a piece
 };
 

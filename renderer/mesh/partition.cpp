@@ -3,9 +3,38 @@
 #include <metis.h>
 
 #include <algorithm>
+#include <cstring>
 #include <numeric>
 
 namespace sm {
+namespace {
+
+// A float's bits as an unsigned key in the float's own order (-0 and +0 alike).
+uint32_t order_key(float x) {
+    uint32_t b;
+    x += 0.0f;
+    std::memcpy(&b, &x, sizeof b);
+    return (b & 0x80000000u) ? ~b : (b | 0x80000000u);
+}
+
+// Z-order of positions: a total order that depends on positions alone, and keeps points that
+// are close in space close in memory.
+bool z_less(const glm::vec3& a, const glm::vec3& b) {
+    uint32_t ka[3] = {order_key(a.x), order_key(a.y), order_key(a.z)};
+    uint32_t kb[3] = {order_key(b.x), order_key(b.y), order_key(b.z)};
+    uint axis = 0;
+    uint32_t top = ka[0] ^ kb[0];
+    for (uint k = 1; k < 3; ++k) {
+        uint32_t x = ka[k] ^ kb[k];
+        if (top < x && top < (top ^ x)) {
+            axis = k;
+            top = x;
+        }
+    }
+    return ka[axis] < kb[axis];
+}
+
+}  // namespace
 
 std::vector<uint> metis_labels(const Cluster& whole, uint parts) {
     uint64_t ne = whole.cell_count();
@@ -52,8 +81,9 @@ std::vector<Cluster> split_cluster(const Cluster& whole, const std::vector<uint>
             while (g >= type_start[t + 1]) ++t;
             return &whole.cells[t][(g - type_start[t]) * SM_VERTEX_COUNT[t]];
         };
-        // Local ids keep the order of the piece's ids, so that quads on an interface split along
-        // the same diagonal in both clusters (sm_quad_split picks it by smallest id).
+        // Local ids follow the points' positions, so that a quad shared with another cluster, of
+        // this piece or of another piece or block, splits along the same diagonal on both sides
+        // (sm_quad_split picks it by smallest id); equal positions go by the piece's ids.
         std::vector<uint> used;
         for (uint64_t k = start[p]; k < start[p + 1]; ++k) {
             uint t;
@@ -65,7 +95,12 @@ std::vector<Cluster> split_cluster(const Cluster& whole, const std::vector<uint>
                 }
             }
         }
-        std::sort(used.begin(), used.end());
+        std::sort(used.begin(), used.end(), [&](uint a, uint b) {
+            const glm::vec3 &pa = whole.points[a], &pb = whole.points[b];
+            if (z_less(pa, pb)) return true;
+            if (z_less(pb, pa)) return false;
+            return a < b;
+        });
         for (uint id : used) {
             remap[id] = uint(c.points.size());
             c.points.push_back(whole.points[id]);

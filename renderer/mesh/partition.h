@@ -11,8 +11,9 @@ namespace sm {
 std::vector<uint> metis_labels(const Cluster& whole, uint parts);
 
 // The non-empty clusters that labels (one per cell, each below parts) make of whole. Each keeps
-// only the points its cells use, numbered in the order of their ids in whole; points on an
-// interface belong to every cluster that uses them.
+// only the points its cells use, numbered in Z-order of their positions (ties by their ids in
+// whole), so that clusters sharing a quad split it alike; points on an interface belong to every
+// cluster that uses them.
 std::vector<Cluster> split_cluster(const Cluster& whole, const std::vector<uint>& labels, uint parts);
 
 }  // namespace sm

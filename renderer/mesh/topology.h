@@ -21,9 +21,17 @@ struct ClusterTopology {
     std::vector<WedRecord> wedges;
     std::vector<HexRecord> hexes;
     uint64_t nonmanifold_faces = 0;    // faces of three or more elements; they stay on the shell
+    // Orientation, taken from the face graph (DESIGN.md, "Orientation").
+    std::array<uint64_t, SM_ELEMENT_TYPES> rewound{};  // per type: cells re-wound to agree with their neighbours
+    uint64_t unorientable_cells = 0;  // cells on a face that no winding makes agree; it stays on the shell
+    uint64_t inverted_cells = 0;      // negative volume after orientation: folded cells
+    uint64_t degenerate_cells = 0;    // (near) zero volume
 };
 
-ClusterTopology build_topology(const Cluster& cluster);
+// Matches faces, orients every cell and builds the shell and XOR records. Cells wound against
+// their neighbours are relabelled in the cluster by their mirror permutation, which VTK
+// interpolates identically, so the cluster's cell ids change but its field does not.
+ClusterTopology build_topology(Cluster& cluster);
 
 // The XOR records of one element from its ids in VTK order (canonicalized, see cells.h).
 TetRecord tet_record(const uint* v);

@@ -32,6 +32,11 @@ inline void sm_set_fragment(FrameParams f, uint i, Fragment fr) { reinterpret_ca
 inline uint sm_count(FrameParams f, uint pixel) { return host<uint>(f.counts)[pixel]; }
 inline void sm_set_count(FrameParams f, uint pixel, uint n) { reinterpret_cast<uint*>(f.counts)[pixel] = n; }
 inline uint sm_offset(FrameParams f, uint pixel) { return host<uint>(f.offsets)[pixel]; }
+inline void sm_note_segment(FrameParams f, uint steps, bool lost) {
+    uint* stats = reinterpret_cast<uint*>(f.march_stats);
+    __atomic_fetch_add(&stats[SM_STAT_ELEMENT_STEPS], steps, __ATOMIC_RELAXED);
+    if (lost) __atomic_fetch_add(&stats[SM_STAT_LOST_SEGMENTS], 1u, __ATOMIC_RELAXED);
+}
 
 namespace {
 
@@ -141,6 +146,8 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings) {
     fp.clusters = uint64_t(reinterpret_cast<uintptr_t>(table.data()));
     fp.tf = uint64_t(reinterpret_cast<uintptr_t>(settings.tf.entries.data()));
     fp.counts = uint64_t(reinterpret_cast<uintptr_t>(lists.counts.data()));
+    uint stats[SM_STAT_COUNT] = {};
+    fp.march_stats = uint64_t(reinterpret_cast<uintptr_t>(stats));
 
     auto run = [&](uint mode) {
         fp.list_mode = mode;
@@ -166,6 +173,8 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings) {
         lists.fragments.resize(pixels * settings.capacity);
         run(settings.list_mode);
     }
+    lists.lost_segments = stats[SM_STAT_LOST_SEGMENTS];
+    lists.element_steps = stats[SM_STAT_ELEMENT_STEPS];
     return lists;
 }
 

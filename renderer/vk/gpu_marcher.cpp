@@ -55,6 +55,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene) {
         m.clusters.push_back(g);
     }
     m.cluster_table = upload(ctx, table);
+    m.march_stats = create_buffer(ctx, SM_STAT_COUNT * sizeof(uint), storage);
     m.tlas = build_tlas(ctx, blas);
     m.pipeline = create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv));
     m.lists = create_list_passes(ctx);
@@ -67,6 +68,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     destroy_list_passes(ctx, m.lists);
     destroy_accel(ctx, m.tlas);
     destroy_buffer(ctx, m.cluster_table);
+    destroy_buffer(ctx, m.march_stats);
     for (GpuCluster& g : m.clusters) {
         destroy_accel(ctx, g.blas);
         for (Buffer* b : {&g.points, &g.scalars, &g.tets, &g.pyramids, &g.wedges, &g.hexes, &g.shell, &g.indices}) destroy_buffer(ctx, *b);
@@ -88,6 +90,8 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     fp.tf = tf.address;
     fp.counts = counts.address;
     fp.offsets = offsets.address;
+    fp.march_stats = m.march_stats.address;
+    std::memset(m.march_stats.mapped, 0, SM_STAT_COUNT * sizeof(uint));
 
     FragmentLists lists;
     lists.width = settings.width;
@@ -145,6 +149,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     if (total > 0) std::memcpy(lists.fragments.data(), packed.mapped, total * sizeof(Fragment));
     compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (times) times->compact_ms = compact_ms;
+    lists.lost_segments = static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_LOST_SEGMENTS];
     for (Buffer& b : scratch) destroy_buffer(ctx, b);
     for (Buffer* b : {&tf, &counts, &offsets, &fragments, &packed_offsets, &packed, &frame}) destroy_buffer(ctx, *b);
     return lists;

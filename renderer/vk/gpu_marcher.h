@@ -16,6 +16,7 @@ struct GpuMarcher {
     const VulkanContext* ctx = nullptr;  // not owned
     std::vector<GpuCluster> clusters;
     Buffer cluster_table;                // ClusterGpu[]
+    Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible
     AccelStructure tlas;
     MarchPipeline pipeline;
     ListPasses lists;

@@ -9,8 +9,8 @@
 //   hex      v0..v3 the bottom quad, v4..v7 above them in the same order
 // Faces are VTK's (vtkTetra::GetFaceArray and siblings), in VTK's face and vertex order; a test
 // checks them against VTK. For a well-formed cell every face's right-hand normal points out of
-// the cell. A piece written in the mirrored convention is relabelled as a whole, so neighbours
-// always list a shared face in opposite orders, which the reconstruction below relies on.
+// the cell. Cells are re-wound from the face graph at load time (renderer/mesh/topology.cpp), so
+// neighbours always list a shared face in opposite orders, which the reconstruction below relies on.
 #ifndef SM_ELEMENTS_H
 #define SM_ELEMENTS_H
 
@@ -85,7 +85,8 @@ struct HexRecord {
 };
 
 // Quads are split into two triangles along the diagonal through their smallest vertex id, so
-// both elements that share a face, and the shell, see the same two triangles. Returns r: the
+// both elements that share a face, and the shell, see the same two triangles. Cluster point ids
+// follow position (renderer/mesh/partition.h), so clusters that share a quad split it alike too. Returns r: the
 // triangles are (q[r], q[r+1], q[r+2]) and (q[r], q[r+2], q[r+3]), indices mod 4.
 SM_INLINE uint sm_quad_split(SM_IN_ARRAY(uint, q, 4)) {
     uint r = 0u;

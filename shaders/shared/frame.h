@@ -103,7 +103,12 @@ struct FrameParams {
     SM_REF(CountRef) counts;        // per pixel: fragments stored (or, counting, segments)
     SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
+    SM_REF(CountRef) march_stats;   // SM_STAT_*: counters for the frame, zeroed before it
 };
+
+SM_CONST uint SM_STAT_LOST_SEGMENTS = 0u;  // segments cut short where the march lost its way
+SM_CONST uint SM_STAT_ELEMENT_STEPS = 1u;  // elements marched; counted by the CPU reference only
+SM_CONST uint SM_STAT_COUNT = 2u;
 
 // The list passes of the deep compositor on the device, one shader each, their parameters in
 // push constants. Work items are numbered across a 2D grid of workgroups, row by row.

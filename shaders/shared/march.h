@@ -5,7 +5,9 @@
 //     the nearest shell triangle at t >= tmin that the ray leaves through (front faces culled);
 //   bool sm_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim)
 //     the nearest triangle of that cluster at t >= tmin that the ray d leaves through, that is,
-//     for the backward ray from an exit point, the face where the forward ray entered.
+//     for the backward ray from an exit point, the face where the forward ray entered;
+//   void sm_note_segment(FrameParams fp, uint steps, bool lost)
+//     a segment marched that many elements, and lost its way (or used up fp.max_steps).
 #ifndef SM_MARCH_H
 #define SM_MARCH_H
 
@@ -185,13 +187,15 @@ SM_INLINE bool sm_is_entry(uint type, uint f, SM_IN_ARRAY(uint, v, 8), SM_IN_ARR
 }
 
 // The face the ray leaves the element by, other than its entry face, and where. When no face
-// passes all three tests, the ray does not cross the element by these tests: the shell query that
-// chose the entry triangle decided an edge-on or through-an-edge hit the other way. Then the face
-// the ray misses by the least is taken, which leads into the element the tests agree with.
+// passes all three tests (crossed is then false), the ray does not cross the element by these
+// tests: the shell query that chose the entry triangle decided an edge-on or through-an-edge hit
+// the other way, or the march has lost its way in a broken mesh. Then the face the ray misses by
+// the least is taken, which leads into the element the tests agree with.
 // SM_NO_ELEMENT only for an element with no faces to leave by.
 SM_INLINE uint sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
-                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_OUT(float) t_out) {
+                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_OUT(float) t_out, SM_OUT(bool) crossed) {
     t_out = 0.0f;
+    crossed = true;
     uint best_face = SM_NO_ELEMENT, best_a = 0u, best_b = 0u, best_c = 0u;
     float best = -3.0e38f;
     for (uint f = 0u; f < SM_FACE_COUNT[type]; ++f) {
@@ -227,6 +231,7 @@ SM_INLINE uint sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2
             }
         }
     }
+    crossed = false;
     if (best_face != SM_NO_ELEMENT) sm_plane_t(ray.o, ray.d, p[best_a], p[best_b], p[best_c], t_out);
     return best_face;
 }
@@ -247,16 +252,29 @@ SM_INLINE bool sm_element_vertices(ClusterGpu c, uint code, SM_IN_ARRAY(uint, K,
     return ok;
 }
 
+// A march has lost its way (a broken mesh: neighbours that do not share the face, records that
+// do not fit) when, for this many steps in a row, no exit face passes the left tests or t does
+// not advance. A ray through a vertex or along an edge of a sound mesh stalls for as many steps as
+// it has cells around it, and misses no exit after its first element.
+SM_CONST uint SM_MAX_MISSED_EXITS = 8u;
+SM_CONST uint SM_MAX_STALLED_STEPS = 32u;
+
 // Integrates one segment from the element behind entry face K (n ids) at t_in until the shell
 // or t_hi, whichever comes first: samples t_k = k dt in [max(t_in, t_lo), t_hi), each in the
 // element that contains it. t_lo (the previous segment's exit) and t_hi (this segment's exit)
 // keep segments from overlapping where folded or overlapping cells leave internal shell faces.
+// A march that loses its way ends the segment there, and sm_note_segment hears of it.
 SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4), uint n,
                                 float t_in, float t_lo, float t_hi) {
     vec4 acc = vec4(0.0f);
     uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
     int k = max(int(ceil(max(t_in, t_lo) / fp.dt)), 0);
-    for (uint step = 0u; step < fp.max_steps; ++step) {
+    uint previous = SM_NO_ELEMENT;
+    uint missed = 0u;
+    uint stalled = 0u;
+    bool lost = true;
+    uint step = 0u;
+    for (; step < fp.max_steps && lost; ++step) {
         uint type = sm_element_type(code);
         uint v[8];
         if (!sm_element_vertices(c, code, K, n, v)) break;
@@ -274,8 +292,12 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
             q[i] = sm_project(ray, p[i]);
         }
         float t_out;
-        uint exit_face = sm_exit_face(type, p, q, v, K, n, ray, t_out);
+        bool crossed;
+        uint exit_face = sm_exit_face(type, p, q, v, K, n, ray, t_out, crossed);
         if (exit_face == SM_NO_ELEMENT) break;
+        missed = crossed ? 0u : missed + 1u;
+        stalled = t_out > t_in ? 0u : stalled + 1u;
+        if (missed > SM_MAX_MISSED_EXITS || stalled > SM_MAX_STALLED_STEPS) break;
         // No element is longer than its bounding box's diagonal: this bounds the samples even
         // when a degenerate exit plane gives a far-off t.
         vec3 lo = p[0], hi = p[0];
@@ -306,15 +328,22 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
             uint i0 = min(uint(u), SM_TF_SIZE - 2u);
             vec4 s = mix(sm_tf_entry(fp, i0), sm_tf_entry(fp, i0 + 1u), u - float(i0));
             acc = sm_blend(acc, vec3(s.x, s.y, s.z), sm_corrected_opacity(s.w, fp.dt, fp.unit_distance));
-            if (acc.w >= fp.termination) return acc;
+            if (acc.w >= fp.termination) break;
         }
 
         uint next = sm_neighbor(c, type, sm_element_index(code) * SM_FACE_COUNT[type] + exit_face);
-        if (next == SM_NO_ELEMENT || t_out >= t_hi) break;
-        n = sm_entry_face(type, exit_face, v, K);
-        code = next;
-        t_in = t_out;
+        if (acc.w >= fp.termination || next == SM_NO_ELEMENT || t_out >= t_hi) {
+            lost = false;
+        } else if (next != previous) {  // going back to the element it came from is going round
+            n = sm_entry_face(type, exit_face, v, K);
+            previous = code;
+            code = next;
+            t_in = t_out;
+        } else {
+            break;
+        }
     }
+    sm_note_segment(fp, step, lost);
     return acc;
 }
 

@@ -875,7 +875,7 @@ TEST(info_cli_Formats, VoxelCountsAsHexahedron) {
     EXPECT_EQ(j.value("shell_triangles", uint64_t(0)), 20u) << where;
 }
 
-TEST(info_cli_Formats, InvertedAndDegenerateCellsAreCounted) {
+TEST(info_cli_Formats, ReWoundAndDegenerateCellsAreCounted) {
     TempDir dir;
     const std::string file = dir / "orientation.vtu";
     Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {5, 0, 0}, {6, 0, 0}, {5, 1, 0}, {6, 1, 0},
@@ -883,14 +883,15 @@ TEST(info_cli_Formats, InvertedAndDegenerateCellsAreCounted) {
     vtkIdType positive[4] = {0, 1, 2, 3}, flat[4] = {4, 5, 6, 7}, inverted[4] = {8, 10, 9, 11};
     g->InsertNextCell(VTK_TETRA, 4, positive);
     g->InsertNextCell(VTK_TETRA, 4, flat);      // four points in the plane z = 0
-    g->InsertNextCell(VTK_TETRA, 4, inverted);  // v1 and v2 swapped
+    g->InsertNextCell(VTK_TETRA, 4, inverted);  // v1 and v2 swapped: alone, it is re-wound
     write_vtu(g, file);
     json j;
     RunResult r;
     ASSERT_TRUE(info_json({file}, j, &r));
     const std::string where = "\n  file: " + file + r.describe();
     EXPECT_EQ(j["cells"].value("tetra", uint64_t(0)), 3u) << where;
-    EXPECT_EQ(j.value("inverted_cells", uint64_t(0)), 1u) << where;
+    EXPECT_EQ(j["rewound_cells"].value("tetra", uint64_t(0)), 1u) << where;
+    EXPECT_EQ(j.value("inverted_cells", uint64_t(1)), 0u) << where;
     EXPECT_EQ(j.value("degenerate_cells", uint64_t(0)), 1u) << where;
 }
 

@@ -6,6 +6,7 @@
 #include "renderer/mesh/cells.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/reference/cpu_marcher.h"
+#include "renderer/vk/gpu_marcher.h"
 #include "tests/oracle/vtk_oracle.h"
 
 #include <vtkCellType.h>
@@ -17,6 +18,7 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <glm/geometric.hpp>
+#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
@@ -89,6 +91,23 @@ inline std::vector<glm::vec4> oracle_image(const std::string& path, const Field&
     return image;
 }
 
+// One Vulkan device for the whole test program, with validation on.
+inline VulkanContext& vulkan() {
+    static VulkanContext ctx = create_context(true);
+    return ctx;
+}
+
+// One frame's lists from the GPU marcher; a validation error fails the test.
+inline FragmentLists gpu_lists(const Scene& scene, const FrameSettings& s) {
+    VulkanContext& ctx = vulkan();
+    uint32_t before = *ctx.validation_errors;
+    GpuMarcher m = create_gpu_marcher(ctx, scene);
+    FragmentLists lists = render_gpu(m, scene, s);
+    destroy_gpu_marcher(m);
+    if (uint32_t(*ctx.validation_errors) != before) ADD_FAILURE() << "Vulkan validation errors (printed above)";
+    return lists;
+}
+
 struct Difference {
     double mean = 0, p99 = 0, max = 0;
     size_t worst = 0;
@@ -136,8 +155,27 @@ inline std::string write_vtu(vtkUnstructuredGrid* grid, const std::string& path)
     return path;
 }
 
-// Hexahedra, cubes split into six pyramids around their centre, and cubes split into two wedges,
-// conforming, with a smooth field: the mixed mesh with pyramids of the issue.
+// The cube with corners v (VTK hexahedron order) as its six Kuhn tets, all written positive.
+inline void insert_kuhn_tets(vtkUnstructuredGrid* grid, vtkPoints* points, const vtkIdType (&v)[8]) {
+    const int paths[6][2] = {{1, 2}, {3, 2}, {1, 5}, {4, 5}, {3, 7}, {4, 7}};
+    for (const auto& p : paths) {
+        vtkIdType t[4] = {v[0], v[p[0]], v[p[1]], v[6]};
+        // Half of the Kuhn tets come out mirrored; write them all positive.
+        double a[3], b[3], c[3], o[3];
+        points->GetPoint(t[0], o);
+        points->GetPoint(t[1], a);
+        points->GetPoint(t[2], b);
+        points->GetPoint(t[3], c);
+        glm::dvec3 e1(a[0] - o[0], a[1] - o[1], a[2] - o[2]), e2(b[0] - o[0], b[1] - o[1], b[2] - o[2]),
+            e3(c[0] - o[0], c[1] - o[1], c[2] - o[2]);
+        if (glm::dot(glm::cross(e1, e2), e3) < 0) std::swap(t[1], t[2]);
+        grid->InsertNextCell(VTK_TETRA, 4, t);
+    }
+}
+
+// Hexahedra, cubes split into six pyramids around their centre, cubes split into two wedges,
+// conforming, and one column of cubes split into Kuhn tets (their faces toward the hexahedra do
+// not conform), with a smooth field: a mesh of all four cell types.
 inline std::string write_mixed_mesh(const std::string& dir) {
     auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
     auto points = vtkSmartPointer<vtkPoints>::New();
@@ -165,6 +203,8 @@ inline std::string write_mixed_mesh(const std::string& dir) {
                     vtkIdType b[6] = {v[0], v[3], v[2], v[4], v[7], v[6]};
                     grid->InsertNextCell(VTK_WEDGE, 6, a);
                     grid->InsertNextCell(VTK_WEDGE, 6, b);
+                } else if (i == 0 && j == 3) {
+                    insert_kuhn_tets(grid, points, v);
                 } else {
                     grid->InsertNextCell(VTK_HEXAHEDRON, 8, v);
                 }
@@ -196,25 +236,12 @@ inline std::string write_tet_box(const std::string& dir) {
         for (int j = 0; j <= nx; ++j)
             for (int i = 0; i <= nx; ++i) points->InsertNextPoint(0.5 * i, 0.5 * j, 0.5 * k);
     grid->SetPoints(points);
-    const int paths[6][2] = {{1, 2}, {3, 2}, {1, 5}, {4, 5}, {3, 7}, {4, 7}};
     for (int k = 0; k < nz; ++k)
         for (int j = 0; j < nx; ++j)
             for (int i = 0; i < nx; ++i) {
                 vtkIdType v[8] = {id(i, j, k),     id(i + 1, j, k),     id(i + 1, j + 1, k),     id(i, j + 1, k),
                                   id(i, j, k + 1), id(i + 1, j, k + 1), id(i + 1, j + 1, k + 1), id(i, j + 1, k + 1)};
-                for (const auto& p : paths) {
-                    vtkIdType t[4] = {v[0], v[p[0]], v[p[1]], v[6]};
-                    // Half of the Kuhn tets come out mirrored; write them all positive.
-                    double a[3], b[3], c[3], o[3];
-                    points->GetPoint(t[0], o);
-                    points->GetPoint(t[1], a);
-                    points->GetPoint(t[2], b);
-                    points->GetPoint(t[3], c);
-                    glm::dvec3 e1(a[0] - o[0], a[1] - o[1], a[2] - o[2]), e2(b[0] - o[0], b[1] - o[1], b[2] - o[2]),
-                        e3(c[0] - o[0], c[1] - o[1], c[2] - o[2]);
-                    if (glm::dot(glm::cross(e1, e2), e3) < 0) std::swap(t[1], t[2]);
-                    grid->InsertNextCell(VTK_TETRA, 4, t);
-                }
+                insert_kuhn_tets(grid, points, v);
             }
     auto f = vtkSmartPointer<vtkFloatArray>::New();
     f->SetName("f");

@@ -1,7 +1,6 @@
 // The marcher's images: the CPU reference against VTK's own interpolation (tests/oracle), the GPU
 // (lavapipe, validation on) against the CPU reference, a partitioned mesh against the whole one,
 // and analytic cases.
-#include "renderer/vk/gpu_marcher.h"
 #include "tests/gpu/render_check.h"
 
 #include <gtest/gtest.h>
@@ -13,23 +12,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// One Vulkan device for the whole suite, with validation on; its error count is checked after
-// every test that used it.
-VulkanContext& vulkan() {
-    static VulkanContext ctx = create_context(true);
-    return ctx;
-}
-
-std::vector<glm::vec4> gpu_image(const Scene& scene, const FrameSettings& s) {
-    VulkanContext& ctx = vulkan();
-    uint32_t before = *ctx.validation_errors;
-    GpuMarcher m = create_gpu_marcher(ctx, scene);
-    FragmentLists lists = render_gpu(m, scene, s);
-    destroy_gpu_marcher(m);
-    EXPECT_EQ(uint32_t(*ctx.validation_errors), before) << "Vulkan validation errors (printed above)";
-    return composite(lists);
-}
-
+std::vector<glm::vec4> gpu_image(const Scene& scene, const FrameSettings& s) { return composite(gpu_lists(scene, s)); }
 
 struct Case {
     const char* name;

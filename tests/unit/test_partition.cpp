@@ -29,9 +29,9 @@ std::vector<std::vector<uint>> cells_in_piece_ids(const std::vector<Cluster>& cl
     return cells;
 }
 
-uint64_t shell_total(const std::vector<Cluster>& clusters) {
+uint64_t shell_total(std::vector<Cluster> clusters) {
     uint64_t n = 0;
-    for (const Cluster& c : clusters) n += build_topology(c).shell.size();
+    for (Cluster& c : clusters) n += build_topology(c).shell.size();
     return n;
 }
 
@@ -51,7 +51,7 @@ TEST(Partition, MetisSplitsBluntfinIntoEightNonConvexClusters) {
     std::vector<uint> local_of_piece_point(*std::max_element(all.piece_points.begin(), all.piece_points.end()) + 1);
     for (uint k = 0; k < all.piece_points.size(); ++k) local_of_piece_point.at(all.piece_points[k]) = k;
     uint64_t cells = 0;
-    for (const Cluster& c : parts.clusters) {
+    for (Cluster& c : parts.clusters) {
         EXPECT_GT(c.cell_count(), 0u) << c.name;
         cells += c.cell_count();
         // Points keep their positions through the renumbering.
@@ -80,9 +80,9 @@ TEST(Partition, InterfaceQuadsSplitAlikeOnBothSides) {
     Progress quiet(false);
     LoadOptions split;
     split.partition = 4;
-    auto triangles = [](const Dataset& ds) {
+    auto triangles = [](Dataset ds) {
         std::map<std::array<uint, 3>, int> count;
-        for (const Cluster& c : ds.clusters)
+        for (Cluster& c : ds.clusters)
             for (const ShellTriangle& t : build_topology(c).shell) {
                 std::array<uint, 3> ids = {c.piece_points[t.v[0]], c.piece_points[t.v[1]], c.piece_points[t.v[2]]};
                 std::sort(ids.begin(), ids.end());
@@ -109,7 +109,7 @@ TEST(Partition, LabelsSplitAHexGrid) {
     std::vector<uint> labels = {0, 0, 1, 1, 0, 0, 1, 1};  // x < 2 and x >= 2
     std::vector<Cluster> parts = split_cluster(whole, labels, 3);  // label 2 is empty: no cluster
     ASSERT_EQ(parts.size(), 2u);
-    for (const Cluster& c : parts) {
+    for (Cluster& c : parts) {
         EXPECT_EQ(c.cell_count(SM_HEX), 4u) << c.name;
         EXPECT_EQ(c.points.size(), 3u * 3u * 2u) << c.name;
         for (size_t k = 0; k < c.points.size(); ++k) EXPECT_EQ(c.points[k], whole.points[c.piece_points[k]]) << c.name;

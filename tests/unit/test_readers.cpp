@@ -3,6 +3,7 @@
 #include "renderer/mesh/cells.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/mesh/vtk_io.h"
+#include "renderer/mesh/topology.h"
 
 #include <vtkCellData.h>
 #include <vtkCellType.h>
@@ -75,7 +76,7 @@ TEST(Readers, VoxelsBecomePositiveHexahedra) {
     const Cluster& c = ds.clusters[0];
     ASSERT_EQ(c.cell_count(SM_HEX), 2u) << path;
     for (uint e = 0; e < 2; ++e) EXPECT_NEAR(signed_volume(SM_HEX, &c.cells[SM_HEX][8 * e], c.points), 1.0, 1e-6) << "voxel " << e;
-    EXPECT_EQ(ds.report.inverted_cells, 0u);
+    EXPECT_EQ(build_topology(ds.clusters[0]).rewound[SM_HEX], 0u) << "voxels come out wound as VTK's hexahedra";
     fs::remove_all(fs::path(path).parent_path());
 }
 
@@ -149,7 +150,7 @@ TEST(Readers, SurfaceCellsAreSkippedAndCounted) {
     fs::remove_all(fs::path(path).parent_path());
 }
 
-TEST(Readers, MirroredMeshIsRelabelledAsAWhole) {
+TEST(Readers, MirroredMeshIsRewoundAsAWhole) {
     std::string path = temp_dir() + "/mirrored.vtu";
     auto grid = two_cubes(VTK_HEXAHEDRON);
     auto mirrored = vtkSmartPointer<vtkUnstructuredGrid>::New();
@@ -164,9 +165,11 @@ TEST(Readers, MirroredMeshIsRelabelledAsAWhole) {
     write_vtu(mirrored, path);
     Progress quiet(false);
     Dataset ds = load_dataset(path, {}, quiet);
-    const Cluster& c = ds.clusters[0];
+    Cluster& c = ds.clusters[0];
+    ClusterTopology topo = build_topology(c);
     for (uint e = 0; e < 2; ++e) EXPECT_GT(signed_volume(SM_HEX, &c.cells[SM_HEX][8 * e], c.points), 0.0) << "hex " << e;
-    EXPECT_EQ(ds.report.inverted_cells, 0u);
+    EXPECT_EQ(topo.rewound[SM_HEX], 2u);
+    EXPECT_EQ(topo.inverted_cells, 0u);
     fs::remove_all(fs::path(path).parent_path());
 }
 

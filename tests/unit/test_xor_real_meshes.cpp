@@ -16,7 +16,7 @@ TEST_P(RealMesh, EveryFaceRebuildsItsNeighbourAndTheShellIsClosed) {
     Progress quiet(false);
     Dataset ds = load_dataset(path, {}, quiet);
     ASSERT_FALSE(ds.clusters.empty()) << path;
-    for (const Cluster& c : ds.clusters) {
+    for (Cluster& c : ds.clusters) {
         ClusterTopology topo = build_topology(c);
         uint64_t failures = 0;
         for (const std::string& line : walk_all_faces(c, topo, failures)) ADD_FAILURE() << path << ": " << line;
