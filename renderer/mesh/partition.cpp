@@ -17,21 +17,25 @@ uint32_t order_key(float x) {
     return (b & 0x80000000u) ? ~b : (b | 0x80000000u);
 }
 
-// Z-order of positions: a total order that depends on positions alone, and keeps points that
-// are close in space close in memory.
-bool z_less(const glm::vec3& a, const glm::vec3& b) {
-    uint32_t ka[3] = {order_key(a.x), order_key(a.y), order_key(a.z)};
-    uint32_t kb[3] = {order_key(b.x), order_key(b.y), order_key(b.z)};
+// A point's position as keys in the order of its coordinates, and its id in the piece.
+struct PositionKey {
+    uint32_t k[3];
+    uint id;
+};
+
+// Z-order of positions, then ids: a total order that depends on positions alone wherever they
+// differ, and keeps points that are close in space close in memory.
+bool z_less(const PositionKey& a, const PositionKey& b) {
     uint axis = 0;
-    uint32_t top = ka[0] ^ kb[0];
+    uint32_t top = a.k[0] ^ b.k[0];
     for (uint k = 1; k < 3; ++k) {
-        uint32_t x = ka[k] ^ kb[k];
+        uint32_t x = a.k[k] ^ b.k[k];
         if (top < x && top < (top ^ x)) {
             axis = k;
             top = x;
         }
     }
-    return ka[axis] < kb[axis];
+    return top != 0 ? a.k[axis] < b.k[axis] : a.id < b.id;
 }
 
 }  // namespace
@@ -95,12 +99,14 @@ std::vector<Cluster> split_cluster(const Cluster& whole, const std::vector<uint>
                 }
             }
         }
-        std::sort(used.begin(), used.end(), [&](uint a, uint b) {
-            const glm::vec3 &pa = whole.points[a], &pb = whole.points[b];
-            if (z_less(pa, pb)) return true;
-            if (z_less(pb, pa)) return false;
-            return a < b;
-        });
+        std::vector<PositionKey> by_position;
+        by_position.reserve(used.size());
+        for (uint id : used) {
+            const glm::vec3& x = whole.points[id];
+            by_position.push_back({{order_key(x.x), order_key(x.y), order_key(x.z)}, id});
+        }
+        std::sort(by_position.begin(), by_position.end(), z_less);
+        for (size_t i = 0; i < used.size(); ++i) used[i] = by_position[i].id;
         for (uint id : used) {
             remap[id] = uint(c.points.size());
             c.points.push_back(whole.points[id]);

@@ -146,7 +146,7 @@ void orient(Cluster& c, ClusterTopology& topo, const SlotFlags& direction) {
     auto global = [&](uint code) { return start[sm_element_type(code)] + sm_element_index(code); };
     enum : uint8_t { unseen, keep, flip };
     std::vector<uint8_t> state(start.back(), unseen), unorientable(start.back(), 0);
-    std::vector<double> volume(start.back());  // 0 when degenerate
+    std::vector<int8_t> sign(start.back());  // of each cell's volume as read; 0 when degenerate
     std::vector<uint> queue;
     queue.reserve(start.back());
     for (uint t0 = 0; t0 < SM_ELEMENT_TYPES; ++t0) {
@@ -168,7 +168,7 @@ void orient(Cluster& c, ClusterTopology& topo, const SlotFlags& direction) {
                     v = 0.0;
                     ++topo.degenerate_cells;
                 }
-                volume[g] = v;
+                sign[g] = int8_t((v > 0.0) - (v < 0.0));
                 sum += flipped ? -v : v;
                 size += std::abs(v);
                 flips += flipped;
@@ -192,7 +192,7 @@ void orient(Cluster& c, ClusterTopology& topo, const SlotFlags& direction) {
             for (size_t h = begin; h < queue.size(); ++h) {
                 size_t g = global(queue[h]);
                 if (turn) state[g] = state[g] == flip ? keep : flip;
-                if ((state[g] == flip ? -volume[g] : volume[g]) < 0.0) ++topo.inverted_cells;
+                if ((state[g] == flip ? -sign[g] : sign[g]) < 0) ++topo.inverted_cells;
             }
         }
     }
