@@ -26,6 +26,7 @@ find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_package(Vulkan REQUIRED)
+find_package(PkgConfig REQUIRED)
 
 # Shaders become headers of SPIR-V words (sm_NAME_spv) at build time; the depfile lists the
 # shared headers each one includes, so only what changed is rebuilt.
@@ -51,6 +52,7 @@ get_property(shader_headers GLOBAL PROPERTY SHELLMARCH_SHADERS)
 add_library(shellmarch_renderer STATIC
   ${shader_headers}
   renderer/frame.cpp
+  renderer/rank_renderer.cpp
   renderer/transfer_function.cpp
   renderer/reference/cpu_marcher.cpp
   renderer/vk/accel.cpp
@@ -76,8 +78,13 @@ add_library(shellmarch_mpi STATIC mpi/assignment.cpp mpi/compositor.cpp mpi/exch
 target_include_directories(shellmarch_mpi PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shellmarch_mpi PUBLIC shellmarch_renderer MPI::MPI_CXX)
 
-add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/render.cpp)
-target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json CLI11::CLI11)
+# The viewer's window: Debian's libimgui.a holds its GLFW and Vulkan backends.
+pkg_check_modules(VIEWER REQUIRED IMPORTED_TARGET glfw3 imgui)
+
+add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/render.cpp app/session.cpp app/view_state.cpp
+  app/view/camera.cpp app/view/script.cpp app/view/tf_editor.cpp app/view/viewer.cpp app/view/window.cpp)
+target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json CLI11::CLI11
+  PkgConfig::VIEWER)
 
 enable_testing()
 add_subdirectory(tests)

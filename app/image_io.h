@@ -4,15 +4,25 @@
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace sm {
 
-// RGB over the background, converted to 8 bits only here. Throws InputError when it cannot write.
-void write_png(const std::string& path, const std::vector<glm::vec4>& rgba, unsigned width, unsigned height, glm::vec3 background);
+// Premultiplied RGBA over the background, as 8-bit RGBA with alpha 255: what --out writes and
+// the viewer shows, converted to 8 bits only here.
+std::vector<uint8_t> over_background(const std::vector<glm::vec4>& rgba, glm::vec3 background);
 
-// A heat map of per-pixel values from 0 (black) through blue, red and yellow to `most` (white).
+// Per-pixel values from 0 (black) through blue, red and yellow to `most` (white), opaque.
+std::vector<glm::vec4> heatmap_colors(const std::vector<float>& values, float most);
+
+// RGB over the background. Throws InputError when it cannot write.
+void write_png(const std::string& path, const std::vector<glm::vec4>& rgba, unsigned width, unsigned height, glm::vec3 background);
+// 8-bit RGBA rows from the top.
+void write_png_rgba8(const std::string& path, const std::vector<uint8_t>& rgba8, unsigned width, unsigned height);
+
+// heatmap_colors as a PNG.
 void write_heatmap(const std::string& path, const std::vector<float>& values, unsigned width, unsigned height, float most);
 
 // float32 RGBA premultiplied, row-major from the top row, little-endian, no header.

@@ -1,5 +1,6 @@
 #include "app/info.h"
 #include "app/render.h"
+#include "app/view/viewer.h"
 #include "mpi/exchange.h"
 #include "renderer/vk/context.h"
 
@@ -29,10 +30,11 @@ int describe(const std::exception_ptr& error, std::string& message) {
 
 // Under mpirun, a rank that fails ends the whole job (the others may be waiting for it in a
 // collective); a mistake in the options is found by every rank alike and reported once.
-int run_render_job(const sm::RenderOptions& options, int& argc, char**& argv) {
+template <class Run>
+int run_job(const Run& run, int& argc, char**& argv) {
     sm::MpiJob job(&argc, &argv);
     try {
-        return sm::run_render(options, job);
+        return run(job);
     } catch (const sm::OptionError& e) {
         if (job.rank == 0) std::fprintf(stderr, "shellmarch: error: %s\n", e.what());
         return 1;
@@ -54,7 +56,7 @@ int main(int argc, char** argv) {
                  "clusters), .pvd time series (one file per timestep, one topology) and Exodus II (.e, .ex2, .exo, .g).\n\n"
                  "Under mpirun -np N, render spreads the clusters over ranks 1..N-1 and composites their fragments\n"
                  "in true depth order on screen regions (the deep compositor); rank 0 surveys the mesh, assigns the\n"
-                 "clusters, and writes the frame. The interactive viewer (view) is not built yet.",
+                 "clusters, and writes the frame; view does the same for a window on rank 0.",
                  "shellmarch"};
     app.require_subcommand(1);
 
@@ -77,6 +79,10 @@ int main(int argc, char** argv) {
     render_cmd->add_option("FILE", render.path, "mesh file")->required();
     render_cmd->add_option("--field", render.field, "field to render (default: the first)");
     render_cmd->add_option("--timestep", render.timestep, "timestep, from 0")->check(CLI::NonNegativeNumber);
+    render_cmd->add_option("--timesteps", render.timesteps,
+                           "a:b[:step]: a movie in one session, one PNG per timestep from a to b (both included) to --out, "
+                           "whose %d or %0Nd becomes the timestep; the next step is read while one renders");
+    render_cmd->add_flag("--no-prefetch", render.no_prefetch, "--timesteps: read each timestep only when it is shown");
     render_cmd->add_option("--size", render.size, "image size WxH")->capture_default_str();
     render_cmd->add_option("--camera", render.camera,
                            "ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy (eye, look-at, up, vertical field of view in degrees); "
@@ -105,15 +111,45 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--cluster-array", render.load.cluster_array, "cell array of partition ids: one cluster per value");
     render_cmd->add_option("--partition", render.load.partition, "split each piece into N clusters with METIS")
         ->check(CLI::PositiveNumber);
+    CLI::Option* session = render_cmd->add_option(
+        "--session", render.session,
+        "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
+    for (const char* o : {"--field", "--timestep", "--size", "--camera", "--tf", "--tf-range", "--dt", "--unit-distance",
+                          "--background", "--fragments", "--compositor"})
+        session->excludes(render_cmd->get_option(o));
     render_cmd->add_flag("--reference", render.reference, "use the CPU reference marcher (slow; for testing)");
     render_cmd->add_flag("-q,--quiet", render.quiet, "no progress on stderr");
+
+    sm::ViewOptions view;
+    CLI::App* view_cmd = app.add_subcommand(
+        "view", "Open the interactive viewer on rank 0 (a GLFW window with Dear ImGui); under mpirun -np N the other\n"
+                "ranks render their clusters for it. Mouse: left drag orbits, right or middle drag (or shift+left) pans,\n"
+                "the wheel zooms. Keys: left/right arrow step the timestep, space plays, R resets the view, Escape quits.");
+    view_cmd->add_option("FILE", view.path, "mesh file")->required();
+    view_cmd->add_option("--field", view.field, "field to show first (default: the first)");
+    view_cmd->add_option("--timestep", view.timestep, "timestep to show first, from 0")->check(CLI::NonNegativeNumber);
+    view_cmd->add_option("--size", view.size, "window size WxH in screen pixels")->capture_default_str();
+    view_cmd->add_option("--session", view.session, "start from a session file saved by the viewer");
+    view_cmd->add_option("--script", view.script,
+                         "UI actions, one per line, run while the window is live (see the README: wait-frame, orbit, "
+                         "preset, timestep, screenshot, save-session, quit, ...)");
+    view_cmd->add_option("--stats", view.stats,
+                         "JSON written at exit: one entry per frame shown (frame_ms, level, integrate/exchange/composite ms, "
+                         "fragments) and every timestep change's wait");
+    view_cmd->add_option("--cluster-array", view.load.cluster_array, "cell array of partition ids: one cluster per value");
+    view_cmd->add_option("--partition", view.load.partition, "split each piece into N clusters with METIS")
+        ->check(CLI::PositiveNumber);
+    view_cmd->add_flag("--no-prefetch", view.no_prefetch, "read each timestep only when it is shown");
+    view_cmd->add_flag("--reference", view.reference, "use the CPU reference marcher (slow; for testing)");
+    view_cmd->add_flag("-q,--quiet", view.quiet, "no progress on stderr");
 
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     }
-    if (*render_cmd) return run_render_job(render, argc, argv);
+    if (*render_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_render(render, job); }, argc, argv);
+    if (*view_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_view(view, job); }, argc, argv);
     try {
         return sm::run_info(info);
     } catch (...) {

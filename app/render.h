@@ -12,6 +12,8 @@ struct RenderOptions {
     LoadOptions load;
     std::string field;              // default: the first field
     int timestep = 0;
+    std::string timesteps;          // a:b[:step]: one frame per timestep, to --out with a %d
+    bool no_prefetch = false;       // --timesteps: read each step only when it is shown
     std::string size = "512x512";
     std::optional<std::string> camera;  // ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy; default frames the bounds
     std::string tf;                 // ParaView colour-map JSON
@@ -21,6 +23,7 @@ struct RenderOptions {
     std::string background = "0,0,0";
     std::string fragments = "fixed:8:merge";
     std::string out, out_raw, stats;
+    std::string session;            // a viewer's session file: camera, field, timestep, TF, settings
     std::string compositor = "deep";  // or "single": one fragment per rank and pixel, as IceT
     std::string error_heatmap;        // PNG of the per-pixel L2 difference between the two compositors
     std::string heatmap;              // folder for per-rank and combined fragment-count images

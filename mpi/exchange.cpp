@@ -33,7 +33,10 @@ MPI_Datatype contiguous_floats(int n) {
 }  // namespace
 
 MpiJob::MpiJob(int* argc, char*** argv) {
-    MPI_Init(argc, argv);
+    // The viewer's rank 0 talks to the others from its render thread, never from two at once.
+    int provided = MPI_THREAD_SINGLE;
+    MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided);
+    threads = provided >= MPI_THREAD_SERIALIZED;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
 }
@@ -55,16 +58,6 @@ void broadcast_bytes(void* data, uint64_t bytes) {
         p += chunk;
         bytes -= uint64_t(chunk);
     }
-}
-
-void broadcast_frame(FrameSettings& s, std::string& field, int& timestep) {
-    FrameMessage m{s, timestep, {}};
-    if (field.size() >= sizeof m.field) throw InputError("the field name '" + field + "' is longer than 255 bytes");
-    std::copy(field.begin(), field.end(), m.field);
-    broadcast_bytes(&m, sizeof m);
-    s = m.settings;
-    timestep = m.timestep;
-    field = m.field;
 }
 
 void reduce_range(double range[2]) {

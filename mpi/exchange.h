@@ -20,6 +20,7 @@ public:
     MpiJob(const MpiJob&) = delete;
     MpiJob& operator=(const MpiJob&) = delete;
     int rank = 0, size = 1;
+    bool threads = false;  // MPI may be called from a thread other than main's, one at a time
 };
 
 // Not a collective: prints "shellmarch: rank R of N: MESSAGE" and ends every rank of the job with
@@ -37,18 +38,12 @@ void broadcast(std::vector<T>& v) {
     broadcast_bytes(v.data(), n * sizeof(T));
 }
 
-// The frame-parameter message from rank 0: everything a rank needs to render a frame of the
-// clusters it holds (camera, transfer table, sampling, list mode, size), the same for headless
-// and viewer frames.
-struct FrameMessage {
-    FrameSettings settings;
-    int timestep;     // of the field's values
-    char field[256];  // the field's name, NUL-terminated
-};
-static_assert(std::is_trivially_copyable_v<FrameMessage>);
-
-// Rank 0's settings, field and timestep, on every rank.
-void broadcast_frame(FrameSettings& settings, std::string& field, int& timestep);
+// Rank 0's value, on every rank.
+template <class T>
+void broadcast_value(T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    broadcast_bytes(&value, sizeof value);
+}
 
 // The smallest range[0] and the largest range[1] over every rank.
 void reduce_range(double range[2]);

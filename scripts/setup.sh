@@ -26,7 +26,7 @@ packages=(
   libopenmpi-dev openmpi-bin
   libvtk9-dev libmetis-dev
   libgtest-dev nlohmann-json3-dev libcli11-dev libstb-dev
-  xvfb xauth
+  xvfb xauth xdotool
 )
 
 missing=()

@@ -10,7 +10,8 @@ function(shellmarch_test name label)
   target_compile_definitions(${name} PRIVATE
     SHELLMARCH_SHARED_DATA="${SHELLMARCH_SHARED_DATA}"
     SHELLMARCH_DATA="${CMAKE_SOURCE_DIR}/data"
-    SHELLMARCH_BINARY="$<TARGET_FILE:shellmarch>")
+    SHELLMARCH_BINARY="$<TARGET_FILE:shellmarch>"
+    SHELLMARCH_BUILD="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 900 DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -20,6 +21,8 @@ shellmarch_test(test_xor_real_meshes unit unit/test_xor_real_meshes.cpp)
 shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cpp)
 shellmarch_test(test_assignment unit unit/test_assignment.cpp)
 shellmarch_test(test_readers unit unit/test_readers.cpp)
+shellmarch_test(test_transfer_function unit unit/test_transfer_function.cpp)
+shellmarch_test(test_view_logic unit unit/test_view_logic.cpp ../app/view/camera.cpp ../app/view/script.cpp ../app/view_state.cpp)
 shellmarch_test(test_info_cli app app/test_info_cli.cpp)
 add_dependencies(test_info_cli shellmarch)
 
@@ -54,9 +57,25 @@ target_link_libraries(test_mpi_render PRIVATE shellmarch_vtk_oracle)
 target_compile_definitions(test_mpi_render PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(test_mpi_render shellmarch)
 
+# The viewer under Xvfb with real input events, at 1 and 3 ranks.
+shellmarch_test(test_viewer app app/test_viewer.cpp)
+target_compile_definitions(test_viewer PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(test_viewer shellmarch)
+
 shellmarch_test(test_lists gpu gpu/test_lists.cpp)
 target_link_libraries(test_lists PRIVATE shellmarch_vtk_oracle)
 
 # Cells wound either way, broken neighbour tables, quads shared by two pieces (issue 8).
 shellmarch_test(test_winding gpu gpu/test_winding.cpp)
 target_link_libraries(test_winding PRIVATE shellmarch_vtk_oracle)
+
+# vtkColorTransferFunction, the colour oracle of test_transfer_function, is in RenderingCore.
+target_link_libraries(test_transfer_function PRIVATE VTK::RenderingCore)
+
+# ParaView round trip: ParaView 5.11 imports colour maps shellmarch writes, and shellmarch reads
+# those ParaView exports. Skipped (77) where bench/setup_paraview.sh has not been run.
+add_executable(tf_tool paraview/tf_tool.cpp)
+target_link_libraries(tf_tool PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
+add_test(NAME paraview_tf_roundtrip
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview/tf_roundtrip.sh $<TARGET_FILE:tf_tool>)
+set_tests_properties(paraview_tf_roundtrip PROPERTIES LABELS paraview SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -398,6 +398,8 @@ ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& option
         progress.done();
     });
     if (!options.field.empty()) fields = {find_field(path, fields, options.field)};
+    survey.fields = fields;
+    survey.times = series.times;
     if (options.values_timestep >= 0) survey.values_field = check_values_request(path, fields, series.times.size(), options);
     if (survey.piece.empty()) throw InputError(path + ": no volume cells (tetrahedra, pyramids, wedges or hexahedra)");
     return survey;
@@ -492,6 +494,46 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     }
     progress.done();
     return ds;
+}
+
+TimestepSource timestep_source(const std::string& path, const std::vector<Field>& fields, std::vector<Cluster>& clusters) {
+    TimestepSource source;
+    source.path = path;
+    source.series = std::make_shared<const Series>(open_series(path));
+    source.fields = fields;
+    for (Cluster& c : clusters) {
+        if (source.wanted.size() <= c.piece) source.wanted.resize(c.piece + 1, false);
+        source.wanted[c.piece] = true;
+        source.piece.push_back(c.piece);
+        source.piece_points.push_back(std::move(c.piece_points));
+        c.piece_points.clear();
+    }
+    return source;
+}
+
+std::vector<std::vector<float>> read_values(const TimestepSource& source, const std::string& field, size_t step) {
+    if (source.piece.empty()) return {};
+    const Field& f = find_field(source.path, source.fields, field);
+    if (step >= source.series->times.size())
+        throw InputError(source.path + ": no timestep " + std::to_string(step) + " (it has " +
+                         std::to_string(source.series->times.size()) + ")");
+    Progress quiet(false);
+    std::vector<std::vector<float>> per_piece(source.wanted.size());
+    visit_step(*source.series, step, quiet, source.wanted, [&](size_t i, Piece& piece) {
+        if (i < per_piece.size() && piece.grid) per_piece[i] = piece_values(piece, f);
+    });
+    std::vector<std::vector<float>> values;
+    for (size_t c = 0; c < source.piece.size(); ++c) {
+        const std::vector<float>& from = per_piece[source.piece[c]];
+        std::vector<float> v(source.piece_points[c].size());
+        for (size_t k = 0; k < v.size(); ++k) {
+            uint at = source.piece_points[c][k];
+            if (at >= from.size()) throw InputError(source.path + ": timestep " + std::to_string(step) + " has fewer points than timestep 0");
+            v[k] = from[at];
+        }
+        values.push_back(std::move(v));
+    }
+    return values;
 }
 
 }  // namespace sm

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 namespace sm {
 
 class Progress;
+struct Series;
 
 // A problem with the user's input. The message names the file and says what is wrong.
 struct InputError : std::runtime_error {
@@ -87,11 +89,33 @@ struct ClusterSurvey {
     std::vector<uint64_t> cells;   // per cluster
     glm::vec3 lo{0.0f}, hi{0.0f};  // bounds of every cluster's points, world units
     std::string values_field;      // LoadOptions::values_*: the field that will be kept
+    std::vector<Field> fields;     // without ranges: those need every timestep read
+    std::vector<double> times;     // one per timestep
 };
 
 // Reads timestep 0 one piece at a time (a single-file format is read whole first) and cuts each
 // into clusters as load_dataset does, keeping only their sizes and bounds; checks the field and
 // timestep that LoadOptions asks for.
 ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& options, Progress& progress);
+
+}  // namespace sm
+
+namespace sm {
+
+// One field's values at any timestep for a fixed list of clusters, for a session that shows
+// many: the series is opened once, and only the pieces those clusters are cut from are read.
+struct TimestepSource {
+    std::string path;
+    std::shared_ptr<const Series> series;
+    std::vector<Field> fields;
+    std::vector<bool> wanted;                     // per piece: one of the clusters is cut from it
+    std::vector<uint> piece;                      // per cluster
+    std::vector<std::vector<uint>> piece_points;  // per cluster, per point: its index in the piece
+};
+
+// Takes each cluster's piece_points (the clusters no longer need them once loaded).
+TimestepSource timestep_source(const std::string& path, const std::vector<Field>& fields, std::vector<Cluster>& clusters);
+// Per cluster, per point. Throws InputError naming the file on a missing field or timestep.
+std::vector<std::vector<float>> read_values(const TimestepSource& source, const std::string& field, size_t step);
 
 }  // namespace sm

@@ -44,4 +44,11 @@ void destroy_buffer(const VulkanContext& ctx, Buffer& b) {
     b = Buffer{};
 }
 
+void reserve(const VulkanContext& ctx, Buffer& b, VkDeviceSize bytes, VkBufferUsageFlags usage) {
+    if (b.buffer && b.size >= bytes) return;
+    VkDeviceSize grown = b.buffer ? std::max(bytes, b.size + b.size / 2) : bytes;
+    destroy_buffer(ctx, b);
+    b = create_buffer(ctx, grown, usage);
+}
+
 }  // namespace sm

@@ -18,4 +18,8 @@ struct Buffer {
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data = nullptr);
 void destroy_buffer(const VulkanContext& ctx, Buffer& b);
 
+// Makes b hold at least `bytes`: recreated (contents lost) only when it is smaller, then with
+// half again as much room, so that frames whose lists grow a little do not reallocate each time.
+void reserve(const VulkanContext& ctx, Buffer& b, VkDeviceSize bytes, VkBufferUsageFlags usage);
+
 }  // namespace sm

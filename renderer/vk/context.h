@@ -62,6 +62,12 @@ void destroy_context(VulkanContext& ctx);
 // debug builds.
 bool validation_requested();
 
+// The debug-utils callback of every instance we make: prints each validation error and counts it
+// in the std::atomic<uint32_t> given as user data.
+VKAPI_ATTR VkBool32 VKAPI_CALL count_validation_errors(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                       VkDebugUtilsMessageTypeFlagsEXT types,
+                                                       const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
+
 // Records commands with record() into a one-time command buffer, submits it and waits.
 void submit_and_wait(const VulkanContext& ctx, const std::function<void(VkCommandBuffer)>& record);
 

@@ -28,7 +28,8 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene) {
         const ClusterTopology& t = scene.topology[i];
         GpuCluster g;
         g.points = upload(ctx, c.points, storage | as_input);
-        g.scalars = upload(ctx, scene.scalars[i]);
+        g.scalars[0] = upload(ctx, scene.scalars[i]);
+        g.scalars[1] = upload(ctx, scene.scalars[i]);
         g.tets = upload(ctx, t.tets);
         g.pyramids = upload(ctx, t.pyramids);
         g.wedges = upload(ctx, t.wedges);
@@ -44,7 +45,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene) {
 
         ClusterGpu cg = cluster_gpu(c, t);
         cg.points = g.points.address;
-        cg.scalars = g.scalars.address;
+        cg.scalars = g.scalars[0].address;
         cg.tets = g.tets.address;
         cg.pyramids = g.pyramids.address;
         cg.wedges = g.wedges.address;
@@ -66,30 +67,47 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     const VulkanContext& ctx = *m.ctx;
     destroy_pipeline(ctx, m.pipeline);
     destroy_list_passes(ctx, m.lists);
+    FrameTargets& t = m.targets;
+    for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed}) destroy_buffer(ctx, *b);
     destroy_accel(ctx, m.tlas);
     destroy_buffer(ctx, m.cluster_table);
     destroy_buffer(ctx, m.march_stats);
     for (GpuCluster& g : m.clusters) {
         destroy_accel(ctx, g.blas);
-        for (Buffer* b : {&g.points, &g.scalars, &g.tets, &g.pyramids, &g.wedges, &g.hexes, &g.shell, &g.indices}) destroy_buffer(ctx, *b);
+        for (Buffer* b : {&g.points, &g.tets, &g.pyramids, &g.wedges, &g.hexes, &g.shell, &g.indices}) destroy_buffer(ctx, *b);
         for (Buffer& b : g.neighbors) destroy_buffer(ctx, b);
+        for (Buffer& b : g.scalars) destroy_buffer(ctx, b);
     }
     m.clusters.clear();
 }
 
+void stage_scalars(GpuMarcher& m, size_t cluster, const std::vector<float>& values) {
+    Buffer& spare = m.clusters.at(cluster).scalars[1 - m.shown];
+    if (values.size() * sizeof(float) > spare.size) throw std::invalid_argument("stage_scalars: more values than the cluster has points");
+    std::memcpy(spare.mapped, values.data(), values.size() * sizeof(float));
+}
+
+void swap_scalars(GpuMarcher& m) {
+    m.shown = 1 - m.shown;
+    auto* table = static_cast<ClusterGpu*>(m.cluster_table.mapped);
+    for (size_t i = 0; i < m.clusters.size(); ++i) table[i].scalars = m.clusters[i].scalars[m.shown].address;
+}
+
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
+    FrameTargets& t = m.targets;
     const size_t pixels = size_t(settings.width) * settings.height;
     FrameParams fp = frame_params(scene, settings);
-    Buffer tf = create_buffer(ctx, sizeof settings.tf.entries, storage, settings.tf.entries.data());
-    Buffer counts = create_buffer(ctx, pixels * sizeof(uint), storage);
-    Buffer offsets = create_buffer(ctx, pixels * sizeof(uint), storage);
-    Buffer fragments;
-    Buffer frame = create_buffer(ctx, sizeof(FrameParams), storage);
+    reserve(ctx, t.frame, sizeof(FrameParams), storage);
+    reserve(ctx, t.tf, sizeof settings.tf.entries, storage);
+    std::memcpy(t.tf.mapped, settings.tf.entries.data(), sizeof settings.tf.entries);
+    reserve(ctx, t.counts, pixels * sizeof(uint), storage);
+    reserve(ctx, t.offsets, pixels * sizeof(uint), storage);
+    reserve(ctx, t.packed_offsets, pixels * sizeof(uint), storage);
     fp.clusters = m.cluster_table.address;
-    fp.tf = tf.address;
-    fp.counts = counts.address;
-    fp.offsets = offsets.address;
+    fp.tf = t.tf.address;
+    fp.counts = t.counts.address;
+    fp.offsets = t.offsets.address;
     fp.march_stats = m.march_stats.address;
     std::memset(m.march_stats.mapped, 0, SM_STAT_COUNT * sizeof(uint));
 
@@ -98,8 +116,8 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     lists.height = settings.height;
     auto run = [&](uint mode) {
         fp.list_mode = mode;
-        std::memcpy(frame.mapped, &fp, sizeof fp);
-        bind_march_resources(ctx, m.pipeline, m.tlas, frame);
+        std::memcpy(t.frame.mapped, &fp, sizeof fp);
+        bind_march_resources(ctx, m.pipeline, m.tlas, t.frame);
         auto t0 = std::chrono::steady_clock::now();
         submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_pixels(ctx, cmd, m.pipeline, fp.width, fp.height, SM_LOCAL_SIZE); });
         double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -109,49 +127,45 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
         }
     };
     double compact_ms = 0.0;
-    std::vector<Buffer> scratch;
     // Scans the counts into `into` on the device; returns the total.
     auto prefix_sum = [&](const Buffer& into) {
         auto t0 = std::chrono::steady_clock::now();
-        submit_and_wait(ctx, [&](VkCommandBuffer cmd) { record_prefix_sum(ctx, cmd, m.lists, counts.address, into.address, pixels, scratch); });
+        submit_and_wait(ctx, [&](VkCommandBuffer cmd) { record_prefix_sum(ctx, cmd, m.lists, t.counts.address, into.address, pixels); });
         compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        return uint64_t(static_cast<const uint*>(into.mapped)[pixels - 1]) + static_cast<const uint*>(counts.mapped)[pixels - 1];
+        return uint64_t(static_cast<const uint*>(into.mapped)[pixels - 1]) + static_cast<const uint*>(t.counts.mapped)[pixels - 1];
     };
     if (times) *times = GpuFrameTimes{};
     CompactParams c{};
-    c.counts = counts.address;
+    c.counts = t.counts.address;
     c.pixels = uint(pixels);
     if (settings.list_mode == SM_LISTS_COUNT || settings.list_mode == SM_LISTS_STORE) {
         run(SM_LISTS_COUNT);
-        fragments = create_buffer(ctx, prefix_sum(offsets) * sizeof(Fragment), storage);
-        fp.fragments = fragments.address;
+        reserve(ctx, t.fragments, prefix_sum(t.offsets) * sizeof(Fragment), storage);
+        fp.fragments = t.fragments.address;
         run(SM_LISTS_STORE);
-        c.from_offsets = offsets.address;
+        c.from_offsets = t.offsets.address;
     } else {
-        fragments = create_buffer(ctx, pixels * settings.capacity * sizeof(Fragment), storage);
-        fp.fragments = fragments.address;
+        reserve(ctx, t.fragments, pixels * settings.capacity * sizeof(Fragment), storage);
+        fp.fragments = t.fragments.address;
         run(settings.list_mode);
         c.capacity = settings.capacity;
     }
-    Buffer packed_offsets = create_buffer(ctx, pixels * sizeof(uint), storage);
-    uint64_t total = prefix_sum(packed_offsets);
+    uint64_t total = prefix_sum(t.packed_offsets);
     auto t0 = std::chrono::steady_clock::now();
-    Buffer packed = create_buffer(ctx, total * sizeof(Fragment), storage);
-    c.from = fragments.address;
-    c.to = packed.address;
-    c.to_offsets = packed_offsets.address;
+    reserve(ctx, t.packed, total * sizeof(Fragment), storage);
+    c.from = t.fragments.address;
+    c.to = t.packed.address;
+    c.to_offsets = t.packed_offsets.address;
     submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_blocks(ctx, cmd, m.lists.compact, pixels, &c, sizeof c); });
     lists.counts.resize(pixels);
     lists.offsets.resize(pixels);
-    std::memcpy(lists.counts.data(), counts.mapped, pixels * sizeof(uint));
-    std::memcpy(lists.offsets.data(), packed_offsets.mapped, pixels * sizeof(uint));
+    std::memcpy(lists.counts.data(), t.counts.mapped, pixels * sizeof(uint));
+    std::memcpy(lists.offsets.data(), t.packed_offsets.mapped, pixels * sizeof(uint));
     lists.fragments.resize(total);
-    if (total > 0) std::memcpy(lists.fragments.data(), packed.mapped, total * sizeof(Fragment));
+    if (total > 0) std::memcpy(lists.fragments.data(), t.packed.mapped, total * sizeof(Fragment));
     compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (times) times->compact_ms = compact_ms;
     lists.lost_segments = static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_LOST_SEGMENTS];
-    for (Buffer& b : scratch) destroy_buffer(ctx, b);
-    for (Buffer* b : {&tf, &counts, &offsets, &fragments, &packed_offsets, &packed, &frame}) destroy_buffer(ctx, *b);
     return lists;
 }
 

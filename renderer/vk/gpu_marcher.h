@@ -7,19 +7,32 @@
 namespace sm {
 
 struct GpuCluster {
-    Buffer points, scalars, tets, pyramids, wedges, hexes, shell, indices;
+    Buffer points, tets, pyramids, wedges, hexes, shell, indices;
     Buffer neighbors[4];
+    // Per point: the shown values in scalars[shown], the next timestep's staged in the other, so
+    // that a timestep change swaps them between frames instead of stalling on the upload.
+    Buffer scalars[2];
     AccelStructure blas;
+};
+
+// What a frame writes, made at the first frame and grown only when a frame needs more (a larger
+// size, more fragments): never allocated per frame.
+struct FrameTargets {
+    Buffer frame, tf;                     // FrameParams, TransferTable::entries
+    Buffer counts, offsets, fragments;    // per pixel; fragments as the list mode stores them
+    Buffer packed_offsets, packed;        // compacted: the lists as the compositor reads them
 };
 
 struct GpuMarcher {
     const VulkanContext* ctx = nullptr;  // not owned
     std::vector<GpuCluster> clusters;
-    Buffer cluster_table;                // ClusterGpu[]
+    Buffer cluster_table;                // ClusterGpu[], host-visible: a timestep swap rewrites its scalars
     Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible
+    uint shown = 0;                      // which of GpuCluster::scalars the cluster table points at
     AccelStructure tlas;
     MarchPipeline pipeline;
     ListPasses lists;
+    FrameTargets targets;
 };
 
 GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene);
@@ -33,6 +46,12 @@ struct GpuFrameTimes {
 
 // The frame's fragment lists, compacted on the device: pixel by pixel in one buffer, offsets the
 // prefix sum of the counts, as the deep compositor sends them.
+// Writes a cluster's values into its spare scalar buffer. Safe while a frame renders (it reads
+// the other one); not while another stage or swap runs.
+void stage_scalars(GpuMarcher& m, size_t cluster, const std::vector<float>& values);
+// Shows the staged values: between frames only.
+void swap_scalars(GpuMarcher& m);
+
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
 
 }  // namespace sm

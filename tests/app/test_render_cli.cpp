@@ -316,6 +316,40 @@ TEST(render_cli_Timestep, FirstAndLastDifferAndBeyondIsRejected) {
     EXPECT_TRUE(err_has(r, "flange.pvd"));
 }
 
+TEST(render_cli_Timestep, MovieFramesEqualOneShotRenders) {
+    TempDir dir;
+    RunResult r = run({"render", flange, "--field", "T", "--size", "48x40", "--timesteps", "2:10:4", "--out", dir / "f_%02d.png",
+                       "--stats", dir / "stats.json", "-q"});
+    ASSERT_TRUE(exits_with(r, 0));
+    EXPECT_FALSE(fs::exists(dir / "f_03.png"));
+    nlohmann::json stats = nlohmann::json::parse(slurp(dir / "stats.json"));
+    ASSERT_EQ(stats["frames"].size(), 3u);
+    for (int k : {2, 6, 10}) {
+        char name[32];
+        std::snprintf(name, sizeof name, "f_%02d.png", k);
+        ASSERT_TRUE(fs::exists(dir / name)) << name;
+        RunResult one = run({"render", flange, "--field", "T", "--size", "48x40", "--timestep", std::to_string(k), "--out",
+                             dir / "one.png", "-q"});
+        ASSERT_TRUE(exits_with(one, 0));
+        EXPECT_EQ(slurp(dir / name), slurp(dir / "one.png")) << "timestep " << k << ": the movie frame differs from a one-shot render";
+        EXPECT_EQ(stats["frames"][(k - 2) / 4]["timestep"].get<int>(), k);
+    }
+}
+
+TEST(render_cli_Timestep, BadMoviesAreRejected) {
+    TempDir dir;
+    EXPECT_TRUE(rejects(run({"render", flange, "--timesteps", "5:2", "--out", dir / "f_%d.png"}), "--timesteps"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--timesteps", "0:2:0", "--out", dir / "f_%d.png"}), "--timesteps"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--timesteps", "0:2", "--out", dir / "f.png"}), "%d"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--timesteps", "0:2", "--out", dir / "f_%d_%d.png"}), "%d"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--timesteps", "0:2", "--out", dir / "f_%s.png"}), "%d"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--timesteps", "0:2", "--out", dir / "f_%d.png", "--out-raw", dir / "x.raw"}),
+                        "--out-raw"));
+    RunResult beyond = run({"render", flange, "--size", "8x8", "--timesteps", "9:12", "--out", dir / "f_%d.png", "-q"});
+    EXPECT_TRUE(rejects(beyond, "--timesteps"));
+    EXPECT_TRUE(err_has(beyond, "flange.pvd"));
+}
+
 // ---------------------------------------------------------------------------------------------
 // 5. Transfer functions
 

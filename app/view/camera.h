@@ -1,0 +1,18 @@
+// The viewer's camera moves, as pure functions of a View: the mouse maps onto them, scripts and
+// tests call them directly.
+#pragma once
+
+#include "renderer/frame.h"
+
+namespace sm {
+
+// Turns the eye about the look-at point: yaw about the view's up, pitch about its right, in
+// degrees. Pitch stops short of the poles, so the up vector never flips.
+View orbit(const View& v, float yaw_deg, float pitch_deg);
+// Moves eye and look-at together across the view, by fractions of the view's height at the
+// look-at point.
+View pan(const View& v, float right, float up);
+// Moves the eye toward the look-at point: the distance is divided by `factor` (> 1 closer).
+View zoom(const View& v, float factor);
+
+}  // namespace sm

@@ -1,0 +1,130 @@
+#include "app/view_state.h"
+
+#include "renderer/mesh/dataset.h"
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace sm {
+namespace {
+
+nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
+
+glm::vec3 vec(const nlohmann::json& j, const std::string& where) {
+    if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
+        throw InputError(where + ": expected three numbers");
+    glm::vec3 v{j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
+    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) throw InputError(where + ": not finite");
+    return v;
+}
+
+template <class T>
+T number(const nlohmann::json& j, const char* key, const std::string& path) {
+    if (!j.contains(key) || !j[key].is_number()) throw InputError(path + ": '" + key + "' must be a number");
+    return j[key].get<T>();
+}
+
+}  // namespace
+
+void parse_fragments(const std::string& text, FrameSettings& s) {
+    if (text == "two-pass") {
+        s.list_mode = SM_LISTS_STORE;
+        return;
+    }
+    std::stringstream in(text);
+    std::string kind, k, policy;
+    std::getline(in, kind, ':');
+    std::getline(in, k, ':');
+    std::getline(in, policy);
+    int capacity = 0;
+    try {
+        size_t used = 0;
+        capacity = std::stoi(k, &used);
+        if (used != k.size()) capacity = 0;
+    } catch (const std::exception&) {
+    }
+    if (kind != "fixed" || capacity < 1 || capacity > 1024 || (policy != "drop" && policy != "merge"))
+        throw InputError("--fragments: expected two-pass or fixed:K:drop|merge with 1 <= K <= 1024, got '" + text + "'");
+    s.capacity = uint(capacity);
+    s.list_mode = policy == "drop" ? SM_LISTS_FIXED_DROP : SM_LISTS_FIXED_MERGE;
+}
+
+ViewState read_view_state(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw InputError(path + ": cannot open the session file");
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(in, nullptr, true, false);
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(path + ": not valid JSON (" + e.what() + ")");
+    }
+    if (!j.is_object() || !j.contains("shellmarch_session")) throw InputError(path + ": not a shellmarch session file");
+    ViewState s;
+    try {
+        const nlohmann::json& c = j.at("camera");
+        s.view.eye = vec(c.at("eye"), path + ": camera.eye");
+        s.view.look = vec(c.at("look_at"), path + ": camera.look_at");
+        s.view.up = vec(c.at("up"), path + ": camera.up");
+        s.view.fovy_deg = number<float>(c, "fovy_deg", path + ": camera");
+        s.field = j.at("field").get<std::string>();
+        s.timestep = number<int>(j, "timestep", path);
+        const nlohmann::json& size = j.at("size");
+        s.width = size.at(0).get<uint>();
+        s.height = size.at(1).get<uint>();
+        s.dt = number<float>(j, "dt", path);
+        s.unit_distance = number<float>(j, "unit_distance", path);
+        s.fragments = j.at("fragments").get<std::string>();
+        s.compositor = j.at("compositor").get<std::string>();
+        s.background = vec(j.at("background"), path + ": background");
+        s.opacity_scale = number<float>(j, "opacity_scale", path);
+        for (const auto& [field, tf] : j.at("transfer_functions").items())
+            s.tfs[field] = parse_transfer_function(tf, path + ": transfer_functions." + field);
+    } catch (const nlohmann::json::exception& e) {
+        throw InputError(path + ": a session needs camera (eye, look_at, up, fovy_deg), field, timestep, size, dt, "
+                         "unit_distance, fragments, compositor, background, opacity_scale and transfer_functions (" +
+                         e.what() + ")");
+    }
+    if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384) throw InputError(path + ": size must be 1 to 16384 each way");
+    if (!(s.dt > 0) || !(s.unit_distance > 0)) throw InputError(path + ": dt and unit_distance must be positive");
+    if (!(s.opacity_scale >= 0)) throw InputError(path + ": opacity_scale must not be negative");
+    if (s.timestep < 0) throw InputError(path + ": timestep must not be negative");
+    if (s.compositor != "deep" && s.compositor != "single") throw InputError(path + ": compositor must be deep or single");
+    FrameSettings check;
+    try {
+        parse_fragments(s.fragments, check);
+    } catch (const InputError& e) {
+        throw InputError(path + ": " + e.what());
+    }
+    if (!s.tfs.count(s.field)) throw InputError(path + ": no transfer function for the field '" + s.field + "'");
+    return s;
+}
+
+void write_view_state(const ViewState& s, const std::string& path) {
+    nlohmann::json tfs = nlohmann::json::object();
+    for (const auto& [field, tf] : s.tfs) tfs[field] = nlohmann::json::parse(transfer_function_json(tf))[0];
+    nlohmann::json j = {{"shellmarch_session", 1},
+                        {"camera", {{"eye", vec(s.view.eye)}, {"look_at", vec(s.view.look)}, {"up", vec(s.view.up)}, {"fovy_deg", s.view.fovy_deg}}},
+                        {"field", s.field},
+                        {"timestep", s.timestep},
+                        {"size", {s.width, s.height}},
+                        {"dt", s.dt},
+                        {"unit_distance", s.unit_distance},
+                        {"fragments", s.fragments},
+                        {"compositor", s.compositor},
+                        {"background", vec(s.background)},
+                        {"opacity_scale", s.opacity_scale},
+                        {"transfer_functions", tfs}};
+    std::ofstream out(path);
+    out << j.dump(2) << "\n";
+    if (!out) throw InputError(path + ": cannot write the session file");
+}
+
+TransferFunction shown_transfer_function(const ViewState& s) {
+    TransferFunction tf = s.tfs.at(s.field);
+    for (OpacityPoint& p : tf.opacity) p.y = std::min(1.0f, p.y * s.opacity_scale);
+    return tf;
+}
+
+}  // namespace sm

@@ -1,0 +1,38 @@
+// What a person set up in the viewer, as a session file (JSON): camera, field, timestep, a
+// transfer function per field and the frame settings. `view` saves and loads it; `render
+// --session` renders the same frame headless, at any rank count.
+#pragma once
+
+#include "renderer/frame.h"
+
+#include <map>
+#include <optional>
+#include <string>
+
+namespace sm {
+
+struct ViewState {
+    View view;
+    std::string field;
+    int timestep = 0;
+    uint width = 512, height = 512;      // pixels of the full-resolution frame
+    float dt = 0.0f;                     // world units
+    float unit_distance = 1.0f;          // world units
+    std::string fragments = "fixed:8:merge";  // as render --fragments takes it
+    std::string compositor = "deep";
+    glm::vec3 background{0.0f};
+    std::map<std::string, TransferFunction> tfs;  // per field name, in data units
+    float opacity_scale = 1.0f;          // multiplies every opacity of the shown field's function
+};
+
+// two-pass, or fixed:K:drop|merge, into the settings' list mode and capacity. Throws InputError.
+void parse_fragments(const std::string& text, FrameSettings& s);
+
+// Throw InputError naming the file and the problem.
+ViewState read_view_state(const std::string& path);
+void write_view_state(const ViewState& state, const std::string& path);
+
+// The shown field's function with the opacity scale applied: what the frame renders with.
+TransferFunction shown_transfer_function(const ViewState& state);
+
+}  // namespace sm

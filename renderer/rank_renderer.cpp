@@ -1,0 +1,54 @@
+#include "renderer/rank_renderer.h"
+
+#include "renderer/reference/cpu_marcher.h"
+
+#include <chrono>
+
+namespace sm {
+
+void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference) {
+    if (reference) return;
+    r.ctx = create_context(validation_requested());
+    r.device = r.ctx->device_name;
+    r.marcher = create_gpu_marcher(*r.ctx, scene);
+}
+
+void destroy_rank_renderer(RankRenderer& r) {
+    if (!r.ctx) return;
+    destroy_gpu_marcher(r.marcher);
+    uint32_t errors = *r.ctx->validation_errors;
+    destroy_context(*r.ctx);
+    r.ctx.reset();
+    if (errors) throw VulkanError(std::to_string(errors) + " Vulkan validation errors (printed above)");
+}
+
+FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times) {
+    times = RankFrameTimes{};
+    if (!r.ctx) {
+        auto t0 = std::chrono::steady_clock::now();
+        FragmentLists lists = render_cpu(scene, s);
+        times.integrate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        return lists;
+    }
+    GpuFrameTimes gpu;
+    FragmentLists lists = render_gpu(r.marcher, scene, s, &gpu);
+    times.integrate_ms = gpu.integrate_ms;
+    if (s.list_mode == SM_LISTS_STORE) times.segment_search_ms = gpu.count_ms;
+    times.compact_ms = gpu.compact_ms;
+    return lists;
+}
+
+void stage_values(RankRenderer& r, std::vector<std::vector<float>> values) {
+    if (r.ctx)
+        for (size_t c = 0; c < values.size(); ++c) stage_scalars(r.marcher, c, values[c]);
+    r.staged = std::move(values);
+}
+
+void swap_values(RankRenderer& r, Scene& scene) {
+    if (r.staged.size() != scene.scalars.size()) throw std::logic_error("swap_values: nothing staged for every cluster");
+    if (r.ctx) swap_scalars(r.marcher);
+    scene.scalars.swap(r.staged);
+    r.staged.clear();
+}
+
+}  // namespace sm

@@ -1,0 +1,39 @@
+// What renders one rank's clusters, made once per session: the GPU marcher on its Vulkan device,
+// or the CPU reference. Built before the first frame, so that frame timings leave out BVH builds
+// and pipeline compilation.
+#pragma once
+
+#include "renderer/vk/gpu_marcher.h"
+
+#include <optional>
+
+namespace sm {
+
+struct RankRenderer {
+    std::optional<VulkanContext> ctx;  // none: the CPU reference renders
+    GpuMarcher marcher;
+    std::string device = "CPU reference";
+    // Per cluster, per point: values staged for the next swap_values, on the host (the CPU
+    // reference reads the scene's; the GPU keeps its own copy staged on the device).
+    std::vector<std::vector<float>> staged;
+};
+
+void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference);
+// Throws VulkanError when validation reported errors during the session.
+void destroy_rank_renderer(RankRenderer& r);
+
+struct RankFrameTimes {
+    double integrate_ms = 0.0;
+    double segment_search_ms = 0.0;  // two-pass mode on the GPU: the shell traversal alone
+    double compact_ms = 0.0;         // prefix sum and compaction on the device
+};
+
+FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times);
+
+// Values for every cluster of the scene, for the frames after swap_values. May run on another
+// thread while a frame renders; not beside another stage_values or swap_values.
+void stage_values(RankRenderer& r, std::vector<std::vector<float>> values);
+// Between frames: the staged values become the scene's.
+void swap_values(RankRenderer& r, Scene& scene);
+
+}  // namespace sm

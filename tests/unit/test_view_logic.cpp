@@ -1,0 +1,166 @@
+// The viewer's logic without a window: camera moves, the script reader and session files.
+#include "app/view/camera.h"
+#include "app/view/script.h"
+#include "app/view_state.h"
+#include "renderer/mesh/dataset.h"
+
+#include <gtest/gtest.h>
+#include <glm/geometric.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+using namespace sm;
+
+namespace {
+
+View start() {
+    View v;
+    v.eye = {3.0f, 1.0f, 4.0f};
+    v.look = {0.5f, -0.5f, 0.25f};
+    v.up = {0.0f, 1.0f, 0.0f};
+    return v;
+}
+
+std::string temp_path(const char* name) { return (std::filesystem::temp_directory_path() / name).string(); }
+
+TEST(Camera, OrbitKeepsTheDistanceAndComesBackAfterAFullTurn) {
+    View v = start();
+    float distance = glm::length(v.eye - v.look);
+    View turned = v;
+    for (int i = 0; i < 36; ++i) {
+        turned = orbit(turned, 10.0f, 0.0f);
+        EXPECT_NEAR(glm::length(turned.eye - turned.look), distance, 1e-4f * distance);
+        EXPECT_EQ(turned.look, v.look);
+    }
+    EXPECT_LT(glm::length(turned.eye - v.eye), 1e-3f * distance);
+    // A quarter turn of yaw about the up axis (y): the offset's horizontal part turns by 90 degrees.
+    View quarter = orbit(v, 90.0f, 0.0f);
+    auto horizontal = [](glm::vec3 o) { return glm::normalize(glm::vec3(o.x, 0.0f, o.z)); };
+    EXPECT_NEAR(glm::dot(horizontal(quarter.eye - v.look), horizontal(v.eye - v.look)), 0.0f, 1e-4f);
+    EXPECT_NEAR(quarter.eye.y, v.eye.y, 1e-4f);
+}
+
+TEST(Camera, PitchStopsShortOfThePoles) {
+    View v = start();
+    for (int i = 0; i < 100; ++i) {
+        v = orbit(v, 0.0f, 5.0f);
+        float c = glm::dot(glm::normalize(v.eye - v.look), glm::normalize(v.up));
+        ASSERT_LT(std::abs(c), std::cos(glm::radians(0.99f))) << "step " << i;
+    }
+}
+
+TEST(Camera, PanMovesEyeAndLookAlikeAndZoomDividesTheDistance) {
+    View v = start();
+    View p = pan(v, 0.25f, -0.5f);
+    EXPECT_LT(glm::length((p.eye - v.eye) - (p.look - v.look)), 1e-5f);
+    EXPECT_GT(glm::length(p.eye - v.eye), 0.0f);
+    View z = zoom(v, 2.0f);
+    EXPECT_NEAR(glm::length(z.eye - z.look), 0.5f * glm::length(v.eye - v.look), 1e-5f);
+    EXPECT_LT(glm::length(glm::normalize(z.eye - z.look) - glm::normalize(v.eye - v.look)), 1e-5f);
+}
+
+TEST(Script, ReadsEveryActionAndKeepsTheRestOfALine) {
+    std::string path = temp_path("shellmarch_script_ok.txt");
+    std::ofstream(path) << "# a comment\nwait-frame\norbit 10 -5\npreset Viridis (matplotlib)   \n\nplay on # trailing\nquit\n";
+    std::vector<ScriptAction> a = read_script(path);
+    ASSERT_EQ(a.size(), 5u);
+    EXPECT_EQ(a[1].verb, "orbit");
+    EXPECT_DOUBLE_EQ(a[1].number(1), -5.0);
+    EXPECT_EQ(a[2].words.at(0), "Viridis (matplotlib)");
+    EXPECT_EQ(a[3].words.at(0), "on");
+    EXPECT_EQ(a[3].line, 6);
+}
+
+TEST(Script, MistakesNameTheFileAndLine) {
+    std::string path = temp_path("shellmarch_script_bad.txt");
+    for (const auto& [text, what] : std::vector<std::pair<std::string, std::string>>{
+             {"orbit 10\n", ":1: orbit: missing an argument"},
+             {"wait-frame\nzoom x\n", ":2: zoom: 'x' is not a number"},
+             {"play maybe\n", "expected on or off"},
+             {"quit now\n", "unexpected 'now'"},
+             {"compositor icet\n", "deep or single"},
+             {"zoom nan\n", "is not a number"},
+             {"dance\n", "unknown action 'dance'"}}) {
+        std::ofstream(path) << text;
+        try {
+            read_script(path);
+            ADD_FAILURE() << "accepted: " << text;
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_THROW(read_script(temp_path("shellmarch_no_such_script.txt")), InputError);
+}
+
+TEST(ViewState, RoundTripsThroughASessionFile) {
+    ViewState s;
+    s.view = start();
+    s.view.fovy_deg = 42.5f;
+    s.field = "T";
+    s.timestep = 7;
+    s.width = 640;
+    s.height = 360;
+    s.dt = 0.0123f;
+    s.unit_distance = 0.5f;
+    s.fragments = "two-pass";
+    s.compositor = "single";
+    s.background = {0.1f, 0.2f, 0.3f};
+    s.opacity_scale = 2.5f;
+    s.tfs["T"] = preset("Inferno (matplotlib)", 250.0, 600.0);
+    s.tfs["p"] = default_transfer_function(-1.0, 1.0);
+    std::string path = temp_path("shellmarch_session_roundtrip.json");
+    write_view_state(s, path);
+    ViewState r = read_view_state(path);
+    EXPECT_EQ(r.view.eye, s.view.eye);
+    EXPECT_EQ(r.view.look, s.view.look);
+    EXPECT_EQ(r.view.fovy_deg, s.view.fovy_deg);
+    EXPECT_EQ(r.field, "T");
+    EXPECT_EQ(r.timestep, 7);
+    EXPECT_EQ(r.width, 640u);
+    EXPECT_EQ(r.height, 360u);
+    EXPECT_EQ(r.dt, s.dt);
+    EXPECT_EQ(r.fragments, "two-pass");
+    EXPECT_EQ(r.compositor, "single");
+    EXPECT_EQ(r.background, s.background);
+    ASSERT_EQ(r.tfs.size(), 2u);
+    EXPECT_EQ(r.tfs["T"].name, "Inferno (matplotlib)");
+    EXPECT_EQ(r.tfs["T"].rgb.size(), s.tfs["T"].rgb.size());
+    TransferFunction shown = shown_transfer_function(r);
+    EXPECT_FLOAT_EQ(shown.opacity.back().y, 1.0f) << "scaled opacities stay at most 1";
+    EXPECT_FLOAT_EQ(shown.opacity[shown.opacity.size() / 2].y, std::min(1.0f, 2.5f * s.tfs["T"].opacity[shown.opacity.size() / 2].y));
+}
+
+TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
+    std::string path = temp_path("shellmarch_session_bad.json");
+    for (const auto& [text, what] : std::vector<std::pair<std::string, std::string>>{
+             {"{", "not valid JSON"},
+             {"[]", "not a shellmarch session file"},
+             {R"({"shellmarch_session": 1})", "a session needs camera"},
+         }) {
+        std::ofstream(path) << text;
+        try {
+            read_view_state(path);
+            ADD_FAILURE() << "accepted: " << text;
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        }
+    }
+    ViewState s;
+    s.field = "T";
+    s.dt = 0.1f;
+    s.tfs["T"] = default_transfer_function(0, 1);
+    s.fragments = "fixed:0:merge";
+    write_view_state(s, path);
+    EXPECT_THROW(read_view_state(path), InputError);
+    s.fragments = "fixed:8:merge";
+    s.tfs.clear();
+    s.tfs["p"] = default_transfer_function(0, 1);
+    write_view_state(s, path);
+    EXPECT_THROW(read_view_state(path), InputError);
+}
+
+}  // namespace
