@@ -40,7 +40,9 @@ def fps(fs):
 def median(xs):
     xs = sorted(xs); return xs[len(xs) // 2] if xs else float("nan")
 print(f"{sys.argv[2]}, {sys.argv[3]} rank(s), 512x512 frame:")
-print(f"  reduced (level {median([f['level'] for f in reduced])}, {reduced[0]['width']}x{reduced[0]['height']}): "
+level = median([f["level"] for f in reduced])
+size = next(f for f in reduced if f["level"] == level)
+print(f"  reduced (median level {level}, {size['width']}x{size['height']}): "
       f"{fps(reduced):.1f} fps, median frame {median([f['frame_ms'] for f in reduced]):.0f} ms over {len(reduced)} frames")
 refine = frames[last + 1]["t_s"] - reduced[-1]["t_s"]
 print(f"  the full frame followed the last reduced one after {refine:.2f} s")
