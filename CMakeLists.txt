@@ -28,24 +28,28 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_package(Vulkan REQUIRED)
 find_package(PkgConfig REQUIRED)
 
-# Shaders become headers of SPIR-V words (sm_NAME_spv) at build time; the depfile lists the
-# shared headers each one includes, so only what changed is rebuilt.
+# Shaders become headers of SPIR-V words (sm_NAME_spv) at build time, from shaders/SOURCE.comp
+# with the -D definitions that follow; the depfile lists the shared headers each one includes, so
+# only what changed is rebuilt.
 set(SHADER_OUT ${CMAKE_BINARY_DIR}/generated)
-function(shellmarch_shader name)
-  set(src ${CMAKE_SOURCE_DIR}/shaders/${name}.comp)
+function(shellmarch_shader name source)
+  set(src ${CMAKE_SOURCE_DIR}/shaders/${source}.comp)
   set(out ${SHADER_OUT}/shaders/${name}.spv.h)
   add_custom_command(OUTPUT ${out}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${SHADER_OUT}/shaders
-    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}/shaders --vn sm_${name}_spv
+    COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}/shaders ${ARGN} --vn sm_${name}_spv
             --depfile ${out}.d -o ${out} ${src}
     DEPENDS ${src} DEPFILE ${out}.d
     COMMENT "glslangValidator ${name}.comp")
   set_property(GLOBAL APPEND PROPERTY SHELLMARCH_SHADERS ${out})
 endfunction()
-shellmarch_shader(march)
-shellmarch_shader(scan)
-shellmarch_shader(compact)
-shellmarch_shader(composite)
+shellmarch_shader(march march)
+shellmarch_shader(scan scan)
+shellmarch_shader(compact compact)
+shellmarch_shader(composite composite)
+# For bench/march_profile.cpp only: the marcher counting its element steps, and its queries alone.
+shellmarch_shader(march_counting march -DSM_COUNT_STEPS)
+shellmarch_shader(queries queries)
 get_property(shader_headers GLOBAL PROPERTY SHELLMARCH_SHADERS)
 
 # Everything one rank does to turn its clusters into fragments: no MPI, no window.
@@ -89,6 +93,12 @@ target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nloh
 enable_testing()
 add_subdirectory(tests)
 
-# Benchmarks, run by hand (bench/): the compositor's device passes against their CPU twins.
+# Benchmarks, run by hand (bench/): the compositor's device passes against their CPU twins, and
+# where a frame's time goes (the ray-query floor, the cost per element step).
 add_executable(bench_list_passes bench/list_passes.cpp)
 target_link_libraries(bench_list_passes PRIVATE shellmarch_renderer shellmarch_mpi)
+add_executable(bench_oracle_image bench/oracle_image.cpp)
+target_link_libraries(bench_oracle_image PRIVATE shellmarch_vtk_oracle nlohmann_json::nlohmann_json)
+add_executable(bench_march_profile bench/march_profile.cpp)
+target_include_directories(bench_march_profile PRIVATE ${SHADER_OUT})
+target_link_libraries(bench_march_profile PRIVATE shellmarch_renderer)

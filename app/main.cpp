@@ -83,6 +83,9 @@ int main(int argc, char** argv) {
                            "a:b[:step]: a movie in one session, one PNG per timestep from a to b (both included) to --out, "
                            "whose %d or %0Nd becomes the timestep; the next step is read while one renders");
     render_cmd->add_flag("--no-prefetch", render.no_prefetch, "--timesteps: read each timestep only when it is shown");
+    render_cmd->add_option("--orbit", render.orbit,
+                           "N frames in one session, the camera turning 360/N degrees about the look-at point (around its "
+                           "up vector) between frames; --stats gets one entry per frame, --out (if given) needs a %d");
     render_cmd->add_option("--size", render.size, "image size WxH")->capture_default_str();
     render_cmd->add_option("--camera", render.camera,
                            "ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy (eye, look-at, up, vertical field of view in degrees); "

@@ -3,6 +3,7 @@
 #include "app/image_io.h"
 #include "app/memory_json.h"
 #include "app/session.h"
+#include "app/view/camera.h"
 #include "app/view_state.h"
 #include "renderer/mesh/progress.h"
 
@@ -69,6 +70,7 @@ struct CheckedOptions {
     glm::vec3 background{0.0f};
     std::optional<TransferFunction> tf;
     std::vector<int> timesteps;  // --timesteps a:b[:step], inclusive; empty: --timestep alone
+    int orbit = 0;               // --orbit N: frames turning 360/N degrees each; 0: one view
 };
 
 // a:b[:step], a <= b, both ends included.
@@ -103,13 +105,13 @@ std::string frame_path(const std::string& pattern, int timestep) {
     return buffer;
 }
 
-void check_frame_pattern(const std::string& pattern) {
+void check_frame_pattern(const std::string& option, const std::string& pattern) {
     size_t at = pattern.find('%');
     size_t end = at == std::string::npos ? at : pattern.find_first_not_of("0123456789", at + 1);
     bool one = at != std::string::npos && end != std::string::npos && pattern[end] == 'd' && end - at <= 4 &&
                pattern.find('%', end) == std::string::npos && pattern.size() < 4000;
     if (!one)
-        throw InputError("--out: with --timesteps, expected a file name with one %d or %0Nd for the timestep, such as "
+        throw InputError("--out: with " + option + ", expected a file name with one %d or %0Nd for the frame, such as "
                          "'frames/frame_%04d.png', got '" + pattern + "'");
 }
 
@@ -138,12 +140,16 @@ CheckedOptions check_options(const RenderOptions& o) {
     if (o.compositor != "deep" && o.compositor != "single")
         throw InputError("--compositor: expected deep or single, got '" + o.compositor + "'");
     if (!o.tf.empty()) c.tf = read_transfer_function(o.tf);
-    if (!o.timesteps.empty()) {
-        c.timesteps = parse_timesteps(o.timesteps);
-        if (o.out.empty()) throw InputError("--timesteps: needs --out with a %d for the timestep");
-        check_frame_pattern(o.out);
+    if (!o.timesteps.empty() && o.orbit) throw InputError("--timesteps and --orbit: one at a time");
+    if (o.orbit && (*o.orbit < 1 || *o.orbit > 100000)) throw InputError("--orbit: expected 1 to 100000 frames");
+    if (!o.timesteps.empty() || o.orbit) {
+        const char* option = o.orbit ? "--orbit" : "--timesteps";
+        if (!o.timesteps.empty()) c.timesteps = parse_timesteps(o.timesteps);
+        if (o.orbit) c.orbit = *o.orbit;
+        if (o.out.empty() && !o.orbit) throw InputError("--timesteps: needs --out with a %d for the timestep");
+        if (!o.out.empty()) check_frame_pattern(option, o.out);
         if (!o.out_raw.empty() || !o.heatmap.empty() || !o.error_heatmap.empty())
-            throw InputError("--timesteps: --out-raw, --heatmap and --error-heatmap are for one frame; leave them out");
+            throw InputError(std::string(option) + ": --out-raw, --heatmap and --error-heatmap are for one frame; leave them out");
     }
     return c;
 }
@@ -291,32 +297,47 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
     if (!o.stats.empty()) request.extras |= SM_EXTRA_TIMED;
     if (!o.heatmap.empty()) request.extras |= SM_EXTRA_COUNTS;
     if (!o.error_heatmap.empty()) request.extras |= SM_EXTRA_OTHER;
-    const bool movie = !c.timesteps.empty();
-    const std::vector<int> steps = movie ? c.timesteps : std::vector<int>{session.timestep};
-    if (size_t(steps.back()) >= session.data.timesteps)
-        throw InputError(o.path + ": --timesteps goes to " + std::to_string(steps.back()) + ", but the file has timesteps 0 to " +
+    // The frames to render: a timestep each (a movie), a view each (an orbit), or one.
+    struct Shot {
+        int timestep, number;
+        float yaw_deg;
+    };
+    std::vector<Shot> shots;
+    for (int k : c.timesteps) shots.push_back({k, k, 0.0f});
+    for (int i = 0; i < c.orbit; ++i) shots.push_back({session.timestep, i, 360.0f * float(i) / float(c.orbit)});
+    const bool sequence = !shots.empty();
+    if (!sequence) shots.push_back({session.timestep, 0, 0.0f});
+    if (!c.timesteps.empty() && size_t(c.timesteps.back()) >= session.data.timesteps)
+        throw InputError(o.path + ": --timesteps goes to " + std::to_string(c.timesteps.back()) + ", but the file has timesteps 0 to " +
                          std::to_string(session.data.timesteps - 1));
+    const View start = request.settings.view;
     nlohmann::json frames = nlohmann::json::array(), error_stats;
     FrameResult last;
     uint64_t lost = 0;
-    if (movie) progress.stage("rendering " + std::to_string(steps.size()) + " timesteps");
-    for (size_t i = 0; i < steps.size(); ++i) {
-        int next = i + 1 < steps.size() ? steps[i + 1] : -1;
+    if (sequence) progress.stage("rendering " + std::to_string(shots.size()) + " frames");
+    for (size_t i = 0; i < shots.size(); ++i) {
+        const Shot& shot = shots[i];
         ValuesResult values;
-        if (movie) values = request_values(session, session.field, steps[i], o.no_prefetch ? -1 : next);
+        if (!c.timesteps.empty()) {
+            int next = i + 1 < shots.size() ? shots[i + 1].timestep : -1;
+            values = request_values(session, session.field, shot.timestep, o.no_prefetch ? -1 : next);
+        }
+        if (c.orbit) request.settings.view = orbit(start, shot.yaw_deg, 0.0f);
         last = request_frame(session, request);
         nlohmann::json f = frame_json(last, request, ms_since(t_start));
-        if (movie) {
-            f["timestep"] = steps[i];
+        if (!c.timesteps.empty()) {
+            f["timestep"] = shot.timestep;
             f["values_stall_ms"] = values.stall_ms;
-            write_png(frame_path(o.out, steps[i]), last.image, last.width, last.height, c.background);
-            progress.update(double(i + 1) / double(steps.size()));
         }
+        if (c.orbit) f["yaw_deg"] = shot.yaw_deg;
+        if (sequence && !o.out.empty()) write_png(frame_path(o.out, shot.number), last.image, last.width, last.height, c.background);
+        if (sequence) progress.update(double(i + 1) / double(shots.size()));
         lost += f["lost_segments"].get<uint64_t>();
         frames.push_back(f);
     }
-    if (movie) progress.done();
-    if (!movie) {
+    if (sequence) {
+        progress.done();
+    } else {
         if (!o.out.empty()) write_png(o.out, last.image, last.width, last.height, c.background);
         if (!o.out_raw.empty()) write_raw(o.out_raw, last.image);
         if (!o.heatmap.empty()) write_heatmaps(o.heatmap, last.counts, last.width, last.height);

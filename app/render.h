@@ -14,6 +14,7 @@ struct RenderOptions {
     int timestep = 0;
     std::string timesteps;          // a:b[:step]: one frame per timestep, to --out with a %d
     bool no_prefetch = false;       // --timesteps: read each step only when it is shown
+    std::optional<int> orbit;       // N frames, the camera turning 360/N degrees about the look-at point
     std::string size = "512x512";
     std::optional<std::string> camera;  // ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy; default frames the bounds
     std::string tf;                 // ParaView colour-map JSON

@@ -1,29 +1,30 @@
-"""Times ParaView's Projected Tetra volume rendering of one unstructured grid (run with pvbatch).
+"""Times ParaView's volume rendering of one unstructured grid over an orbit of frames (run with pvbatch).
 
     PYTHONPATH=bench/.paraview/root/usr/lib/python3/dist-packages \
     xvfb-run -a pvbatch bench/paraview_volume.py FILE FIELD WIDTH HEIGHT CAMERA TF_JSON UNIT_DISTANCE FRAMES \
-        [--screenshot OUT.png] [--json OUT.json] [--mapper 'Projected tetra']
+        [--mapper 'Projected tetra'] [--screenshot FRAME0.png] [--json OUT.json]
 
 CAMERA is shellmarch's ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy (eye, focal point, view up, vertical view angle
-in degrees), or 'auto' for shellmarch's default view of the bounds. TF_JSON is a ParaView colour-map
-file ([{"RGBPoints": [...], "Points": [...]}]); its colours are interpolated in RGB space, as
-shellmarch does. UNIT_DISTANCE is ScalarOpacityUnitDistance, in world units.
+in degrees). TF_JSON is a ParaView colour-map file ([{"RGBPoints": [...], "Points": [...]}]); its
+colours are interpolated in RGB space, as shellmarch does. UNIT_DISTANCE is ScalarOpacityUnitDistance,
+in world units. --mapper is the Volume representation's SelectMapper: 'Projected tetra', 'Z sweep',
+'Bunyk ray cast' or 'Resample To Image' (ResampleToImage at SamplingDimensions, 128^3 by default,
+then vtkSmartVolumeMapper); non-tetrahedral cells are tetrahedralized by the representation.
 
-It loads the file (timed: load_ms), shows FIELD as a Volume with the 'Projected tetra' mapper (which
-tetrahedralizes non-tetrahedral cells itself), renders once (first_ms: data delivery,
-tetrahedralization, mapper set-up and one frame), then FRAMES more (frames_ms). The camera is marked
-modified before each timed frame so that every frame re-sorts the cells, and each timing waits for
-the OpenGL commands to finish (glFinish) before it stops. Prints one line of JSON.
+It loads the file (load_ms), renders frame 0 (first_ms: data delivery, tetrahedralization or
+resampling, mapper set-up and one frame), saves it (--screenshot), then renders frames 1..FRAMES-1,
+the camera turning 360/FRAMES degrees about the focal point around its view up before each, as
+shellmarch's render --orbit FRAMES does (frames_ms). Each timing waits for the OpenGL commands to
+finish (glFinish). Writes and prints one line of JSON.
 """
 import argparse
 import json
-import math
 import statistics
 import sys
 import time
 
 from paraview.simple import (ColorBy, GetActiveViewOrCreate, GetColorTransferFunction, GetOpacityTransferFunction,
-                             Render, SaveScreenshot, Show, XMLUnstructuredGridReader)
+                             OpenDataFile, Render, SaveScreenshot, Show)
 import paraview.simple
 
 
@@ -35,22 +36,21 @@ def parse_camera(text):
     return eye, look, up, float(parts[3])
 
 
-def default_camera(bounds):
-    """shellmarch's default_view: fovy 30, the bounding sphere fills the view, from (0.6, 0.35, 1)."""
-    lo, hi = bounds[0::2], bounds[1::2]
-    centre = [0.5 * (a + b) for a, b in zip(lo, hi)]
-    radius = 0.5 * math.sqrt(sum((b - a) ** 2 for a, b in zip(lo, hi)))
-    fovy = 30.0
-    distance = radius / math.sin(math.radians(fovy) * 0.5)
-    d = [0.6, 0.35, 1.0]
-    n = math.sqrt(sum(v * v for v in d))
-    eye = [c + distance * v / n for c, v in zip(centre, d)]
-    return eye, centre, [0.0, 1.0, 0.0], fovy
-
-
-def mapper_name(rep):
-    v = rep.SelectMapper  # a StringListProperty in 5.11
-    return v if isinstance(v, str) else str(v[0]) if len(v) else ""
+def vtk_mappers(view):
+    """The VTK classes that drew the visible volumes: which mapper SelectMapper really chose."""
+    import vtkmodules.vtkRenderingVolume  # noqa: F401 (wraps the mappers as their own classes)
+    names = []
+    volumes = view.GetRenderer().GetVolumes()
+    volumes.InitTraversal()
+    for _ in range(volumes.GetNumberOfItems()):
+        volume = volumes.GetNextVolume()
+        if volume.GetVisibility() and volume.GetMapper():
+            mapper = volume.GetMapper()
+            name = mapper.GetClassName()
+            if hasattr(mapper, "GetRayCastFunction") and mapper.GetRayCastFunction():
+                name += " (%s)" % mapper.GetRayCastFunction().GetClassName()
+            names.append(name)
+    return names
 
 
 def main(argv):
@@ -62,22 +62,24 @@ def main(argv):
     ap.add_argument("camera")
     ap.add_argument("tf")
     ap.add_argument("unit_distance", type=float)
-    ap.add_argument("frames", type=int)
+    ap.add_argument("frames", type=int, help="orbit frames, the first one a warm-up (>= 1)")
+    ap.add_argument("--mapper", default="Projected tetra")
     ap.add_argument("--screenshot", default="")
     ap.add_argument("--json", default="")
-    ap.add_argument("--mapper", default="Projected tetra",
-                    help="SelectMapper: 'Projected tetra', 'Z sweep', 'Bunyk ray cast' or 'Resample To Image'")
     a = ap.parse_args(argv)
+    if a.frames < 1:
+        raise SystemExit("frames: expected at least 1")
 
     # Render() resets the camera on the first call of a session: keep the camera that is set here.
     paraview.simple._funcs_internals.first_render = False
 
     t0 = time.perf_counter()
-    reader = XMLUnstructuredGridReader(FileName=[a.file])
+    reader = OpenDataFile(a.file)
+    if reader is None:
+        raise SystemExit("%s: ParaView has no reader for it" % a.file)
     reader.UpdatePipeline()
     load_ms = (time.perf_counter() - t0) * 1e3
     info = reader.GetDataInformation()
-    bounds = list(info.GetBounds())
     cells = info.GetNumberOfCells()
 
     view = GetActiveViewOrCreate("RenderView")
@@ -91,6 +93,9 @@ def main(argv):
 
     rep = Show(reader, view)
     rep.SetRepresentationType("Volume")
+    available = list(rep.GetProperty("SelectMapper").Available)
+    if a.mapper not in available:
+        raise SystemExit("--mapper %r: this ParaView offers %s" % (a.mapper, available))
     rep.SelectMapper = a.mapper
     association = "POINTS"
     if a.field not in reader.PointData.keys():
@@ -119,7 +124,7 @@ def main(argv):
     if "Shade" in rep.ListProperties():
         rep.Shade = 0
 
-    eye, look, up, fovy = default_camera(bounds) if a.camera == "auto" else parse_camera(a.camera)
+    eye, look, up, fovy = parse_camera(a.camera)
     view.CameraPosition = eye
     view.CameraFocalPoint = look
     view.CameraViewUp = up
@@ -135,14 +140,14 @@ def main(argv):
         return (time.perf_counter() - t) * 1e3
 
     first_ms = frame()
-    camera = view.GetActiveCamera()
-    frames_ms = []
-    for _ in range(a.frames):
-        camera.Modified()  # same view, but the mapper sees a new camera and sorts again
-        frames_ms.append(frame())
-
     if a.screenshot:
         SaveScreenshot(a.screenshot, view, ImageResolution=[a.width, a.height], TransparentBackground=0)
+    camera = view.GetActiveCamera()
+    frames_ms = []
+    for _ in range(1, a.frames):
+        # shellmarch's orbit turns the eye by -360/N about the up axis (right-handed); Azimuth by +angle.
+        camera.Azimuth(-360.0 / a.frames)
+        frames_ms.append(frame())
 
     gl_renderer = gl_version = ""
     for line in window.ReportCapabilities().splitlines():
@@ -154,11 +159,11 @@ def main(argv):
         "file": a.file,
         "field": a.field,
         "cells": cells,
-        "bounds": bounds,
         "size": [a.width, a.height],
-        "camera": "%s:%s:%s:%g" % (",".join("%.9g" % v for v in eye), ",".join("%.9g" % v for v in look),
-                                   ",".join("%.9g" % v for v in up), fovy),
-        "mapper": mapper_name(rep),
+        "camera": a.camera,
+        "mapper": a.mapper,
+        "vtk_mapper": vtk_mappers(view),
+        "sampling_dimensions": list(rep.SamplingDimensions) if a.mapper == "Resample To Image" else None,
         "gl_renderer": gl_renderer,
         "gl_version": gl_version,
         "unit_distance": a.unit_distance,

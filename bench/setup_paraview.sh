@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Makes ParaView 5.11's pvbatch usable for bench/compare_paraview.sh, from Debian 12's packages.
+# Makes ParaView 5.11's pvbatch usable for bench/run.sh, from Debian 12's packages.
 #
 # Debian's python3-paraview conflicts with python3-vtk9, and installing it removes libvtk9-dev
 # (which shellmarch builds against), so it is never installed: its .deb is downloaded and unpacked

@@ -4,6 +4,7 @@
 // (exit 1 with "shellmarch: error: " naming the file or option, or CLI11's code; no signal, no hang).
 
 #include "tests/app/run_binary.h"
+#include "renderer/frame.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -348,6 +349,48 @@ TEST(render_cli_Timestep, BadMoviesAreRejected) {
     RunResult beyond = run({"render", flange, "--size", "8x8", "--timesteps", "9:12", "--out", dir / "f_%d.png", "-q"});
     EXPECT_TRUE(rejects(beyond, "--timesteps"));
     EXPECT_TRUE(err_has(beyond, "flange.pvd"));
+}
+
+std::vector<unsigned char> png_rgb(const std::string& path) {
+    int w = 0, h = 0, n = 0;
+    unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 3);
+    if (!data) return {};
+    std::vector<unsigned char> rgb(data, data + size_t(w) * size_t(h) * 3);
+    stbi_image_free(data);
+    return rgb;
+}
+
+int png_max_diff(const std::string& a, const std::string& b) {
+    std::vector<unsigned char> x = png_rgb(a), y = png_rgb(b);
+    if (x.size() != y.size() || x.empty()) return 256;
+    int d = 0;
+    for (size_t i = 0; i < x.size(); ++i) d = std::max(d, std::abs(int(x[i]) - int(y[i])));
+    return d;
+}
+
+// The default view turned half way round its up vector (+y) about the look-at point: eye
+// (lx - (ex - lx), ey, lz - (ez - lz)), computed here from the bounds as default_view frames them.
+TEST(render_cli_Orbit, FramesTurnAboutTheLookAtPoint) {
+    TempDir dir;
+    RunResult r = run({"render", flange, "--field", "T", "--size", "48x40", "--orbit", "4", "--out", dir / "o_%d.png", "--stats",
+                       dir / "stats.json", "-q"});
+    ASSERT_TRUE(exits_with(r, 0));
+    nlohmann::json stats = nlohmann::json::parse(slurp(dir / "stats.json"));
+    ASSERT_EQ(stats["frames"].size(), 4u);
+    EXPECT_DOUBLE_EQ(stats["frames"][2]["yaw_deg"].get<double>(), 180.0);
+    ASSERT_TRUE(exits_with(run({"render", flange, "--field", "T", "--size", "48x40", "--out", dir / "one.png", "-q"}), 0));
+    EXPECT_LE(png_max_diff(dir / "o_0.png", dir / "one.png"), 1) << "frame 0 is the start view";
+    EXPECT_GT(png_max_diff(dir / "o_1.png", dir / "o_0.png"), 20) << "a quarter turn shows";
+    auto b = flange_bounds();
+    sm::View v = sm::default_view(glm::vec3(b[0], b[2], b[4]), glm::vec3(b[1], b[3], b[5]));
+    glm::vec3 eye = v.look + glm::vec3(-(v.eye.x - v.look.x), v.eye.y - v.look.y, -(v.eye.z - v.look.z));
+    std::string camera = triple(eye.x, eye.y, eye.z) + ":" + triple(v.look.x, v.look.y, v.look.z) + ":0,1,0:" +
+                         std::to_string(v.fovy_deg);
+    ASSERT_TRUE(exits_with(run({"render", flange, "--field", "T", "--size", "48x40", "--camera", camera, "--out", dir / "half.png", "-q"}), 0));
+    EXPECT_LE(png_max_diff(dir / "o_2.png", dir / "half.png"), 1) << "frame 2 of 4 is the view from the other side";
+    EXPECT_TRUE(rejects(run({"render", flange, "--orbit", "0"}), "--orbit"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--orbit", "3", "--out", dir / "x.png"}), "%d"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--orbit", "3", "--timesteps", "0:2", "--out", dir / "x%d.png"}), "--orbit"));
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -1,0 +1,91 @@
+// Where a marcher frame's time goes (issue 10), on one mesh at one size with shellmarch's default
+// view, dt, unit distance and transfer function: the frame; the same with dt ten times larger
+// (samples); the shell queries alone (queries.comp, the ray-query floor); and the element steps
+// the frame marches (march.comp built with SM_COUNT_STEPS), for the cost per step. Each time is
+// the median integrate time over RUNS frames, after one warm-up frame.
+//
+//   build/bench_march_profile FILE FIELD [SIZE] [RUNS]   (default 512, 5)
+#include "renderer/mesh/progress.h"
+#include "renderer/vk/gpu_marcher.h"
+
+#include "shaders/march_counting.spv.h"
+#include "shaders/queries.spv.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+using namespace sm;
+
+namespace {
+
+double median_integrate_ms(GpuMarcher& m, const Scene& scene, const FrameSettings& s, int runs) {
+    render_gpu(m, scene, s);
+    std::vector<double> t;
+    for (int i = 0; i < runs; ++i) {
+        GpuFrameTimes times;
+        render_gpu(m, scene, s, &times);
+        t.push_back(times.integrate_ms);
+    }
+    std::sort(t.begin(), t.end());
+    return t[t.size() / 2];
+}
+
+// Runs one frame with another build of the march pipeline; returns march_stats[ELEMENT_STEPS].
+uint64_t counted(GpuMarcher& m, const Scene& scene, const FrameSettings& s, const uint32_t* spirv, size_t bytes, double* ms,
+                 int runs) {
+    destroy_pipeline(*m.ctx, m.pipeline);
+    m.pipeline = create_march_pipeline(*m.ctx, spirv, bytes);
+    *ms = median_integrate_ms(m, scene, s, runs);
+    return static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_ELEMENT_STEPS];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: bench_march_profile FILE FIELD [SIZE] [RUNS]\n");
+        return 1;
+    }
+    const uint size = argc > 3 ? uint(std::stoul(argv[3])) : 512;
+    const int runs = argc > 4 ? std::stoi(argv[4]) : 5;
+    Progress progress(false);
+    LoadOptions load;
+    load.values_field = argv[2];
+    load.values_timestep = 0;
+    Dataset ds = load_dataset(argv[1], load, progress);
+    const Field& field = *std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == argv[2]; });
+    uint64_t cells = 0;
+    for (const Cluster& c : ds.clusters) cells += c.cell_count();
+    Scene scene = make_scene(std::move(ds.clusters), std::move(ds.values));
+
+    FrameSettings s;  // shellmarch render's defaults
+    s.width = s.height = size;
+    s.view = default_view(scene.lo, scene.hi);
+    float diagonal = glm::length(scene.hi - scene.lo);
+    s.dt = diagonal / 500.0f;
+    s.unit_distance = diagonal / float(std::cbrt(double(cells)));
+    s.tf = tabulate(default_transfer_function(field.range[0], field.range[1]));
+
+    VulkanContext ctx = create_context(false);
+    GpuMarcher m = create_gpu_marcher(ctx, scene);
+    double frame_ms = median_integrate_ms(m, scene, s, runs);
+    FrameSettings coarse = s;
+    coarse.dt *= 10.0f;
+    double coarse_ms = median_integrate_ms(m, scene, coarse, runs);
+    double counting_ms = 0, queries_ms = 0;
+    uint64_t steps = counted(m, scene, s, sm_march_counting_spv, sizeof sm_march_counting_spv, &counting_ms, 1);
+    uint64_t segments = counted(m, scene, s, sm_queries_spv, sizeof sm_queries_spv, &queries_ms, runs);
+    std::printf("%s (%llu cells), %ux%u, %s, median of %d frames:\n", argv[1], (unsigned long long)cells, size, size,
+                ctx.device_name.c_str(), runs);
+    std::printf("  frame (integrate)           %9.1f ms\n", frame_ms);
+    std::printf("  dt x 10                     %9.1f ms\n", coarse_ms);
+    std::printf("  shell queries alone (floor) %9.1f ms  (%llu segments)\n", queries_ms, (unsigned long long)segments);
+    std::printf("  element steps               %9llu     (%.1f per segment)\n", (unsigned long long)steps,
+                segments ? double(steps) / double(segments) : 0.0);
+    std::printf("  marching beyond the floor   %9.1f ns per element step\n", steps ? (frame_ms - queries_ms) * 1e6 / double(steps) : 0.0);
+    destroy_gpu_marcher(m);
+    destroy_context(ctx);
+    return 0;
+}

@@ -1,0 +1,76 @@
+// What the marcher needs on the device, for every shader that runs it or its shell queries: the
+// bindings, the buffer accessors and the two ray queries against the rank's TLAS (one instance
+// per cluster), then the marcher itself (shared/march.h). Included after the #extension lines.
+#ifndef SM_MARCH_DEVICE_H
+#define SM_MARCH_DEVICE_H
+
+#include "shared/frame.h"
+
+layout(local_size_x = SM_LOCAL_SIZE, local_size_y = SM_LOCAL_SIZE) in;
+layout(binding = SM_BINDING_TLAS) uniform accelerationStructureEXT tlas;
+layout(binding = SM_BINDING_FRAME, scalar) readonly buffer Frame { FrameParams frame; };
+
+#define SM_SCENE uint
+
+vec3 sm_point(ClusterGpu c, uint i) { return c.points.p[i]; }
+float sm_scalar(ClusterGpu c, uint i) { return c.scalars.f[i]; }
+TetRecord sm_tet(ClusterGpu c, uint i) { return c.tets.e[i]; }
+PyrRecord sm_pyr(ClusterGpu c, uint i) { return c.pyramids.e[i]; }
+WedRecord sm_wed(ClusterGpu c, uint i) { return c.wedges.e[i]; }
+HexRecord sm_hex(ClusterGpu c, uint i) { return c.hexes.e[i]; }
+uint sm_neighbor(ClusterGpu c, uint type, uint slot) { return c.neighbors[type].u[slot]; }
+ShellTriangle sm_shell(ClusterGpu c, uint i) { return c.shell.t[i]; }
+ClusterGpu sm_cluster(FrameParams f, uint i) { return f.clusters.c[i]; }
+vec4 sm_tf_entry(FrameParams f, uint i) { return f.tf.v[i]; }
+Fragment sm_fragment(FrameParams f, uint i) { return f.fragments.f[i]; }
+void sm_set_fragment(FrameParams f, uint i, Fragment fr) { f.fragments.f[i] = fr; }
+uint sm_count(FrameParams f, uint pixel) { return f.counts.u[pixel]; }
+void sm_set_count(FrameParams f, uint pixel, uint n) { f.counts.u[pixel] = n; }
+uint sm_offset(FrameParams f, uint pixel) { return f.offsets.u[pixel]; }
+// Only lost segments: an atomic per segment for the step count would cost a real GPU dearly, so
+// only the benchmarks' variant (SM_COUNT_STEPS) counts steps.
+void sm_note_segment(FrameParams f, uint steps, bool lost) {
+    if (lost) atomicAdd(f.march_stats.u[SM_STAT_LOST_SEGMENTS], 1u);
+#ifdef SM_COUNT_STEPS
+    atomicAdd(f.march_stats.u[SM_STAT_ELEMENT_STEPS], steps);
+#endif
+}
+
+// The nearest shell triangle the ray leaves through: outward triangles the ray enters by face
+// it, and front faces are culled.
+bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim) {
+    rayQueryEXT q;
+    rayQueryInitializeEXT(q, tlas, gl_RayFlagsOpaqueEXT | gl_RayFlagsCullFrontFacingTrianglesEXT, 0xFFu, o, tmin, d, 1e30);
+    while (rayQueryProceedEXT(q)) {}
+    t = 0.0;
+    cluster = 0u;
+    prim = 0u;
+    if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT) return false;
+    t = rayQueryGetIntersectionTEXT(q, true);
+    cluster = rayQueryGetIntersectionInstanceCustomIndexEXT(q, true);
+    prim = rayQueryGetIntersectionPrimitiveIndexEXT(q, true);
+    return true;
+}
+
+// The same for the backward ray, keeping only triangles of the exit's own cluster (thesis 3.2:
+// another shell's face, or one closer than Δ, is no entry): each accepted candidate shortens the
+// ray, so the last one accepted is the nearest. With one cluster every triangle is its own, and
+// the opaque query finds the nearest without stopping at each candidate: on RT hardware that is
+// a traversal without shader round trips, on lavapipe one without a loop back per candidate.
+bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
+    rayQueryEXT q;
+    const bool alone = frame.cluster_count == 1u;
+    uint flags = (alone ? gl_RayFlagsOpaqueEXT : gl_RayFlagsNoOpaqueEXT) | gl_RayFlagsCullFrontFacingTrianglesEXT;
+    rayQueryInitializeEXT(q, tlas, flags, 0xFFu, o, tmin, d, 1e30);
+    while (rayQueryProceedEXT(q)) {
+        if (rayQueryGetIntersectionInstanceCustomIndexEXT(q, false) == cluster) rayQueryConfirmIntersectionEXT(q);
+    }
+    prim = 0u;
+    if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT) return false;
+    prim = rayQueryGetIntersectionPrimitiveIndexEXT(q, true);
+    return true;
+}
+
+#include "shared/march.h"
+
+#endif

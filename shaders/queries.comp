@@ -1,0 +1,28 @@
+#version 460
+// The ray-query floor, for benchmarks: the marcher's shell queries of this frame (the same TLAS,
+// rays, flags, Δ and cluster filter) and no marching. Stores no fragments; adds each pixel's
+// segments to march_stats[SM_STAT_ELEMENT_STEPS].
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_ray_query : require
+#extension GL_EXT_buffer_reference : require
+#extension GL_EXT_scalar_block_layout : require
+
+#include "march_device.h"
+
+void main() {
+    uvec2 px = gl_GlobalInvocationID.xy;
+    if (px.x >= frame.width || px.y >= frame.height) return;
+    vec3 d = sm_primary_ray(frame.camera, px.x, px.y, frame.width, frame.height);
+    float t_from = 0.0;
+    uint segments = 0u;
+    for (uint s = 0u; s < frame.max_segments; ++s) {
+        float t_exit;
+        uint cluster, prim;
+        if (!sm_find_exit(0u, frame.camera.eye, d, t_from, t_exit, cluster, prim) || cluster >= frame.cluster_count) break;
+        t_from = t_exit + max(1e-6 * abs(t_exit), 1e-12);
+        uint entry;
+        if (sm_find_entry(0u, frame.camera.eye + t_exit * d, -d, sm_cluster(frame, cluster).min_segment, cluster, entry)) ++segments;
+    }
+    sm_set_count(frame, px.y * frame.width + px.x, 0u);
+    atomicAdd(frame.march_stats.u[SM_STAT_ELEMENT_STEPS], segments);
+}
