@@ -146,3 +146,49 @@ TEST(Marcher, RayThroughFoldedCellsIsNotCutShort) {
     EXPECT_NEAR(reference.w, vtk[3], 4.0 / 255) << "reference against VTK";
     EXPECT_NEAR(gpu.w, reference.w, 1.0 / 255) << "GPU against reference";
 }
+
+// A session renders many frames with one marcher: its frame buffers are made at the first frame
+// and grow only for a larger one, and every frame is the image a fresh marcher makes.
+TEST(Marcher, FrameBuffersAreMadeOnceAndGrowOnlyForLargerFrames) {
+    Loaded l = load(shared + "/flange/flange_010.vtu", "T");
+    GpuMarcher m = create_gpu_marcher(vulkan(), l.scene);
+    const FrameTargets& t = m.targets;
+    for (uint list_mode : {SM_LISTS_STORE, SM_LISTS_FIXED_MERGE}) {
+        FrameSettings s = settings_for(l.scene, l.field, 48), small = settings_for(l.scene, l.field, 24);
+        s.list_mode = small.list_mode = list_mode;
+        render_gpu(m, l.scene, s);
+        const VkBuffer counts = t.counts.buffer, fragments = t.fragments.buffer, packed = t.packed.buffer, frame = t.frame.buffer;
+        for (const FrameSettings& again : {s, small, s}) {
+            std::vector<glm::vec4> image = composite(render_gpu(m, l.scene, again));
+            EXPECT_EQ(t.counts.buffer, counts);
+            EXPECT_EQ(t.fragments.buffer, fragments);
+            EXPECT_EQ(t.packed.buffer, packed);
+            EXPECT_EQ(t.frame.buffer, frame);
+            Difference d = compare(gpu_image(l.scene, again), image);
+            EXPECT_EQ(d.max, 0.0) << again.width << "x" << again.height << ": " << describe(d, gpu_image(l.scene, again), image, again.width);
+        }
+        FrameSettings big = settings_for(l.scene, l.field, 96);
+        big.list_mode = list_mode;
+        Difference d = compare(gpu_image(l.scene, big), composite(render_gpu(m, l.scene, big)));
+        EXPECT_EQ(d.max, 0.0) << "96x96 after 48x48";
+        EXPECT_GE(t.counts.size, VkDeviceSize(96 * 96 * sizeof(uint)));
+    }
+    destroy_gpu_marcher(m);
+}
+
+// Read-ahead: values staged in the spare scalar buffers do not show until the swap, and then the
+// frame is the one a marcher built on those values makes.
+TEST(Marcher, StagedValuesShowOnlyAfterTheSwap) {
+    Loaded last = load(shared + "/flange/flange.pvd", "T", {}, 10), first = load(shared + "/flange/flange.pvd", "T", {}, 0);
+    FrameSettings s = settings_for(last.scene, last.field, 48);
+    GpuMarcher m = create_gpu_marcher(vulkan(), last.scene);
+    std::vector<glm::vec4> before = composite(render_gpu(m, last.scene, s));
+    for (size_t c = 0; c < first.scene.scalars.size(); ++c) stage_scalars(m, c, first.scene.scalars[c]);
+    EXPECT_EQ(compare(before, composite(render_gpu(m, last.scene, s))).max, 0.0) << "staged values must not show yet";
+    swap_scalars(m);
+    std::vector<glm::vec4> after = composite(render_gpu(m, last.scene, s)), expected = gpu_image(first.scene, s);
+    Difference d = compare(expected, after);
+    EXPECT_EQ(d.max, 0.0) << describe(d, expected, after, s.width);
+    EXPECT_GT(compare(before, after).max, 10.0 / 255) << "timesteps 0 and 10 differ";
+    destroy_gpu_marcher(m);
+}
