@@ -23,6 +23,13 @@ std::vector<uint8_t> over_background(const std::vector<glm::vec4>& rgba, glm::ve
     return out;
 }
 
+std::vector<float> sum_counts(const std::vector<std::vector<unsigned>>& per_rank) {
+    std::vector<float> all(per_rank.empty() ? 0 : per_rank[0].size(), 0.0f);
+    for (const auto& c : per_rank)
+        for (size_t p = 0; p < c.size(); ++p) all[p] += float(c[p]);
+    return all;
+}
+
 std::vector<glm::vec4> heatmap_colors(const std::vector<float>& values, float most) {
     static const glm::vec3 ramp[] = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0}, {1, 1, 0}, {1, 1, 1}};
     constexpr int last = int(std::size(ramp)) - 1;

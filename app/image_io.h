@@ -14,6 +14,9 @@ namespace sm {
 // the viewer shows, converted to 8 bits only here.
 std::vector<uint8_t> over_background(const std::vector<glm::vec4>& rgba, glm::vec3 background);
 
+// Per pixel, the sum of every rank's fragment counts.
+std::vector<float> sum_counts(const std::vector<std::vector<unsigned>>& per_rank);
+
 // Per-pixel values from 0 (black) through blue, red and yellow to `most` (white), opaque.
 std::vector<glm::vec4> heatmap_colors(const std::vector<float>& values, float most);
 

@@ -186,9 +186,7 @@ void write_heatmaps(const std::string& dir, const std::vector<std::vector<uint>>
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": cannot create the heatmap folder");
-    std::vector<float> all(counts[0].size(), 0.0f);
-    for (const auto& c : counts)
-        for (size_t p = 0; p < c.size(); ++p) all[p] += float(c[p]);
+    std::vector<float> all = sum_counts(counts);
     float most = *std::max_element(all.begin(), all.end());
     for (size_t r = 0; r < counts.size(); ++r) {
         std::vector<float> v(counts[r].begin(), counts[r].end());
@@ -213,19 +211,8 @@ FrameSettings frame_settings(const CheckedOptions& c, const RenderOptions& o, co
 
 // One frame's entry in --stats: the slowest rank in each phase, the sums over ranks.
 nlohmann::json frame_json(const FrameResult& r, const FrameRequest& request, double total_ms) {
-    RankStats most;
-    uint64_t fragments = 0, bytes = 0, lost = 0;
-    for (const RankStats& x : r.ranks) {
-        most.integrate_ms = std::max(most.integrate_ms, x.integrate_ms);
-        most.segment_search_ms = std::max(most.segment_search_ms, x.segment_search_ms);
-        most.compact_ms = std::max(most.compact_ms, x.compact_ms);
-        most.exchange.exchange_ms = std::max(most.exchange.exchange_ms, x.exchange.exchange_ms);
-        most.exchange.composite_ms = std::max(most.exchange.composite_ms, x.exchange.composite_ms);
-        most.exchange.gather_ms = std::max(most.exchange.gather_ms, x.exchange.gather_ms);
-        fragments += x.fragments;
-        lost += x.lost_segments;
-        bytes += x.exchange.bytes_sent;
-    }
+    FrameTotals t = frame_totals(r.ranks);
+    const RankStats& most = t.slowest;
     nlohmann::json j = {{"integrate_ms", most.integrate_ms},
                         {"compact_ms", most.compact_ms},
                         {"exchange_ms", most.exchange.exchange_ms},
@@ -234,9 +221,9 @@ nlohmann::json frame_json(const FrameResult& r, const FrameRequest& request, dou
                         {"frame_ms", r.frame_ms},
                         {"compositing_share", r.frame_ms > 0.0 ? std::max(0.0, 1.0 - most.integrate_ms / r.frame_ms) : 0.0},
                         {"total_ms", total_ms},
-                        {"fragments", fragments},
-                        {"lost_segments", lost},
-                        {"bytes_exchanged", bytes},
+                        {"fragments", t.fragments},
+                        {"lost_segments", t.lost_segments},
+                        {"bytes_exchanged", t.bytes_sent},
                         {"level", r.level}};
     // Two-pass frames run the shell traversal alone first: the cost of the segment search.
     if (request.settings.list_mode == SM_LISTS_STORE) j["segment_search_ms"] = most.segment_search_ms;

@@ -349,15 +349,25 @@ const FieldRange& field_range(const DatasetSummary& data, const std::string& fie
 }
 
 FrameSettings default_settings(const DatasetSummary& data, const std::string& field) {
-    FrameSettings s;
-    s.view = default_view(data.lo, data.hi);
-    float diagonal = glm::length(data.hi - data.lo);
-    s.dt = diagonal / 500.0f;
-    // ParaView's default unit distance: the size of an average cell.
-    s.unit_distance = diagonal / float(std::cbrt(double(std::max<uint64_t>(data.cells, 1))));
     const FieldRange& f = field_range(data, field);
-    s.tf = tabulate(default_transfer_function(f.range[0], f.range[1]));
-    return s;
+    return default_settings(data.lo, data.hi, data.cells, f.range[0], f.range[1]);
+}
+
+FrameTotals frame_totals(const std::vector<RankStats>& ranks) {
+    FrameTotals t;
+    RankStats& most = t.slowest;
+    for (const RankStats& x : ranks) {
+        most.integrate_ms = std::max(most.integrate_ms, x.integrate_ms);
+        most.segment_search_ms = std::max(most.segment_search_ms, x.segment_search_ms);
+        most.compact_ms = std::max(most.compact_ms, x.compact_ms);
+        most.exchange.exchange_ms = std::max(most.exchange.exchange_ms, x.exchange.exchange_ms);
+        most.exchange.composite_ms = std::max(most.exchange.composite_ms, x.exchange.composite_ms);
+        most.exchange.gather_ms = std::max(most.exchange.gather_ms, x.exchange.gather_ms);
+        t.fragments += x.fragments;
+        t.lost_segments += x.lost_segments;
+        t.bytes_sent += x.exchange.bytes_sent;
+    }
+    return t;
 }
 
 FrameResult request_frame(Session& s, const FrameRequest& request) {

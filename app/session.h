@@ -111,8 +111,7 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
 // returns false; rank 0 says who renders what (unless quiet) and returns true, to drive it.
 bool start_session(Session& s, const SessionOptions& options, const MpiJob& job, Progress& progress);
 
-// Rank 0's defaults for the dataset: framed on the bounds, dt a 500th of the diagonal, the
-// average cell size as unit distance, cool to warm over the field's range.
+// renderer/frame.h's defaults for the whole dataset and the field's range over every rank.
 FrameSettings default_settings(const DatasetSummary& data, const std::string& field);
 const FieldRange& field_range(const DatasetSummary& data, const std::string& field);
 
@@ -130,6 +129,13 @@ struct ValuesResult {
     double stall_ms = 0.0;   // the slowest rank's wait for the values
     bool prefetched = true;  // every rank had them read ahead
 };
+
+// A frame's phases as its slowest rank took each, and its counts summed over the ranks.
+struct FrameTotals {
+    RankStats slowest;
+    uint64_t fragments = 0, lost_segments = 0, bytes_sent = 0;
+};
+FrameTotals frame_totals(const std::vector<RankStats>& ranks);
 
 // Rank 0: the request goes to every rank, and every rank serves it.
 FrameResult request_frame(Session& s, const FrameRequest& request);

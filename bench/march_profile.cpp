@@ -12,7 +12,6 @@
 #include "shaders/queries.spv.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -60,13 +59,8 @@ int main(int argc, char** argv) {
     for (const Cluster& c : ds.clusters) cells += c.cell_count();
     Scene scene = make_scene(std::move(ds.clusters), std::move(ds.values));
 
-    FrameSettings s;  // shellmarch render's defaults
+    FrameSettings s = default_settings(scene.lo, scene.hi, cells, field.range[0], field.range[1]);
     s.width = s.height = size;
-    s.view = default_view(scene.lo, scene.hi);
-    float diagonal = glm::length(scene.hi - scene.lo);
-    s.dt = diagonal / 500.0f;
-    s.unit_distance = diagonal / float(std::cbrt(double(cells)));
-    s.tf = tabulate(default_transfer_function(field.range[0], field.range[1]));
 
     VulkanContext ctx = create_context(false);
     GpuMarcher m = create_gpu_marcher(ctx, scene);

@@ -52,6 +52,16 @@ View default_view(glm::vec3 lo, glm::vec3 hi) {
     return v;
 }
 
+FrameSettings default_settings(glm::vec3 lo, glm::vec3 hi, uint64_t cells, double value_lo, double value_hi) {
+    FrameSettings s;
+    s.view = default_view(lo, hi);
+    float diagonal = glm::length(hi - lo);
+    s.dt = diagonal / 500.0f;
+    s.unit_distance = diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));
+    s.tf = tabulate(default_transfer_function(value_lo, value_hi));
+    return s;
+}
+
 uint64_t FragmentLists::total() const {
     uint64_t n = 0;
     for (uint c : counts) n += c;

@@ -53,6 +53,11 @@ struct FrameSettings {
     TransferTable tf;
 };
 
+// What a frame of a dataset starts from: framed on the bounds (world units), dt a 500th of their
+// diagonal, ParaView's default unit distance (the size of an average cell), cool to warm with an
+// opacity ramp over the field's range [value_lo, value_hi].
+FrameSettings default_settings(glm::vec3 lo, glm::vec3 hi, uint64_t cells, double value_lo, double value_hi);
+
 // Pixel p's fragments are fragments[offsets[p] .. offsets[p] + counts[p]), p = row * width + column,
 // row 0 at the top.
 struct FragmentLists {

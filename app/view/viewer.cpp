@@ -103,8 +103,6 @@ struct Viewer {
     float rate = 4.0f;           // timesteps per second while playing
     Clock::time_point stepped = Clock::now();
     bool values_pending = false;
-    int shown_timestep = -1;
-    std::string shown_field;
     Histogram histogram{};
     TfEditor editor;
     bool editor_dragging = false;
@@ -114,7 +112,6 @@ struct Viewer {
     uint32_t shown_level = 99;
     uint32_t interactive_level = 2;
     double full_frame_ms = 0.0;  // the last full-resolution frame's
-    FrameResult last;            // the last frame shown
     FrameResult last_full;       // the last full-resolution one: what screenshots write
     uint64_t real_moves = 0;     // camera moves by mouse input
     std::vector<nlohmann::json> frames, value_changes;
@@ -183,27 +180,18 @@ void post_frame(Viewer& v, RenderThread& t, glm::ivec2 framebuffer, uint32_t lev
 
 std::vector<uint8_t> display_bytes(const Viewer& v, const FrameResult& r) {
     if (!r.counts.empty()) {
-        std::vector<float> all(r.counts[0].size(), 0.0f);
-        for (const auto& c : r.counts)
-            for (size_t p = 0; p < c.size(); ++p) all[p] += float(c[p]);
+        std::vector<float> all = sum_counts(r.counts);
         return over_background(heatmap_colors(all, *std::max_element(all.begin(), all.end())), glm::vec3(0.0f));
     }
     return over_background(r.image, v.state.background);
 }
 
 nlohmann::json frame_entry(const Viewer& v, const FrameResult& r) {
-    double integrate = 0, exchange = 0, composite = 0, gather = 0;
-    uint64_t fragments = 0;
-    for (const RankStats& x : r.ranks) {
-        integrate = std::max(integrate, x.integrate_ms);
-        exchange = std::max(exchange, x.exchange.exchange_ms);
-        composite = std::max(composite, x.exchange.composite_ms);
-        gather = std::max(gather, x.exchange.gather_ms);
-        fragments += x.fragments;
-    }
+    FrameTotals t = frame_totals(r.ranks);
     return {{"frame_ms", r.frame_ms}, {"level", r.level}, {"width", r.width}, {"height", r.height},
-            {"integrate_ms", integrate}, {"exchange_ms", exchange}, {"composite_ms", composite}, {"gather_ms", gather},
-            {"fragments", fragments}, {"t_s", seconds_since(v.start)}};
+            {"integrate_ms", t.slowest.integrate_ms}, {"exchange_ms", t.slowest.exchange.exchange_ms},
+            {"composite_ms", t.slowest.exchange.composite_ms}, {"gather_ms", t.slowest.exchange.gather_ms},
+            {"fragments", t.fragments}, {"t_s", seconds_since(v.start)}};
 }
 
 // Takes what the render thread finished.
@@ -236,9 +224,6 @@ void collect(Viewer& v, RenderThread& t, ViewerWindow& w) {
         while (level < 4 && v.full_frame_ms / double(1u << (2 * level)) > 66.0) ++level;
         v.interactive_level = level;
         v.last_full = std::move(*frame);
-        v.last = v.last_full;
-    } else {
-        v.last = std::move(*frame);
     }
 }
 

@@ -1,5 +1,6 @@
 #include "app/view/window.h"
 
+#include "renderer/vk/buffer.h"
 #include "renderer/vk/context.h"
 
 #define GLFW_INCLUDE_NONE
@@ -28,14 +29,6 @@ void on_glfw_error(int, const char* description) { glfw_error = description; }
 // other Vulkan failure does.
 void on_imgui_vk_result(VkResult result) {
     if (result != VK_SUCCESS) vk_fail(result, "a Vulkan call in ImGui's backend", __FILE__, __LINE__);
-}
-
-bool instance_has_layer(const char* name) {
-    uint32_t n = 0;
-    VK_CHECK(vkEnumerateInstanceLayerProperties(&n, nullptr));
-    std::vector<VkLayerProperties> layers(n);
-    VK_CHECK(vkEnumerateInstanceLayerProperties(&n, layers.data()));
-    return std::any_of(layers.begin(), layers.end(), [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
 }
 
 bool device_has_swapchain(VkPhysicalDevice device) {
@@ -69,14 +62,6 @@ int device_rank(VkPhysicalDeviceType type) {
         case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
         default: return 3;
     }
-}
-
-uint32_t memory_type(VkPhysicalDevice physical, uint32_t allowed, VkMemoryPropertyFlags want) {
-    VkPhysicalDeviceMemoryProperties props;
-    vkGetPhysicalDeviceMemoryProperties(physical, &props);
-    for (uint32_t i = 0; i < props.memoryTypeCount; ++i)
-        if ((allowed & (1u << i)) && (props.memoryTypes[i].propertyFlags & want) == want) return i;
-    throw VulkanError("the viewer's device has no memory type with properties " + std::to_string(want));
 }
 
 void allocate(const ViewerWindow& w, const VkMemoryRequirements& req, VkMemoryPropertyFlags want, VkDeviceMemory& memory) {
@@ -266,8 +251,10 @@ void make_render_pass(ViewerWindow& w) {
 
 void make_instance(ViewerWindow& w, bool validation) {
     const char* layer = "VK_LAYER_KHRONOS_validation";
-    if (validation && !instance_has_layer(layer))
-        throw VulkanError("validation was asked for but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)");
+    // Also chained into the instance's creation, so that errors in vkCreateInstance and
+    // vkDestroyInstance are counted too.
+    VkDebugUtilsMessengerCreateInfoEXT messenger{};
+    if (validation) messenger = validation_messenger_info(&w.validation_errors);
     uint32_t glfw_count = 0;
     const char** glfw_extensions = glfwGetRequiredInstanceExtensions(&glfw_count);
     if (!glfw_extensions) throw VulkanError("GLFW cannot make Vulkan surfaces here: " + glfw_error);
@@ -277,13 +264,6 @@ void make_instance(ViewerWindow& w, bool validation) {
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "shellmarch view";
     app.apiVersion = VK_API_VERSION_1_2;
-    // Also chained into the instance's creation, so that errors in vkCreateInstance and
-    // vkDestroyInstance are counted too.
-    VkDebugUtilsMessengerCreateInfoEXT messenger{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    messenger.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT;
-    messenger.pfnUserCallback = count_validation_errors;
-    messenger.pUserData = &w.validation_errors;
     VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     ici.pApplicationInfo = &app;
     ici.enabledExtensionCount = uint32_t(extensions.size());
@@ -294,12 +274,7 @@ void make_instance(ViewerWindow& w, bool validation) {
         ici.ppEnabledLayerNames = &layer;
     }
     VK_CHECK(vkCreateInstance(&ici, nullptr, &w.instance));
-    if (validation) {
-        auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(w.instance, "vkCreateDebugUtilsMessengerEXT"));
-        if (!create) throw VulkanError("the validation layer has no vkCreateDebugUtilsMessengerEXT");
-        VK_CHECK(create(w.instance, &messenger, nullptr, &w.messenger));
-    }
+    if (validation) w.messenger = create_validation_messenger(w.instance, messenger);
 }
 
 void pick_device(ViewerWindow& w) {
@@ -711,11 +686,7 @@ uint32_t close_window(std::unique_ptr<ViewerWindow>& owned) {
         vkDestroyDevice(w.device, nullptr);
     }
     if (w.surface) vkDestroySurfaceKHR(w.instance, w.surface, nullptr);
-    if (w.messenger) {
-        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(w.instance, "vkDestroyDebugUtilsMessengerEXT"));
-        destroy(w.instance, w.messenger, nullptr);
-    }
+    if (w.messenger) destroy_validation_messenger(w.instance, w.messenger);
     if (w.instance) vkDestroyInstance(w.instance, nullptr);
     if (w.window) glfwDestroyWindow(w.window);
     if (w.glfw_initialised) glfwTerminate();

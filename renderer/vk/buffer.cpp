@@ -5,6 +5,16 @@
 
 namespace sm {
 
+uint32_t memory_type(VkPhysicalDevice physical, uint32_t allowed, VkMemoryPropertyFlags want) {
+    VkPhysicalDeviceMemoryProperties mem;
+    vkGetPhysicalDeviceMemoryProperties(physical, &mem);
+    for (uint32_t i = 0; i < mem.memoryTypeCount; ++i)
+        if ((allowed & (1u << i)) && (mem.memoryTypes[i].propertyFlags & want) == want) return i;
+    VkPhysicalDeviceProperties props;
+    vkGetPhysicalDeviceProperties(physical, &props);
+    throw VulkanError(std::string("no memory with properties ") + std::to_string(want) + " on " + props.deviceName);
+}
+
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data) {
     Buffer b;
     b.size = std::max<VkDeviceSize>(size, 4);
@@ -15,13 +25,7 @@ Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageF
     VK_CHECK(vkCreateBuffer(ctx.device, &bci, nullptr, &b.buffer));
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
-    VkPhysicalDeviceMemoryProperties mem;
-    vkGetPhysicalDeviceMemoryProperties(ctx.physical, &mem);
-    const VkMemoryPropertyFlags want = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-    uint32_t type = UINT32_MAX;
-    for (uint32_t i = 0; i < mem.memoryTypeCount && type == UINT32_MAX; ++i)
-        if ((req.memoryTypeBits & (1u << i)) && (mem.memoryTypes[i].propertyFlags & want) == want) type = i;
-    if (type == UINT32_MAX) throw VulkanError("no host-visible coherent memory on " + ctx.device_name);
+    const uint32_t type = memory_type(ctx.physical, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
     flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, &flags};

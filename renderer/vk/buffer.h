@@ -14,6 +14,10 @@ struct Buffer {
     VkDeviceAddress address = 0;
 };
 
+// The first memory type among `allowed` (VkMemoryRequirements::memoryTypeBits) with every one
+// of the `want` properties; throws VulkanError naming the device when there is none.
+uint32_t memory_type(VkPhysicalDevice physical, uint32_t allowed, VkMemoryPropertyFlags want);
+
 // A buffer of size bytes (at least 4), filled with data when given, else zeroed.
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data = nullptr);
 void destroy_buffer(const VulkanContext& ctx, Buffer& b);

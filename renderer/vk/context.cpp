@@ -23,6 +23,8 @@ bool validation_requested() {
 #endif
 }
 
+namespace {
+
 VKAPI_ATTR VkBool32 VKAPI_CALL count_validation_errors(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                                        VkDebugUtilsMessageTypeFlagsEXT, const VkDebugUtilsMessengerCallbackDataEXT* data,
                                                        void* user) {
@@ -32,8 +34,6 @@ VKAPI_ATTR VkBool32 VKAPI_CALL count_validation_errors(VkDebugUtilsMessageSeveri
     }
     return VK_FALSE;
 }
-
-namespace {
 
 bool has_layer(const char* name) {
     uint32_t n = 0;
@@ -82,22 +82,40 @@ F load(VkDevice device, const char* name) {
 
 }  // namespace
 
+VkDebugUtilsMessengerCreateInfoEXT validation_messenger_info(std::atomic<uint32_t>* errors) {
+    if (!has_layer("VK_LAYER_KHRONOS_validation"))
+        throw VulkanError("validation was asked for but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)");
+    VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+    info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT;
+    info.pfnUserCallback = count_validation_errors;
+    info.pUserData = errors;
+    return info;
+}
+
+VkDebugUtilsMessengerEXT create_validation_messenger(VkInstance instance, const VkDebugUtilsMessengerCreateInfoEXT& info) {
+    auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance, "vkCreateDebugUtilsMessengerEXT"));
+    if (!create) throw VulkanError("the validation layer has no vkCreateDebugUtilsMessengerEXT");
+    VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;
+    VK_CHECK(create(instance, &info, nullptr, &messenger));
+    return messenger;
+}
+
+void destroy_validation_messenger(VkInstance instance, VkDebugUtilsMessengerEXT messenger) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(vkGetInstanceProcAddr(instance, "vkDestroyDebugUtilsMessengerEXT"));
+    destroy(instance, messenger, nullptr);
+}
+
 VulkanContext create_context(bool validation) {
     VulkanContext ctx;
     ctx.validation = validation;
     const char* layer = "VK_LAYER_KHRONOS_validation";
-    if (validation && !has_layer(layer))
-        throw VulkanError("validation was asked for but VK_LAYER_KHRONOS_validation is not installed (Debian: vulkan-validationlayers)");
+    VkDebugUtilsMessengerCreateInfoEXT messenger{};
+    if (validation) messenger = validation_messenger_info(ctx.validation_errors.get());
 
     VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
     app.pApplicationName = "shellmarch";
     app.apiVersion = VK_API_VERSION_1_2;
-    VkDebugUtilsMessengerCreateInfoEXT messenger{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
-    messenger.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
-    messenger.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
-                            VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
-    messenger.pfnUserCallback = count_validation_errors;
-    messenger.pUserData = ctx.validation_errors.get();
     const char* instance_extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
     VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
     ici.pApplicationInfo = &app;
@@ -109,11 +127,7 @@ VulkanContext create_context(bool validation) {
         ici.ppEnabledExtensionNames = instance_extensions;
     }
     VK_CHECK(vkCreateInstance(&ici, nullptr, &ctx.instance));
-    if (validation) {
-        auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(ctx.instance, "vkCreateDebugUtilsMessengerEXT"));
-        VK_CHECK(create(ctx.instance, &messenger, nullptr, &ctx.messenger));
-    }
+    if (validation) ctx.messenger = create_validation_messenger(ctx.instance, messenger);
 
     uint32_t count = 0;
     VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, nullptr));
@@ -196,11 +210,7 @@ VulkanContext create_context(bool validation) {
 void destroy_context(VulkanContext& ctx) {
     if (ctx.command_pool) vkDestroyCommandPool(ctx.device, ctx.command_pool, nullptr);
     if (ctx.device) vkDestroyDevice(ctx.device, nullptr);
-    if (ctx.messenger) {
-        auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
-            vkGetInstanceProcAddr(ctx.instance, "vkDestroyDebugUtilsMessengerEXT"));
-        destroy(ctx.instance, ctx.messenger, nullptr);
-    }
+    if (ctx.messenger) destroy_validation_messenger(ctx.instance, ctx.messenger);
     if (ctx.instance) vkDestroyInstance(ctx.instance, nullptr);
     ctx.command_pool = VK_NULL_HANDLE;
     ctx.device = VK_NULL_HANDLE;

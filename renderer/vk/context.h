@@ -62,11 +62,13 @@ void destroy_context(VulkanContext& ctx);
 // debug builds.
 bool validation_requested();
 
-// The debug-utils callback of every instance we make: prints each validation error and counts it
-// in the std::atomic<uint32_t> given as user data.
-VKAPI_ATTR VkBool32 VKAPI_CALL count_validation_errors(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                       VkDebugUtilsMessageTypeFlagsEXT types,
-                                                       const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
+// Validation for every instance we make (the renderer's, the viewer's window's). Throws
+// VulkanError when VK_LAYER_KHRONOS_validation is missing; else the messenger that prints each
+// validation error and counts it in *errors, to chain into VkInstanceCreateInfo (so that
+// vkCreateInstance's own errors count too) and to create once the instance exists.
+VkDebugUtilsMessengerCreateInfoEXT validation_messenger_info(std::atomic<uint32_t>* errors);
+VkDebugUtilsMessengerEXT create_validation_messenger(VkInstance instance, const VkDebugUtilsMessengerCreateInfoEXT& info);
+void destroy_validation_messenger(VkInstance instance, VkDebugUtilsMessengerEXT messenger);
 
 // Records commands with record() into a one-time command buffer, submits it and waits.
 void submit_and_wait(const VulkanContext& ctx, const std::function<void(VkCommandBuffer)>& record);
