@@ -41,6 +41,14 @@ SM_INLINE vec4 sm_blend(vec4 acc, vec3 c, float a) {
     return acc + vec4(w * c.x, w * c.y, w * c.z, w);
 }
 
+// One sample of value blended in behind acc.
+SM_INLINE vec4 sm_shade(FrameParams f, vec4 acc, float value) {
+    float u = sm_tf_position(f, value);
+    uint i0 = min(uint(u), SM_TF_SIZE - 2u);
+    vec4 s = mix(sm_tf_entry(f, i0), sm_tf_entry(f, i0 + 1u), u - float(i0));
+    return sm_blend(acc, vec3(s.x, s.y, s.z), sm_corrected_opacity(s.w, f.dt, f.unit_distance));
+}
+
 // ---- interpolation (VTK's shape functions) ------------------------------------------------------
 
 // Weights and their derivatives along r, s, t at parametric point r of a pyramid, wedge or hex.
@@ -146,16 +154,22 @@ SM_INLINE vec2 sm_project(RayFrame r, vec3 p) {
     return vec2(dot(q, r.u), dot(q, r.w));
 }
 
-// Whether the ray passes left of edge a->b. Computed from the edge taken in increasing id order
-// and flipped afterwards, so the two elements sharing the edge agree exactly; a ray exactly on
-// the edge counts as left of its increasing-id direction only.
-SM_INLINE bool sm_left(vec2 qa, vec2 qb, uint ia, uint ib) {
+// Twice the signed area of (ray, a, b) across the ray: positive when the ray passes left of edge
+// a->b. Computed from the edge taken in increasing id order and negated afterwards, so the two
+// elements sharing the edge agree exactly.
+SM_INLINE float sm_edge(vec2 qa, vec2 qb, uint ia, uint ib) {
     bool flip = ia > ib;
     vec2 p = flip ? qb : qa;
     vec2 q = flip ? qa : qb;
     float e = p.x * q.y - p.y * q.x;
-    return flip ? e < 0.0f : e >= 0.0f;
+    return flip ? -e : e;
 }
+
+// Whether the ray passes left of edge a->b, from its sm_edge value e; a ray exactly on the edge
+// counts as left of its increasing-id direction only.
+SM_INLINE bool sm_is_left(float e, uint ia, uint ib) { return ia > ib ? e > 0.0f : e >= 0.0f; }
+
+SM_INLINE bool sm_left(vec2 qa, vec2 qb, uint ia, uint ib) { return sm_is_left(sm_edge(qa, qb, ia, ib), ia, ib); }
 
 // How far left of edge a->b the ray passes (negative: right), for choosing among near misses.
 SM_INLINE float sm_edge_value(vec2 qa, vec2 qb) {
@@ -236,6 +250,91 @@ SM_INLINE uint sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2
     return best_face;
 }
 
+// ---- tetrahedra: one vertex per step -------------------------------------------------------------
+
+// A vertex as the ray sees it: q = (u, w) across the ray and z, the t of its foot on the ray; f
+// its value.
+struct RayVertex {
+    vec3 q;
+    float f;
+};
+
+SM_INLINE RayVertex sm_ray_vertex(ClusterGpu c, RayFrame r, uint id) {
+    vec3 x = sm_point(c, id) - r.o;
+    RayVertex rv;
+    rv.q = vec3(dot(x, r.u), dot(x, r.w), dot(x, r.d));
+    rv.f = sm_scalar(c, id);
+    return rv;
+}
+
+// Where the ray crosses triangle (a, b, c), counter-clockwise across the ray: t and the value
+// there, from the 2D weights, which are clamped so that a ray on an edge stays on it.
+SM_INLINE vec2 sm_triangle_point(RayVertex a, RayVertex b, RayVertex c, float wa, float wb, float wc) {
+    wa = max(wa, 0.0f);
+    wb = max(wb, 0.0f);
+    wc = max(wc, 0.0f);
+    float sum = wa + wb + wc;
+    if (!(sum > 0.0f)) {
+        wa = wb = wc = 1.0f;
+        sum = 3.0f;
+    }
+    return vec2(wa * a.q.z + wb * b.q.z + wc * c.q.z, wa * a.f + wb * b.f + wc * c.f) / sum;
+}
+
+// The value where the ray enters a tet by face K (ids and their RayVertex e, outward order, so
+// (K0, K2, K1) is counter-clockwise across the ray).
+SM_INLINE float sm_tet_entry_value(SM_IN_ARRAY(uint, K, 4), SM_IN_ARRAY(RayVertex, e, 3)) {
+    vec2 q0 = vec2(e[0].q.x, e[0].q.y), q1 = vec2(e[1].q.x, e[1].q.y), q2 = vec2(e[2].q.x, e[2].q.y);
+    return sm_triangle_point(e[0], e[2], e[1], sm_edge(q2, q1, K[2], K[1]), sm_edge(q1, q0, K[1], K[0]),
+                             sm_edge(q0, q2, K[0], K[2])).y;
+}
+
+// One step through tet e, entered by face K whose vertices the ray sees as e[]: only the fourth
+// vertex is read. Inside a tet the field is linear, so the exit's value, found from the same 2D
+// weights as the exit face, is all the samples need. The ray leaves by the face opposite entry
+// vertex m, (K[m+2], K[m+1], apex) in outward order, where the left tests of the apex's edges to
+// K[m+1] and K[m+2] differ. On return K and rv are the neighbour's entry face, out_point.x the
+// exit's t and out_point.y its value. False, with nothing changed, when the apex's three tests agree: then the
+// ray does not pass inside the entry face by these tests, and the general step decides.
+SM_INLINE bool sm_tet_step(ClusterGpu c, RayFrame ray, uint e, SM_INOUT_ARRAY(uint, K, 4), SM_INOUT_ARRAY(RayVertex, rv, 3),
+                           SM_OUT(uint) face, SM_OUT(vec2) out_point) {
+    face = 0u;
+    out_point = vec2(0.0f);
+    TetRecord record = sm_tet(c, e);
+    uint apex = record.vx ^ K[0] ^ K[1] ^ K[2];
+    if (apex >= c.point_count) return false;
+    RayVertex a = sm_ray_vertex(c, ray, apex);
+    vec2 qa = vec2(a.q.x, a.q.y);
+    float s0 = sm_edge(qa, vec2(rv[0].q.x, rv[0].q.y), apex, K[0]);
+    float s1 = sm_edge(qa, vec2(rv[1].q.x, rv[1].q.y), apex, K[1]);
+    float s2 = sm_edge(qa, vec2(rv[2].q.x, rv[2].q.y), apex, K[2]);
+    bool l0 = sm_is_left(s0, apex, K[0]), l1 = sm_is_left(s1, apex, K[1]), l2 = sm_is_left(s2, apex, K[2]);
+    uint m = l2 && !l1 ? 0u : (l0 && !l2 ? 1u : (l1 && !l0 ? 2u : 3u));
+    if (m == 3u) return false;
+    // Rotated so that the vertex opposite the exit comes first: the exit face is (x, y, apex).
+    uint opposite = m == 0u ? K[0] : (m == 1u ? K[1] : K[2]);
+    uint iy = m == 0u ? K[1] : (m == 1u ? K[2] : K[0]);
+    uint ix = m == 0u ? K[2] : (m == 1u ? K[0] : K[1]);
+    RayVertex y = m == 0u ? rv[1] : (m == 1u ? rv[2] : rv[0]);
+    RayVertex x = m == 0u ? rv[2] : (m == 1u ? rv[0] : rv[1]);
+    float sy = m == 0u ? s1 : (m == 1u ? s2 : s0);
+    float sx = m == 0u ? s2 : (m == 1u ? s0 : s1);
+    // Weights on (x, y, apex): each vertex's is the edge function of the edge facing it.
+    out_point = sm_triangle_point(x, y, a, -sy, sx, sm_edge(vec2(x.q.x, x.q.y), vec2(y.q.x, y.q.y), ix, iy));
+    // The neighbour table follows the stored vertex order, where VTK's face f is opposite vertex
+    // 2, 0, 1, 3.
+    uint v[8];
+    sm_tet_vertices(record, K, 3u, v);
+    face = v[0] == opposite ? 1u : (v[1] == opposite ? 2u : (v[2] == opposite ? 0u : 3u));
+    K[0] = ix;
+    K[1] = apex;
+    K[2] = iy;
+    rv[0] = x;
+    rv[1] = a;
+    rv[2] = y;
+    return true;
+}
+
 // ---- one segment --------------------------------------------------------------------------------
 
 // The element's ids in VTK order; false for an element or an id that does not exist, which only
@@ -274,68 +373,104 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
     uint stalled = 0u;
     bool lost = true;
     uint step = 0u;
+    // A tet entered from a tet: its entry face as the ray saw it there, and the value where the
+    // ray crossed it.
+    RayVertex rv[3];
+    for (uint i = 0u; i < 3u; ++i) {
+        rv[i].q = vec3(0.0f);
+        rv[i].f = 0.0f;
+    }
+    bool carried = false;
+    float f_in = 0.0f;
     for (; step < fp.max_steps && lost; ++step) {
         uint type = sm_element_type(code);
+        uint index = sm_element_index(code);
+        if (code == SM_NO_ELEMENT || index >= c.element_count[type]) break;
         uint v[8];
-        if (!sm_element_vertices(c, code, K, n, v)) break;
-        vec3 p[8];
-        vec2 q[8];
-        float f[8];
-        for (uint i = 0u; i < 8u; ++i) {
-            p[i] = vec3(0.0f);
-            q[i] = vec2(0.0f);
-            f[i] = 0.0f;
-        }
-        for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
-            p[i] = sm_point(c, v[i]);
-            f[i] = sm_scalar(c, v[i]);
-            q[i] = sm_project(ray, p[i]);
-        }
-        float t_out;
-        bool crossed;
-        uint exit_face = sm_exit_face(type, p, q, v, K, n, ray, t_out, crossed);
-        if (exit_face == SM_NO_ELEMENT) break;
-        missed = crossed ? 0u : missed + 1u;
-        stalled = t_out > t_in ? 0u : stalled + 1u;
-        if (missed > SM_MAX_MISSED_EXITS || stalled > SM_MAX_STALLED_STEPS) break;
-        // No element is longer than its bounding box's diagonal: this bounds the samples even
-        // when a degenerate exit plane gives a far-off t.
-        vec3 lo = p[0], hi = p[0];
-        for (uint i = 1u; i < SM_VERTEX_COUNT[type]; ++i) {
-            lo = min(lo, p[i]);
-            hi = max(hi, p[i]);
-        }
-        t_out = clamp(t_out, t_in, t_in + length(hi - lo));
-
-        mat3 to_bary = mat3(1.0f);
-        if (type == SM_TET) {
-            mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
-            if (determinant(m) != 0.0f) to_bary = inverse(m);
-        }
-        vec3 pc = sm_parametric_centre(type);
-        float t_end = min(t_out, t_hi);
-        for (; float(k) * fp.dt < t_end; ++k) {
-            vec3 x = ray.o + (float(k) * fp.dt) * ray.d;
-            float value;
-            if (type == SM_TET) {
-                vec3 l = to_bary * (x - p[0]);
-                value = f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
-            } else {
-                sm_newton(type, p, x, pc);
-                value = sm_iso_value(type, f, pc);
+        float t_out = t_in;
+        uint exit_face = SM_NO_ELEMENT;
+        bool fast = false;
+        if (type == SM_TET && n == 3u) {
+            if (!carried) {
+                if (max(K[0], max(K[1], K[2])) >= c.point_count) break;
+                for (uint i = 0u; i < 3u; ++i) rv[i] = sm_ray_vertex(c, ray, K[i]);
+                f_in = sm_tet_entry_value(K, rv);
             }
-            float u = sm_tf_position(fp, value);
-            uint i0 = min(uint(u), SM_TF_SIZE - 2u);
-            vec4 s = mix(sm_tf_entry(fp, i0), sm_tf_entry(fp, i0 + 1u), u - float(i0));
-            acc = sm_blend(acc, vec3(s.x, s.y, s.z), sm_corrected_opacity(s.w, fp.dt, fp.unit_distance));
-            if (acc.w >= fp.termination) break;
+            vec2 out_point;
+            fast = sm_tet_step(c, ray, index, K, rv, exit_face, out_point);
+            t_out = out_point.x;
+            if (fast) {
+                stalled = t_out > t_in ? 0u : stalled + 1u;
+                if (stalled > SM_MAX_STALLED_STEPS) break;
+                missed = 0u;
+                t_out = max(t_out, t_in);
+                float t_end = min(t_out, t_hi);
+                float slope = t_out > t_in ? (out_point.y - f_in) / (t_out - t_in) : 0.0f;
+                for (; float(k) * fp.dt < t_end; ++k) {
+                    acc = sm_shade(fp, acc, f_in + slope * (float(k) * fp.dt - t_in));
+                    if (acc.w >= fp.termination) break;
+                }
+                f_in = out_point.y;
+            }
+        }
+        carried = fast;
+        if (!fast) {
+            if (!sm_element_vertices(c, code, K, n, v)) break;
+            vec3 p[8];
+            vec2 q[8];
+            float f[8];
+            for (uint i = 0u; i < 8u; ++i) {
+                p[i] = vec3(0.0f);
+                q[i] = vec2(0.0f);
+                f[i] = 0.0f;
+            }
+            for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
+                p[i] = sm_point(c, v[i]);
+                f[i] = sm_scalar(c, v[i]);
+                q[i] = sm_project(ray, p[i]);
+            }
+            bool crossed;
+            exit_face = sm_exit_face(type, p, q, v, K, n, ray, t_out, crossed);
+            if (exit_face == SM_NO_ELEMENT) break;
+            missed = crossed ? 0u : missed + 1u;
+            stalled = t_out > t_in ? 0u : stalled + 1u;
+            if (missed > SM_MAX_MISSED_EXITS || stalled > SM_MAX_STALLED_STEPS) break;
+            // No element is longer than its bounding box's diagonal: this bounds the samples even
+            // when a degenerate exit plane gives a far-off t.
+            vec3 lo = p[0], hi = p[0];
+            for (uint i = 1u; i < SM_VERTEX_COUNT[type]; ++i) {
+                lo = min(lo, p[i]);
+                hi = max(hi, p[i]);
+            }
+            t_out = clamp(t_out, t_in, t_in + length(hi - lo));
+
+            mat3 to_bary = mat3(1.0f);
+            if (type == SM_TET) {
+                mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+                if (determinant(m) != 0.0f) to_bary = inverse(m);
+            }
+            vec3 pc = sm_parametric_centre(type);
+            float t_end = min(t_out, t_hi);
+            for (; float(k) * fp.dt < t_end; ++k) {
+                vec3 x = ray.o + (float(k) * fp.dt) * ray.d;
+                float value;
+                if (type == SM_TET) {
+                    vec3 l = to_bary * (x - p[0]);
+                    value = f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
+                } else {
+                    sm_newton(type, p, x, pc);
+                    value = sm_iso_value(type, f, pc);
+                }
+                acc = sm_shade(fp, acc, value);
+                if (acc.w >= fp.termination) break;
+            }
         }
 
-        uint next = sm_neighbor(c, type, sm_element_index(code) * SM_FACE_COUNT[type] + exit_face);
+        uint next = sm_neighbor(c, type, index * SM_FACE_COUNT[type] + exit_face);
         if (acc.w >= fp.termination || next == SM_NO_ELEMENT || t_out >= t_hi) {
             lost = false;
         } else if (next != previous) {  // going back to the element it came from is going round
-            n = sm_entry_face(type, exit_face, v, K);
+            if (!fast) n = sm_entry_face(type, exit_face, v, K);
             previous = code;
             code = next;
             t_in = t_out;
