@@ -57,6 +57,7 @@ add_library(shellmarch_renderer STATIC
   ${shader_headers}
   renderer/frame.cpp
   renderer/rank_renderer.cpp
+  renderer/text_file.cpp
   renderer/transfer_function.cpp
   renderer/reference/cpu_marcher.cpp
   renderer/vk/accel.cpp
@@ -85,7 +86,7 @@ target_link_libraries(shellmarch_mpi PUBLIC shellmarch_renderer MPI::MPI_CXX)
 # The viewer's window: Debian's libimgui.a holds its GLFW and Vulkan backends.
 pkg_check_modules(VIEWER REQUIRED IMPORTED_TARGET glfw3 imgui)
 
-add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/render.cpp app/session.cpp app/view_state.cpp
+add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/output_files.cpp app/render.cpp app/session.cpp app/view_state.cpp
   app/view/camera.cpp app/view/script.cpp app/view/tf_editor.cpp app/view/viewer.cpp app/view/window.cpp)
 target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json CLI11::CLI11
   PkgConfig::VIEWER)

@@ -1,7 +1,5 @@
 #include "app/image_io.h"
 
-#include "renderer/mesh/dataset.h"
-
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 
@@ -10,7 +8,7 @@
 #include <algorithm>
 #include <iterator>
 #include <cstdint>
-#include <fstream>
+#include <stdexcept>
 
 namespace sm {
 
@@ -42,28 +40,35 @@ std::vector<glm::vec4> heatmap_colors(const std::vector<float>& values, float mo
     return rgba;
 }
 
-void write_png_rgba8(const std::string& path, const std::vector<uint8_t>& rgba8, unsigned width, unsigned height) {
-    if (!stbi_write_png(path.c_str(), int(width), int(height), 4, rgba8.data(), int(width * 4)))
-        throw InputError(path + ": cannot write the PNG");
+namespace {
+
+void append(void* context, void* data, int size) { static_cast<std::string*>(context)->append(static_cast<const char*>(data), size_t(size)); }
+
+std::string png(const uint8_t* pixels, unsigned width, unsigned height, int channels) {
+    std::string bytes;
+    if (!stbi_write_png_to_func(append, &bytes, int(width), int(height), channels, pixels, int(width) * channels))
+        throw std::runtime_error("stb could not encode a " + std::to_string(width) + "x" + std::to_string(height) + " PNG");
+    return bytes;
 }
 
-void write_png(const std::string& path, const std::vector<glm::vec4>& rgba, unsigned width, unsigned height, glm::vec3 background) {
+}  // namespace
+
+std::string png_rgba8(const std::vector<uint8_t>& rgba8, unsigned width, unsigned height) { return png(rgba8.data(), width, height, 4); }
+
+std::string png_rgb(const std::vector<glm::vec4>& rgba, unsigned width, unsigned height, glm::vec3 background) {
     std::vector<uint8_t> rgba8 = over_background(rgba, background), rgb(size_t(width) * height * 3);
     for (size_t p = 0; p < rgba.size(); ++p)
         for (int k = 0; k < 3; ++k) rgb[3 * p + k] = rgba8[4 * p + k];
-    if (!stbi_write_png(path.c_str(), int(width), int(height), 3, rgb.data(), int(width * 3)))
-        throw InputError(path + ": cannot write the PNG");
+    return png(rgb.data(), width, height, 3);
 }
 
-void write_heatmap(const std::string& path, const std::vector<float>& values, unsigned width, unsigned height, float most) {
-    write_png(path, heatmap_colors(values, most), width, height, glm::vec3(0.0f));
+std::string heatmap_png(const std::vector<float>& values, unsigned width, unsigned height, float most) {
+    return png_rgb(heatmap_colors(values, most), width, height, glm::vec3(0.0f));
 }
 
-void write_raw(const std::string& path, const std::vector<glm::vec4>& rgba) {
+std::string raw_rgba(const std::vector<glm::vec4>& rgba) {
     static_assert(sizeof(glm::vec4) == 16, "four float32 per pixel");
-    std::ofstream out(path, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(rgba.data()), std::streamsize(rgba.size() * sizeof(glm::vec4)));
-    if (!out) throw InputError(path + ": cannot write the raw image");
+    return std::string(reinterpret_cast<const char*>(rgba.data()), rgba.size() * sizeof(glm::vec4));
 }
 
 }  // namespace sm

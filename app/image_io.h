@@ -1,4 +1,4 @@
-// Writing frames: PNG over a background, and raw float RGBA.
+// Frames as files: PNG over a background, and raw float RGBA.
 #pragma once
 
 #include <glm/vec3.hpp>
@@ -20,15 +20,14 @@ std::vector<float> sum_counts(const std::vector<std::vector<unsigned>>& per_rank
 // Per-pixel values from 0 (black) through blue, red and yellow to `most` (white), opaque.
 std::vector<glm::vec4> heatmap_colors(const std::vector<float>& values, float most);
 
-// RGB over the background. Throws InputError when it cannot write.
-void write_png(const std::string& path, const std::vector<glm::vec4>& rgba, unsigned width, unsigned height, glm::vec3 background);
-// 8-bit RGBA rows from the top.
-void write_png_rgba8(const std::string& path, const std::vector<uint8_t>& rgba8, unsigned width, unsigned height);
-
-// heatmap_colors as a PNG.
-void write_heatmap(const std::string& path, const std::vector<float>& values, unsigned width, unsigned height, float most);
-
+// The bytes of the files these images are written as (app/output_files.h writes them).
+// RGB PNG over the background.
+std::string png_rgb(const std::vector<glm::vec4>& rgba, unsigned width, unsigned height, glm::vec3 background);
+// PNG of 8-bit RGBA rows from the top.
+std::string png_rgba8(const std::vector<uint8_t>& rgba8, unsigned width, unsigned height);
+// heatmap_colors as an RGB PNG.
+std::string heatmap_png(const std::vector<float>& values, unsigned width, unsigned height, float most);
 // float32 RGBA premultiplied, row-major from the top row, little-endian, no header.
-void write_raw(const std::string& path, const std::vector<glm::vec4>& rgba);
+std::string raw_rgba(const std::vector<glm::vec4>& rgba);
 
 }  // namespace sm

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
@@ -47,6 +48,18 @@ int run_job(const Run& run, int& argc, char**& argv) {
     }
 }
 
+// Whole numbers from least, with a message that says so: CLI11's range checks print their upper
+// bound in 300 digits.
+CLI::Validator whole_from(int least) {
+    return CLI::Validator(
+        [least](std::string& text) -> std::string {
+            bool digits = !text.empty() && text.size() < 10 && text.find_first_not_of("0123456789") == std::string::npos;
+            if (digits && std::stoi(text) >= least) return "";
+            return "expected a whole number from " + std::to_string(least) + ", got '" + text + "'";
+        },
+        "INT>=" + std::to_string(least));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -70,7 +83,7 @@ int main(int argc, char** argv) {
     info_cmd->add_option("--cluster-array", info.load.cluster_array,
                          "cell array of partition ids: each piece splits into one cluster per value");
     info_cmd->add_option("--partition", info.load.partition, "split each piece into N clusters with METIS")
-        ->check(CLI::PositiveNumber);
+        ->check(whole_from(1));
     info_cmd->add_flag("-q,--quiet", info.quiet, "no progress on stderr");
 
     sm::RenderOptions render;
@@ -78,7 +91,7 @@ int main(int argc, char** argv) {
         "render", "Render one frame headless with the Vulkan ray-query marcher, on one rank or under mpirun on N.");
     render_cmd->add_option("FILE", render.path, "mesh file")->required();
     render_cmd->add_option("--field", render.field, "field to render (default: the first)");
-    render_cmd->add_option("--timestep", render.timestep, "timestep, from 0")->check(CLI::NonNegativeNumber);
+    render_cmd->add_option("--timestep", render.timestep, "timestep, from 0")->check(whole_from(0));
     render_cmd->add_option("--timesteps", render.timesteps,
                            "a:b[:step]: a movie in one session, one PNG per timestep from a to b (both included) to --out, "
                            "whose %d or %0Nd becomes the timestep; the next step is read while one renders");
@@ -113,7 +126,7 @@ int main(int argc, char** argv) {
                            "folder for fragment-count images: fragments_rankR.png per rank and fragments_all.png");
     render_cmd->add_option("--cluster-array", render.load.cluster_array, "cell array of partition ids: one cluster per value");
     render_cmd->add_option("--partition", render.load.partition, "split each piece into N clusters with METIS")
-        ->check(CLI::PositiveNumber);
+        ->check(whole_from(1));
     CLI::Option* session = render_cmd->add_option(
         "--session", render.session,
         "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
@@ -130,7 +143,7 @@ int main(int argc, char** argv) {
                 "the wheel zooms. Keys: left/right arrow step the timestep, space plays, R resets the view, Escape quits.");
     view_cmd->add_option("FILE", view.path, "mesh file")->required();
     view_cmd->add_option("--field", view.field, "field to show first (default: the first)");
-    view_cmd->add_option("--timestep", view.timestep, "timestep to show first, from 0")->check(CLI::NonNegativeNumber);
+    view_cmd->add_option("--timestep", view.timestep, "timestep to show first, from 0")->check(whole_from(0));
     view_cmd->add_option("--size", view.size, "window size WxH in screen pixels")->capture_default_str();
     view_cmd->add_option("--session", view.session, "start from a session file saved by the viewer");
     view_cmd->add_option("--script", view.script,
@@ -141,7 +154,7 @@ int main(int argc, char** argv) {
                          "fragments) and every timestep change's wait");
     view_cmd->add_option("--cluster-array", view.load.cluster_array, "cell array of partition ids: one cluster per value");
     view_cmd->add_option("--partition", view.load.partition, "split each piece into N clusters with METIS")
-        ->check(CLI::PositiveNumber);
+        ->check(whole_from(1));
     view_cmd->add_flag("--no-prefetch", view.no_prefetch, "read each timestep only when it is shown");
     view_cmd->add_flag("--reference", view.reference, "use the CPU reference marcher (slow; for testing)");
     view_cmd->add_flag("-q,--quiet", view.quiet, "no progress on stderr");
@@ -149,7 +162,11 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // Before MPI_Init: under mpirun every rank parses alike, and only the first speaks. --help
+        // exits 0, any mistake 1 (CLI11's own codes are 100 and up).
+        const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
+        if (!rank || std::string(rank) == "0") app.exit(e);
+        return e.get_exit_code() == int(CLI::ExitCodes::Success) ? 0 : 1;
     }
     if (*render_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_render(render, job); }, argc, argv);
     if (*view_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_view(view, job); }, argc, argv);

@@ -2,6 +2,7 @@
 
 #include "app/image_io.h"
 #include "app/memory_json.h"
+#include "app/output_files.h"
 #include "app/session.h"
 #include "app/view/camera.h"
 #include "app/view_state.h"
@@ -115,6 +116,13 @@ void check_frame_pattern(const std::string& option, const std::string& pattern) 
                          "'frames/frame_%04d.png', got '" + pattern + "'");
 }
 
+// A number as a message shows it: six digits at most.
+std::string shortest(double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", x);
+    return text;
+}
+
 CheckedOptions check_options(const RenderOptions& o) {
     CheckedOptions c;
     FrameSettings& s = c.settings;
@@ -125,9 +133,11 @@ CheckedOptions check_options(const RenderOptions& o) {
     s.width = uint(size[0]);
     s.height = uint(size[1]);
     if (o.camera) s.view = parse_camera(*o.camera);
-    if (o.dt && !(std::isfinite(*o.dt) && *o.dt > 0)) throw InputError("--dt: must be a positive number of world units");
-    if (o.unit_distance && !(std::isfinite(*o.unit_distance) && *o.unit_distance > 0))
-        throw InputError("--unit-distance: must be a positive number of world units");
+    // Checked as the floats they are used as: 1e-50 is 0 there, and 1e300 infinite.
+    for (const auto& [option, value] : {std::pair{"--dt", o.dt}, std::pair{"--unit-distance", o.unit_distance}}) {
+        if (value && !(std::isnormal(float(*value)) && *value > 0))
+            throw InputError(std::string(option) + ": must be a positive number of world units that a float holds, got " + shortest(*value));
+    }
     parse_fragments(o.fragments, s);
     if (!o.tf_range.empty()) {
         c.tf_range = numbers("--tf-range", o.tf_range, ',', 2);
@@ -140,6 +150,13 @@ CheckedOptions check_options(const RenderOptions& o) {
     if (o.compositor != "deep" && o.compositor != "single")
         throw InputError("--compositor: expected deep or single, got '" + o.compositor + "'");
     if (!o.tf.empty()) c.tf = read_transfer_function(o.tf);
+    // Every output's folder now, not after a long render.
+    for (const auto& [option, path] : {std::pair{"--out-raw", o.out_raw}, std::pair{"--stats", o.stats}, std::pair{"--error-heatmap", o.error_heatmap}})
+        if (!path.empty()) check_output_path(option, path);
+    if (!o.heatmap.empty()) {
+        std::error_code ec;
+        if (!std::filesystem::is_directory(o.heatmap, ec)) check_output_path("--heatmap", o.heatmap);
+    }
     if (!o.timesteps.empty() && o.orbit) throw InputError("--timesteps and --orbit: one at a time");
     if (o.orbit && (*o.orbit < 1 || *o.orbit > 100000)) throw InputError("--orbit: expected 1 to 100000 frames");
     if (!o.timesteps.empty() || o.orbit) {
@@ -147,10 +164,14 @@ CheckedOptions check_options(const RenderOptions& o) {
         if (!o.timesteps.empty()) c.timesteps = parse_timesteps(o.timesteps);
         if (o.orbit) c.orbit = *o.orbit;
         if (o.out.empty() && !o.orbit) throw InputError("--timesteps: needs --out with a %d for the timestep");
-        if (!o.out.empty()) check_frame_pattern(option, o.out);
+        if (!o.out.empty()) {
+            check_frame_pattern(option, o.out);
+            check_output_path("--out", frame_path(o.out, 0));
+        }
         if (!o.out_raw.empty() || !o.heatmap.empty() || !o.error_heatmap.empty())
             throw InputError(std::string(option) + ": --out-raw, --heatmap and --error-heatmap are for one frame; leave them out");
     }
+    if (!o.out.empty() && c.timesteps.empty() && !o.orbit) check_output_path("--out", o.out);
     return c;
 }
 
@@ -182,7 +203,8 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-void write_heatmaps(const std::string& dir, const std::vector<std::vector<uint>>& counts, uint width, uint height) {
+void write_heatmaps(StagedOutputs& outputs, const std::string& dir, const std::vector<std::vector<uint>>& counts, uint width,
+                    uint height) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
     if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": cannot create the heatmap folder");
@@ -190,9 +212,9 @@ void write_heatmaps(const std::string& dir, const std::vector<std::vector<uint>>
     float most = *std::max_element(all.begin(), all.end());
     for (size_t r = 0; r < counts.size(); ++r) {
         std::vector<float> v(counts[r].begin(), counts[r].end());
-        write_heatmap(dir + "/fragments_rank" + std::to_string(r) + ".png", v, width, height, most);
+        stage_file(outputs, dir + "/fragments_rank" + std::to_string(r) + ".png", heatmap_png(v, width, height, most), "a heatmap");
     }
-    write_heatmap(dir + "/fragments_all.png", all, width, height, most);
+    stage_file(outputs, dir + "/fragments_all.png", heatmap_png(all, width, height, most), "a heatmap");
 }
 
 // The first frame's settings: the options over the session's defaults.
@@ -251,7 +273,7 @@ nlohmann::json ranks_json(const std::vector<RankStats>& ranks, MemoryReport& mem
 }
 
 // --error-heatmap: where the two compositors' images differ.
-nlohmann::json write_error_heatmap(const RenderOptions& o, const FrameResult& r) {
+nlohmann::json write_error_heatmap(StagedOutputs& outputs, const RenderOptions& o, const FrameResult& r) {
     std::vector<float> error(r.image.size());
     double sum = 0.0;
     uint64_t visible = 0;
@@ -261,7 +283,7 @@ nlohmann::json write_error_heatmap(const RenderOptions& o, const FrameResult& r)
         visible += error[p] > 1.0f / 255.0f;
     }
     float most = *std::max_element(error.begin(), error.end());
-    write_heatmap(o.error_heatmap, error, r.width, r.height, most);
+    stage_file(outputs, o.error_heatmap, heatmap_png(error, r.width, r.height, most), "the error heatmap");
     if (!o.quiet)
         std::fprintf(stderr, "shellmarch: deep vs single-fragment: max L2 %.4f, mean %.5f, %llu pixels differ by more than 1/255\n",
                      most, sum / double(r.image.size()), (unsigned long long)visible);
@@ -277,7 +299,7 @@ void print_frame(const RenderOptions& o, const nlohmann::json& f, const FrameRes
 
 // Rank 0's side of a render: frames requested one after another, outputs written as they come.
 void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& session, Progress& progress,
-                   std::chrono::steady_clock::time_point t_start) {
+                   std::chrono::steady_clock::time_point t_start, StagedOutputs& outputs) {
     FrameRequest request;
     request.settings = frame_settings(c, o, session);
     request.compositor = o.compositor == "single" ? Compositor::Single : Compositor::Deep;
@@ -298,6 +320,11 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
         throw InputError(o.path + ": --timesteps goes to " + std::to_string(c.timesteps.back()) + ", but the file has timesteps 0 to " +
                          std::to_string(session.data.timesteps - 1));
     const View start = request.settings.view;
+    // An orbit keeps the eye's distance from the look-at point, so its first view stands for all.
+    float least = smallest_dt(session.data.lo, session.data.hi, start.eye);
+    if (request.settings.dt < least)
+        throw InputError(o.path + ": --dt " + shortest(request.settings.dt) + " would take more than " +
+                         shortest(SAMPLE_BUDGET) + " samples a ray; the smallest dt for this mesh and camera is " + shortest(least));
     nlohmann::json frames = nlohmann::json::array(), error_stats;
     FrameResult last;
     uint64_t lost = 0;
@@ -317,7 +344,8 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
             f["values_stall_ms"] = values.stall_ms;
         }
         if (c.orbit) f["yaw_deg"] = shot.yaw_deg;
-        if (sequence && !o.out.empty()) write_png(frame_path(o.out, shot.number), last.image, last.width, last.height, c.background);
+        if (sequence && !o.out.empty())
+            stage_file(outputs, frame_path(o.out, shot.number), png_rgb(last.image, last.width, last.height, c.background), "the PNG");
         if (sequence) progress.update(double(i + 1) / double(shots.size()));
         lost += f["lost_segments"].get<uint64_t>();
         frames.push_back(f);
@@ -325,10 +353,10 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
     if (sequence) {
         progress.done();
     } else {
-        if (!o.out.empty()) write_png(o.out, last.image, last.width, last.height, c.background);
-        if (!o.out_raw.empty()) write_raw(o.out_raw, last.image);
-        if (!o.heatmap.empty()) write_heatmaps(o.heatmap, last.counts, last.width, last.height);
-        if (!o.error_heatmap.empty()) error_stats = write_error_heatmap(o, last);
+        if (!o.out.empty()) stage_file(outputs, o.out, png_rgb(last.image, last.width, last.height, c.background), "the PNG");
+        if (!o.out_raw.empty()) stage_file(outputs, o.out_raw, raw_rgba(last.image), "the raw image");
+        if (!o.heatmap.empty()) write_heatmaps(outputs, o.heatmap, last.counts, last.width, last.height);
+        if (!o.error_heatmap.empty()) error_stats = write_error_heatmap(outputs, o, last);
     }
     if (lost > 0)
         Progress::warn(o.path + ": " + std::to_string(lost) +
@@ -346,9 +374,7 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
                             {"unit_distance", request.settings.unit_distance}};
         j["memory"] = memory_json(memory);
         if (!error_stats.is_null()) j["error_heatmap"] = error_stats;
-        std::ofstream out(o.stats);
-        out << j.dump(2) << "\n";
-        if (!out) throw InputError(o.stats + ": cannot write the statistics");
+        stage_file(outputs, o.stats, j.dump(2) + "\n", "the statistics");
     }
     print_frame(o, frames.back(), last, session.job->size);
 }
@@ -377,7 +403,16 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
     so.quiet = o.quiet;
     Session session;
     if (!start_session(session, so, job, progress)) return 0;
-    render_frames(o, checked, session, progress, t_start);
+    StagedOutputs outputs;
+    try {
+        render_frames(o, checked, session, progress, t_start, outputs);
+        commit_outputs(outputs);
+    } catch (const InputError& e) {
+        // An option that only the loaded mesh shows wrong: the workers are let go, and rank 0
+        // alone reports it, as it reports any other mistake in the options.
+        close_session(session);
+        throw OptionError(e.what());
+    }
     close_session(session);
     return 0;
 }

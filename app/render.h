@@ -32,7 +32,8 @@ struct RenderOptions {
     bool quiet = false;
 };
 
-// A mistake in the command line: every rank finds it alike, before any rank waits for another.
+// A mistake in the command line: every rank finds it alike, before any rank waits for another, or
+// rank 0 finds it in the loaded mesh and lets the workers go first.
 struct OptionError : InputError {
     using InputError::InputError;
 };

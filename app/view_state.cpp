@@ -1,6 +1,7 @@
 #include "app/view_state.h"
 
 #include "renderer/mesh/dataset.h"
+#include "renderer/text_file.h"
 
 #include <nlohmann/json.hpp>
 
@@ -52,14 +53,7 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
 }
 
 ViewState read_view_state(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path + ": cannot open the session file");
-    nlohmann::json j;
-    try {
-        j = nlohmann::json::parse(in, nullptr, true, false);
-    } catch (const nlohmann::json::exception& e) {
-        throw InputError(path + ": not valid JSON (" + e.what() + ")");
-    }
+    nlohmann::json j = parse_json(read_text_file(path, "a session file"), path);
     if (!j.is_object() || !j.contains("shellmarch_session")) throw InputError(path + ": not a shellmarch session file");
     ViewState s;
     try {

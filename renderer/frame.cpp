@@ -62,6 +62,12 @@ FrameSettings default_settings(glm::vec3 lo, glm::vec3 hi, uint64_t cells, doubl
     return s;
 }
 
+float smallest_dt(glm::vec3 lo, glm::vec3 hi, glm::vec3 eye) {
+    float diagonal = glm::length(hi - lo);
+    float farthest = glm::length(eye - 0.5f * (lo + hi)) + 0.5f * diagonal;
+    return std::max(diagonal / SAMPLE_BUDGET, farthest / 16777216.0f);
+}
+
 uint64_t FragmentLists::total() const {
     uint64_t n = 0;
     for (uint c : counts) n += c;

@@ -58,6 +58,14 @@ struct FrameSettings {
 // opacity ramp over the field's range [value_lo, value_hi].
 FrameSettings default_settings(glm::vec3 lo, glm::vec3 hi, uint64_t cells, double value_lo, double value_hi);
 
+// Samples a ray may take through the bounds: 200 times the default's.
+constexpr float SAMPLE_BUDGET = 100000.0f;
+
+// The smallest sample spacing (world units) for bounds lo..hi seen from eye: a ray takes at most
+// SAMPLE_BUDGET samples through the bounds, and the sample index t / dt stays below 2^24, where a
+// float still counts it exactly. Below it a frame would take hours, or never end.
+float smallest_dt(glm::vec3 lo, glm::vec3 hi, glm::vec3 eye);
+
 // Pixel p's fragments are fragments[offsets[p] .. offsets[p] + counts[p]), p = row * width + column,
 // row 0 at the top.
 struct FragmentLists {

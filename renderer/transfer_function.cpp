@@ -1,6 +1,7 @@
 #include "renderer/transfer_function.h"
 
 #include "renderer/mesh/dataset.h"
+#include "renderer/text_file.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -340,15 +341,7 @@ TransferFunction parse_transfer_function(const nlohmann::json& doc, const std::s
 }
 
 TransferFunction read_transfer_function(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path + ": cannot open the transfer function");
-    nlohmann::json j;
-    try {
-        in >> j;
-    } catch (const nlohmann::json::exception& e) {
-        throw InputError(path + ": not valid JSON (" + e.what() + ")");
-    }
-    return parse_transfer_function(j, path);
+    return parse_transfer_function(parse_json(read_text_file(path, "a transfer function"), path), path);
 }
 
 std::string transfer_function_json(const TransferFunction& tf) { return json_text(tf, "transfer function '" + tf.name + "'"); }

@@ -22,6 +22,7 @@ shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cp
 shellmarch_test(test_assignment unit unit/test_assignment.cpp)
 shellmarch_test(test_readers unit unit/test_readers.cpp)
 shellmarch_test(test_transfer_function unit unit/test_transfer_function.cpp)
+shellmarch_test(test_output_files unit unit/test_output_files.cpp ../app/output_files.cpp)
 shellmarch_test(test_view_logic unit unit/test_view_logic.cpp ../app/view/camera.cpp ../app/view/script.cpp ../app/view_state.cpp)
 shellmarch_test(test_info_cli app app/test_info_cli.cpp)
 add_dependencies(test_info_cli shellmarch)
@@ -50,6 +51,7 @@ target_link_libraries(test_marcher PRIVATE shellmarch_vtk_oracle)
 
 shellmarch_test(test_render_cli app app/test_render_cli.cpp)
 add_dependencies(test_render_cli shellmarch)
+target_compile_definitions(test_render_cli PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 
 # mpirun at 1 to 4 ranks against the one-process image, the VTK oracle, and failing ranks.
 shellmarch_test(test_mpi_render mpi mpi/test_mpi_render.cpp)

@@ -1,9 +1,9 @@
 #include "app/view/script.h"
 
 #include "renderer/mesh/dataset.h"
+#include "renderer/text_file.h"
 
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -49,8 +49,7 @@ const std::map<std::string, std::vector<Arg>>& grammar() {
 double ScriptAction::number(size_t i) const { return std::stod(words.at(i)); }
 
 std::vector<ScriptAction> read_script(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw InputError(path + ": cannot open the script");
+    std::istringstream in(read_text_file(path, "a viewer script"));
     std::vector<ScriptAction> actions;
     std::string text;
     for (int line = 1; std::getline(in, text); ++line) {

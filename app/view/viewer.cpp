@@ -2,6 +2,7 @@
 
 #include "app/image_io.h"
 #include "app/render.h"
+#include "app/output_files.h"
 #include "app/session.h"
 #include "app/view/camera.h"
 #include "app/view/script.h"
@@ -158,7 +159,8 @@ FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t lev
     s.view = v.state.view;
     s.width = std::max(1, framebuffer.x >> level);
     s.height = std::max(1, framebuffer.y >> level);
-    s.dt = v.state.dt * float(1u << level);
+    // Zoomed far out, a dt the sample index cannot count in a float is raised to the least it can.
+    s.dt = std::max(v.state.dt * float(1u << level), smallest_dt(v.session->data.lo, v.session->data.hi, s.view.eye));
     s.unit_distance = v.state.unit_distance;
     parse_fragments(v.state.fragments, s);
     s.tf = tabulate(shown_transfer_function(v.state));
@@ -239,7 +241,7 @@ void set_timestep(Viewer& v, RenderThread& t, int k, bool prefetch) {
 
 void screenshot(const Viewer& v, const std::string& path) {
     if (v.last_full.image.empty()) throw InputError(path + ": no full-resolution frame shown yet");
-    write_png(path, v.last_full.image, v.last_full.width, v.last_full.height, v.state.background);
+    write_file(path, png_rgb(v.last_full.image, v.last_full.width, v.last_full.height, v.state.background), "the screenshot");
 }
 
 void save_session(Viewer& v, const std::string& path, glm::ivec2 image) {
@@ -348,7 +350,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
             request_capture(w);
             return;
         }
-        write_png_rgba8(a.words[0], c->rgba8, c->width, c->height);
+        write_file(a.words[0], png_rgba8(c->rgba8, c->width, c->height), "the capture");
     } else if (verb == "save-session") {
         save_session(v, a.words[0], image_size(framebuffer_size(w)));
     } else if (verb == "load-session") {

@@ -137,6 +137,10 @@ std::vector<uint> labels_from_array(const Piece& piece, const std::string& name,
     for (vtkIdType i = 0; i < piece.grid->GetNumberOfCells(); ++i) {
         int t = piece.grid->GetCellType(i);
         double value = array->GetComponent(i, 0);
+        // A NaN would break the ordering of the ids below, and every cell would land in one cluster.
+        if (!std::isfinite(value))
+            throw InputError(piece.name + ": cell " + std::to_string(i) + " has the value " + std::to_string(value) + " in '" + name +
+                             "'; cluster ids must be finite numbers");
         if (t == VTK_TETRA) by_type[SM_TET].push_back(value);
         else if (t == VTK_PYRAMID) by_type[SM_PYR].push_back(value);
         else if (t == VTK_WEDGE) by_type[SM_WED].push_back(value);

@@ -23,6 +23,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -122,6 +124,8 @@ void check_file(const std::string& path) {
     std::error_code ec;
     if (!fs::exists(path, ec)) throw InputError(path + ": no such file");
     if (fs::is_directory(path, ec)) throw InputError(path + ": is a directory, not a mesh file");
+    // A FIFO or a device would block the reader or never end.
+    if (!fs::is_regular_file(path, ec)) throw InputError(path + ": not a regular file (a FIFO, socket or device); give a mesh file");
     if (fs::file_size(path, ec) == 0) throw InputError(path + ": the file is empty");
 }
 
@@ -269,8 +273,15 @@ Series open_pvd(const std::string& path) {
         if (std::string(entry->GetName()) != "DataSet") continue;
         const char* file = entry->GetAttribute("file");
         if (!file) throw InputError(path + ": <DataSet> entry " + std::to_string(i) + " has no file attribute");
+        // VTK's own attribute parsing reads "abc" and "nan" as 0; a time must be a finite number.
         double time = 0.0;
-        entry->GetScalarAttribute("timestep", time);
+        if (const char* text = entry->GetAttribute("timestep")) {
+            char* end = nullptr;
+            time = std::strtod(text, &end);
+            while (end && std::isspace(static_cast<unsigned char>(*end))) ++end;
+            if (end == text || *end != '\0' || !std::isfinite(time))
+                throw InputError(path + ": <DataSet> entry " + std::to_string(i) + " has timestep \"" + text + "\", not a finite number");
+        }
         std::string step_file = (dir / file).string();
         if (format_of(step_file) == Format::Pvd) throw InputError(path + ": a .pvd may not list another .pvd");
         steps[time].push_back(step_file);

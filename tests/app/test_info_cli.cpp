@@ -12,6 +12,7 @@
 #include <vtkCompositeDataIterator.h>
 #include <vtkDataArray.h>
 #include <vtkExodusIIReader.h>
+#include <vtkFloatArray.h>
 #include <vtkInformation.h>
 #include <vtkIntArray.h>
 #include <vtkLogger.h>
@@ -607,6 +608,21 @@ TEST(info_cli_Partition, EightMetisClustersCoverTheMeshAndAddInterfaceShell) {
 // ---------------------------------------------------------------------------------------------
 // 4. --cluster-array
 
+TEST(info_cli_ClusterArray, NonFiniteIdsAreRefusedNamingTheCell) {
+    // A NaN key breaks std::map's ordering: the whole mesh became one cluster, with exit 0.
+    TempDir dir;
+    const std::string file = dir / "block.vtu";
+    Grid g = hex_block(3, 3, 2);
+    auto ids = vtkSmartPointer<vtkFloatArray>::New();
+    ids->SetName("fpart");
+    for (vtkIdType i = 0; i < g->GetNumberOfCells(); ++i) ids->InsertNextValue(i == 5 ? NAN : float(i % 2));
+    g->GetCellData()->AddArray(ids);
+    write_vtu(g, file);
+    RunResult r = run({"info", file, "--cluster-array", "fpart"}, 60);
+    EXPECT_TRUE(rejects(r, "block.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"cell 5", "fpart", "finite"}));
+}
+
 TEST(info_cli_ClusterArray, OneClusterPerValueOfTheCellArray) {
     TempDir dir;
     const std::string file = dir / "block.vtu";
@@ -776,6 +792,22 @@ TEST(info_cli_BadInput, TopologyChangingAcrossPvdTimesteps) {
     RunResult r = info_run(file);
     EXPECT_TRUE(rejects(r, "changing.pvd"));
     EXPECT_TRUE(err_has_all(r, {"timestep 1", "topology"}));
+}
+
+TEST(info_cli_BadInput, PvdTimestepsMustBeFiniteNumbers) {
+    // VTK's attribute parsing reads all three as 0, which silently reorders a series.
+    TempDir dir;
+    write_vtu(tets(2), dir / "present.vtu");
+    for (const std::string t : {"abc", "nan", "1e999"}) {
+        SCOPED_TRACE(t);
+        const std::string file = dir / "series.pvd";
+        std::string text = pvd({{0.0, "present.vtu"}, {1.0, "present.vtu"}});
+        text.replace(text.find("timestep=\"1\""), 12, "timestep=\"" + t + "\"");
+        write_text(file, text);
+        RunResult r = info_run(file);
+        EXPECT_TRUE(rejects(r, "series.pvd"));
+        EXPECT_TRUE(err_has_all(r, {"\"" + t + "\"", "not a finite number"}));
+    }
 }
 
 TEST(info_cli_BadInput, PvdListingAMissingFile) {

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
 
 #include <vtkLogger.h>
 #include <vtkSmartPointer.h>
@@ -61,9 +62,10 @@ const bool quiet_vtk = [] {
 
 
 // A usage error: a non-zero exit (1, or CLI11's own code), no signal, stderr naming the option.
+// Refused, exit 1, naming the option, in a message of a few lines at most.
 ::testing::AssertionResult refuses(const RunResult& r, const std::string& option) {
-    if (!(r.exited && r.code != 0 && r.code != 2 && r.code != 3))
-        return ::testing::AssertionFailure() << "expected exit 1 or CLI11's usage code" << r.describe();
+    if (!(r.exited && r.code == 1)) return ::testing::AssertionFailure() << "expected exit 1" << r.describe();
+    if (r.err.size() > 1000) return ::testing::AssertionFailure() << "a message of " << r.err.size() << " bytes" << r.describe();
     return err_has(r, option);
 }
 
@@ -512,10 +514,59 @@ TEST(render_cli_BadInput, NonPositiveSpacingAndOutOfRangeBackground) {
     TempDir dir;
     for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
              {"--dt", "0"}, {"--dt", "-1"}, {"--dt", "nan"}, {"--unit-distance", "0"}, {"--unit-distance", "-1"},
+             // Numbers a float cannot hold: 0 and infinity where they are used.
+             {"--dt", "1e-50"}, {"--dt", "1e300"}, {"--unit-distance", "1e-50"}, {"--unit-distance", "1e300"},
              {"--background", "2,0,0"}, {"--background", "nan,0,0"}}) {
         SCOPED_TRACE(option + " " + value);
         EXPECT_TRUE(refuses(run({"render", flange, "--size", "16x16", option, value, "--out-raw", dir / "x.raw", "-q"}), option));
     }
+}
+
+TEST(render_cli_BadInput, ADtTooFineForTheMeshNamesTheSmallest) {
+    // 1e-9 on the 0.15-unit flange: 10^8 samples a ray, a frame of days. Refused after loading,
+    // within seconds, at one rank and at three.
+    TempDir dir;
+    for (int ranks : {1, 3}) {
+        std::vector<std::string> args{"render", flange, "--size", "16x16", "--dt", "1e-9", "--out-raw", dir / "x.raw", "-q"};
+        RunResult r = ranks > 1 ? run_mpi(ranks, args, 60) : run(args, 60);
+        EXPECT_TRUE(rejects(r, "the smallest dt for this mesh and camera is")) << ranks << " ranks";
+        EXPECT_FALSE(fs::exists(dir / "x.raw"));
+    }
+}
+
+TEST(render_cli_BadInput, AFifoIsRefusedNotWaitedOn) {
+    TempDir dir;
+    const std::string fifo = dir / "mesh.vtu";
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    RunResult r = run({"render", fifo, "--size", "16x16", "--out-raw", dir / "x.raw", "-q"}, 30);
+    EXPECT_TRUE(rejects(r, fifo + ": not a regular file"));
+    r = run({"render", flange, "--size", "16x16", "--tf", dir.path.string(), "--out-raw", dir / "x.raw", "-q"}, 30);
+    EXPECT_TRUE(rejects(r, dir.path.string() + ": not a regular file"));
+}
+
+TEST(render_cli_BadInput, OutputsAreCheckedBeforeLoading) {
+    TempDir dir;
+    // The output's folder is checked first: the error names it, not the mesh that is not there.
+    RunResult r = run({"render", dir / "not_there.vtu", "--out", "/nonexistent/dir/x.png", "-q"});
+    EXPECT_TRUE(rejects(r, "/nonexistent/dir"));
+    // A device is no place for an output: writes to /dev/full fail, and a rename would replace it.
+    for (const std::string option : {"--out", "--out-raw", "--stats"}) {
+        SCOPED_TRACE(option);
+        EXPECT_TRUE(rejects(run({"render", flange, "--size", "16x16", option, "/dev/full", "-q"}), "/dev/full: not a regular file"));
+    }
+}
+
+TEST(render_cli_BadInput, AFailingOutputLeavesNoOtherBehind) {
+    // --heatmap names a file, so its folder cannot be made; that happens after --out and
+    // --out-raw were written, and neither may be left, nor any temporary.
+    TempDir dir;
+    write_text(dir / "taken", "a file");
+    RunResult r = run({"render", flange, "--size", "16x16", "--out", dir / "a.png", "--out-raw", dir / "a.raw", "--heatmap",
+                       dir / "taken", "-q"});
+    EXPECT_TRUE(rejects(r, "heatmap folder"));
+    std::vector<std::string> left;
+    for (const auto& e : fs::directory_iterator(dir.path)) left.push_back(e.path().filename().string());
+    EXPECT_EQ(left, std::vector<std::string>{"taken"}) << "outputs or temporaries left behind" << r.describe();
 }
 
 TEST(render_cli_BadInput, MissingFile) {

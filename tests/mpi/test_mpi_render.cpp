@@ -308,6 +308,12 @@ TEST(MpiFailure, ABadOptionIsReportedOnceAndEveryRankExits) {
     EXPECT_TRUE(rejects(r, "--size"));
     size_t first = r.err.find("shellmarch: error:");
     EXPECT_EQ(r.err.find("shellmarch: error:", first + 1), std::string::npos) << "reported more than once" << r.describe();
+    // The same for what the command line parser finds, before MPI starts: exit 1, said once.
+    r = run_mpi(3, {"render", shared + "/bluntfin_tet.vtu", "--no-such-option"}, 60);
+    EXPECT_TRUE(exits_with(r, 1));
+    first = r.err.find("--no-such-option");
+    EXPECT_NE(first, std::string::npos) << r.describe();
+    EXPECT_EQ(r.err.find("--no-such-option", first + 1), std::string::npos) << "reported more than once" << r.describe();
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -161,8 +163,14 @@ TEST(TransferFunctionJson, BadMapsNameTheFileAndTheProblem) {
     rejects("nan_bright.json", R"({"RGBPoints":[0,0,0,1],"NanColor":[1,0,-1]})", "NanColor's r, g and b");
     rejects("step.json", R"({"RGBPoints":[0,0,0,1],"ColorSpace":"Step"})", "ColorSpace 'Step' is not one of");
     rejects("name.json", R"({"RGBPoints":[0,0,0,1],"Name":7})", "Name must be a string");
+    rejects("nested.json", std::string(200000, '[') + std::string(200000, ']'), "nested deeper than 64 levels");
     std::string missing = dir + "/missing.json";
-    EXPECT_NE(input_error([&] { read_transfer_function(missing); }).find(missing + ": cannot open"), std::string::npos);
+    EXPECT_NE(input_error([&] { read_transfer_function(missing); }).find(missing + ": no such file"), std::string::npos);
+    // A folder, and a FIFO, which would block a reader forever.
+    EXPECT_NE(input_error([&] { read_transfer_function(dir); }).find(dir + ": not a regular file"), std::string::npos);
+    std::string fifo = dir + "/fifo.json";
+    ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+    EXPECT_NE(input_error([&] { read_transfer_function(fifo); }).find(fifo + ": not a regular file"), std::string::npos);
 
     TransferFunction bad = everything();
     bad.opacity[1].y = 1.5f;
