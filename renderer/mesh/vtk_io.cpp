@@ -25,8 +25,12 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 #include <filesystem>
 #include <map>
+#include <new>
 #include <set>
 
 namespace fs = std::filesystem;
@@ -67,7 +71,10 @@ std::string vtk_text(const std::string& message) {
     size_t at = text.rfind("): ");
     if (at != std::string::npos) text = text.substr(at + 3);
     while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
-    std::replace(text.begin(), text.end(), '\n', ' ');
+    // A reader quotes the bytes it choked on; binary ones would garble the terminal.
+    for (char& c : text)
+        if (!std::isprint(static_cast<unsigned char>(c))) c = c == '\n' ? ' ' : '?';
+    if (text.size() > 300) text = text.substr(0, 300) + "...";
     return text;
 }
 
@@ -129,6 +136,52 @@ void check_file(const std::string& path) {
     if (fs::file_size(path, ec) == 0) throw InputError(path + ": the file is empty");
 }
 
+// The counts a .vtu (NumberOfPoints, NumberOfCells) or legacy .vtk (POINTS n, CELLS n size)
+// header claims, checked against the file before VTK allocates for them: a negative count
+// crashes VTK's XML reader, and a count far beyond what the file's bytes can hold makes the
+// readers allocate gigabytes for a file of a few hundred bytes. Every claimed value takes at
+// least a byte, or a 1032th of one compressed (zlib's best ratio).
+void check_claimed_sizes(const std::string& path, Format format) {
+    std::ifstream in(path, std::ios::binary);
+    std::string head(64 * 1024, '\0');
+    in.read(head.data(), std::streamsize(head.size()));
+    head.resize(size_t(in.gcount()));
+    std::error_code ec;
+    const double bytes = double(fs::file_size(path, ec));
+    const bool compressed = head.find("compressor=") != std::string::npos;
+    const double most = bytes * (compressed ? 1032.0 : 1.0);
+    auto check = [&](const std::string& claim, const std::string& text, double values_each) {
+        char* end = nullptr;
+        double n = std::strtod(text.c_str(), &end);
+        if (text.empty() || end == text.c_str() || !(n >= 0) || n != std::floor(n))
+            throw InputError(path + ": the header claims " + claim + " '" + text + "', not a count");
+        if (n * values_each > most)
+            throw InputError(path + ": the header claims " + claim + " " + text + ", more than its " + std::to_string(uint64_t(bytes)) +
+                             " bytes can hold: a broken or truncated file");
+    };
+    if (format == Format::Vtu) {
+        for (const char* attribute : {"NumberOfPoints=\"", "NumberOfCells=\""}) {
+            for (size_t at = head.find(attribute); at != std::string::npos; at = head.find(attribute, at + 1)) {
+                size_t from = at + std::strlen(attribute), to = head.find('"', from);
+                if (to == std::string::npos) break;
+                std::string name(attribute, std::strlen(attribute) - 2);
+                check(name, head.substr(from, to - from), name == "NumberOfPoints" ? 3.0 : 2.0);
+            }
+        }
+    } else if (format == Format::LegacyVtk) {
+        std::istringstream lines(head);
+        std::string line;
+        while (std::getline(lines, line)) {
+            std::istringstream words(line);
+            std::string keyword, n, size;
+            words >> keyword >> n >> size;
+            if (keyword == "POINTS") check("POINTS", n, 3.0);
+            if (keyword == "CELLS") check("CELLS size", size, 1.0);
+            if (keyword == "CELLS" || keyword == "POINT_DATA" || keyword == "CELL_DATA") break;
+        }
+    }
+}
+
 vtkSmartPointer<vtkUnstructuredGrid> keep(vtkUnstructuredGrid* output) {
     auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
     grid->ShallowCopy(output);
@@ -163,6 +216,7 @@ size_t read_file(const std::string& path, Format format, size_t exodus_step, Pro
                  size_t first_piece, const PieceVisitor& visit) {
     auto is_wanted = [&](size_t i) { return wanted.empty() || (i < wanted.size() && wanted[i]); };
     check_file(path);
+    check_claimed_sizes(path, format);
     std::string file = fs::path(path).filename().string();
     progress.stage("reading " + file);
     size_t count = 0;
@@ -326,12 +380,18 @@ Series open_series(const std::string& path) {
 
 void visit_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted,
                 const PieceVisitor& visit) {
-    if (series.format != Format::Pvd) {
-        read_file(series.path, series.format, step, progress, wanted, 0, visit);
-        return;
+    // Not "internal error": the file's claims outgrew this machine's memory.
+    try {
+        if (series.format != Format::Pvd) {
+            read_file(series.path, series.format, step, progress, wanted, 0, visit);
+            return;
+        }
+        size_t pieces = 0;
+        for (const std::string& file : series.files[step]) pieces += read_file(file, format_of(file), 0, progress, wanted, pieces, visit);
+    } catch (const std::bad_alloc&) {
+        throw InputError(series.path + ": ran out of memory reading timestep " + std::to_string(step) +
+                         "; it holds more than this machine has room for");
     }
-    size_t pieces = 0;
-    for (const std::string& file : series.files[step]) pieces += read_file(file, format_of(file), 0, progress, wanted, pieces, visit);
 }
 
 std::vector<Piece> read_step(const Series& series, size_t step, Progress& progress, const std::vector<bool>& wanted) {

@@ -794,6 +794,44 @@ TEST(info_cli_BadInput, TopologyChangingAcrossPvdTimesteps) {
     EXPECT_TRUE(err_has_all(r, {"timestep 1", "topology"}));
 }
 
+TEST(info_cli_BadInput, HeadersClaimingImpossibleCountsAreRefusedBeforeReading) {
+    // NumberOfCells="-5" crashed VTK's XML reader; 2e9 cells in a file of a few KB, or CELLS
+    // 1000000000 in a 200-byte legacy file, had the readers allocate gigabytes.
+    TempDir dir;
+    write_vtu(tets(2), dir / "good.vtu");
+    const std::string text = slurp(dir / "good.vtu");
+    const size_t at = text.find("NumberOfCells=\"") + 15;
+    ASSERT_NE(at, std::string::npos + 15);
+    for (const std::string claim : {"-5", "2000000000", "2e9", "abc"}) {
+        SCOPED_TRACE(claim);
+        std::string bad = text;
+        bad.replace(at, bad.find('"', at) - at, claim);
+        write_text(dir / "bad.vtu", bad);
+        RunResult r = info_run(dir / "bad.vtu");
+        EXPECT_TRUE(rejects(r, "bad.vtu"));
+        EXPECT_TRUE(err_has_all(r, {"NumberOfCells", claim}));
+    }
+    write_text(dir / "bad.vtk", "# vtk DataFile Version 3.0\nclaims\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+                                "0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1000000000 5000000000\n4 0 1 2 3\n");
+    RunResult r = info_run(dir / "bad.vtk");
+    EXPECT_TRUE(rejects(r, "bad.vtk"));
+    EXPECT_TRUE(err_has_all(r, {"CELLS", "5000000000"}));
+}
+
+TEST(info_cli_BadInput, RandomBytesAreNotEchoedToTheTerminal) {
+    TempDir dir;
+    std::string bytes = "# vtk DataFile Version 3.0\nnoise\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 10 float\n";
+    for (int i = 0; i < 4000; ++i) bytes += char((i * 7919 + 13) % 256);
+    write_text(dir / "noise.vtk", bytes);
+    RunResult r = info_run(dir / "noise.vtk");
+    EXPECT_TRUE(rejects(r, "noise.vtk"));
+    for (char c : r.err)
+        if (!std::isprint(static_cast<unsigned char>(c)) && c != '\n') {
+            ADD_FAILURE() << "stderr holds byte " << int(static_cast<unsigned char>(c)) << r.describe();
+            break;
+        }
+}
+
 TEST(info_cli_BadInput, PvdTimestepsMustBeFiniteNumbers) {
     // VTK's attribute parsing reads all three as 0, which silently reorders a series.
     TempDir dir;
