@@ -217,6 +217,22 @@ void write_heatmaps(StagedOutputs& outputs, const std::string& dir, const std::v
     stage_file(outputs, dir + "/fragments_all.png", heatmap_png(all, width, height, most), "a heatmap");
 }
 
+// Why a frame shows nothing, for its warning: the transfer function over the field's values, or
+// else the view.
+std::string why_empty(const FrameSettings& s, const FieldRange& f, const std::string& field) {
+    const TransferTable& tf = s.tf;
+    auto entry = [&](double x) {
+        double u = (x - tf.lo) / std::max(double(tf.hi) - double(tf.lo), 1e-30);
+        return size_t(std::clamp(u, 0.0, 1.0) * double(SM_TF_SIZE - 1) + 0.5);
+    };
+    float most = 0.0f;
+    for (size_t i = entry(f.range[0]); i <= entry(f.range[1]); ++i) most = std::max(most, tf.entries[i].w);
+    std::string values = f.range[0] == f.range[1] ? "'" + field + "', constant at " + shortest(f.range[0])
+                                                  : "'" + field + "' over its range [" + shortest(f.range[0]) + ", " + shortest(f.range[1]) + "]";
+    if (most <= 0.0f) return "the transfer function's opacity is 0 for " + values + " (see --tf, --tf-range)";
+    return "no ray meets a cell that the transfer function shows: check --camera (is the mesh in view?) and the opacity of --tf";
+}
+
 // The first frame's settings: the options over the session's defaults.
 FrameSettings frame_settings(const CheckedOptions& c, const RenderOptions& o, const Session& session) {
     FrameSettings s = c.settings;
@@ -327,7 +343,7 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
                          shortest(SAMPLE_BUDGET) + " samples a ray; the smallest dt for this mesh and camera is " + shortest(least));
     nlohmann::json frames = nlohmann::json::array(), error_stats;
     FrameResult last;
-    uint64_t lost = 0;
+    uint64_t lost = 0, empty = 0;
     if (sequence) progress.stage("rendering " + std::to_string(shots.size()) + " frames");
     for (size_t i = 0; i < shots.size(); ++i) {
         const Shot& shot = shots[i];
@@ -348,7 +364,12 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
             stage_file(outputs, frame_path(o.out, shot.number), png_rgb(last.image, last.width, last.height, c.background), "the PNG");
         if (sequence) progress.update(double(i + 1) / double(shots.size()));
         lost += f["lost_segments"].get<uint64_t>();
+        empty += f["fragments"].get<uint64_t>() == 0;
         frames.push_back(f);
+    }
+    if (empty > 0) {
+        std::string which = shots.size() == 1 ? "the frame shows" : std::to_string(empty) + " of " + std::to_string(shots.size()) + " frames show";
+        Progress::warn(o.path + ": " + which + " nothing: " + why_empty(request.settings, field_range(session.data, session.field), session.field));
     }
     if (sequence) {
         progress.done();

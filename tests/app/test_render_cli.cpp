@@ -437,9 +437,24 @@ TEST(render_cli_Camera, LookingAwaySeesNothing) {
     std::string camera = triple(cx + far, cy, cz) + ":" + triple(cx + 2 * far, cy, cz) + ":0,0,1:60";
     TempDir dir;
     Image img;
-    ASSERT_TRUE(render_raw(flange, 32, 32, {"--camera", camera}, dir, "away", img));
+    RunResult r;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--camera", camera}, dir, "away", img, &r));
     EXPECT_EQ(img.covered(), 0) << "camera " << camera;
     for (float v : img.rgba) ASSERT_EQ(v, 0.0f) << "camera " << camera;
+    EXPECT_TRUE(err_has(r, "the frame shows nothing: no ray meets")) << "an empty frame should say so";
+}
+
+TEST(render_cli_Camera, AnInvisibleTransferFunctionIsNamed) {
+    TempDir dir;
+    write_text(dir / "clear.json", R"([{"RGBPoints":[0,1,1,1, 1000,1,1,1],"Points":[0,0,0.5,0, 1000,0,0.5,0]}])");
+    Image img;
+    RunResult r;
+    ASSERT_TRUE(render_raw(flange, 32, 32, {"--tf", dir / "clear.json"}, dir, "clear", img, &r));
+    EXPECT_EQ(img.covered(), 0);
+    EXPECT_TRUE(err_has(r, "the transfer function's opacity is 0 for 'T'"));
+    ASSERT_TRUE(render_raw(flange, 32, 32, {}, dir, "seen", img, &r));
+    EXPECT_GT(img.covered(), 0);
+    EXPECT_EQ(r.err.find("shows nothing"), std::string::npos) << r.describe();
 }
 
 TEST(render_cli_Camera, InsideTheMeshSeesIt) {
