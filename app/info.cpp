@@ -82,7 +82,8 @@ int run_info(const InfoOptions& options) {
                           {"source", f.source == FieldSource::Point ? "point" : "cell, converted to point"},
                           {"components", f.components},
                           {"magnitude", f.components > 1},
-                          {"range", {f.range[0], f.range[1]}}});
+                          {"range", {f.range[0], f.range[1]}},
+                          {"non_finite", f.non_finite}});
     }
     uint64_t cell_total = total_cells[0] + total_cells[1] + total_cells[2] + total_cells[3];
     nlohmann::json j = {{"file", ds.path},
@@ -127,10 +128,12 @@ int run_info(const InfoOptions& options) {
     std::printf("; on faces no winding makes agree: %llu cells\n", (unsigned long long)unorientable);
     std::printf("\nfields\n");
     for (const Field& f : ds.fields) {
-        std::printf("  %-24s %-26s [%g, %g]\n", f.name.c_str(),
+        std::printf("  %-24s %-26s [%g, %g]", f.name.c_str(),
                     f.source == FieldSource::Point ? (f.components > 1 ? "point, vector magnitude" : "point")
                                                    : (f.components > 1 ? "cell->point, vector magnitude" : "cell->point"),
                     f.range[0], f.range[1]);
+        if (f.non_finite) std::printf(", %llu NaN or infinite", (unsigned long long)f.non_finite);
+        std::printf("\n");
     }
     std::printf("\nclusters\n  %-40s %9s %9s %9s %9s %9s %10s\n", "name", "tetra", "pyramid", "wedge", "hexa", "points", "shell tris");
     for (const auto& c : clusters) {

@@ -136,6 +136,7 @@ std::vector<FieldRange> reduce_fields(const std::vector<Field>& mine) {
         auto it = std::find_if(mine.begin(), mine.end(), [&](const Field& g) { return g.name == name; });
         if (it != mine.end()) f.range[0] = it->range[0], f.range[1] = it->range[1];
         reduce_range(f.range);
+        if (f.range[0] > f.range[1]) f.range[0] = f.range[1] = 0.0;  // no finite value on any rank
         fields.push_back(f);
         name.clear();
     }

@@ -486,7 +486,10 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
                 }
                 std::vector<float> values = piece_values(p, f);
                 for (float v : values) {
-                    if (std::isnan(v)) continue;
+                    if (!std::isfinite(v)) {
+                        ++f.non_finite;
+                        continue;
+                    }
                     f.range[0] = std::min(f.range[0], double(v));
                     f.range[1] = std::max(f.range[1], double(v));
                 }
@@ -497,6 +500,13 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
         progress.update(double(step + 1) / double(ds.times.size()));
     }
     progress.done();
+    for (Field& f : ds.fields) {
+        if (f.range[0] > f.range[1]) f.range[0] = f.range[1] = 0.0;  // no finite value at all
+        // Said once, by the process that reads the whole mesh (info, or render on one rank).
+        if (f.non_finite > 0 && options.keep.empty())
+            Progress::warn(path + ": field '" + f.name + "' has " + std::to_string(f.non_finite) +
+                           " values that are NaN or infinite; they are left out of its range and render transparent");
+    }
     return ds;
 }
 

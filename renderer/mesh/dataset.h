@@ -41,7 +41,8 @@ struct Field {
     std::string array;    // the VTK array it is computed from
     FieldSource source;   // cell data are offered converted to point data
     int components = 1;   // more than one: the field is the vector's magnitude
-    double range[2] = {0, 0};  // over every timestep and every point of the input
+    double range[2] = {0, 0};  // over every timestep and every point of the input; finite values only
+    uint64_t non_finite = 0;   // NaN or infinite values met, over every timestep; they render transparent
 };
 
 // What the readers met that did not stop them.

@@ -41,8 +41,10 @@ SM_INLINE vec4 sm_blend(vec4 acc, vec3 c, float a) {
     return acc + vec4(w * c.x, w * c.y, w * c.z, w);
 }
 
-// One sample of value blended in behind acc.
+// One sample of value blended in behind acc. A NaN or infinite value (the data's, or one
+// interpolated from it) is transparent.
 SM_INLINE vec4 sm_shade(FrameParams f, vec4 acc, float value) {
+    if (isnan(value) || isinf(value)) return acc;
     float u = sm_tf_position(f, value);
     uint i0 = min(uint(u), SM_TF_SIZE - 2u);
     vec4 s = mix(sm_tf_entry(f, i0), sm_tf_entry(f, i0 + 1u), u - float(i0));

@@ -608,6 +608,43 @@ TEST(info_cli_Partition, EightMetisClustersCoverTheMeshAndAddInterfaceShell) {
 // ---------------------------------------------------------------------------------------------
 // 4. --cluster-array
 
+TEST(info_cli_Fields, NonFiniteValuesAreCountedLeftOutOfRangesAndTransparent) {
+    // A NaN, +Inf and -Inf made the range [-inf, inf] (null in --json) and the image a solid block.
+    TempDir dir;
+    const std::string file = dir / "block.vtu";
+    Grid g = hex_block(3, 3, 2);
+    auto f = vtkSmartPointer<vtkFloatArray>::New(), nan = vtkSmartPointer<vtkFloatArray>::New();
+    f->SetName("f");
+    nan->SetName("all_nan");
+    for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i) {
+        f->InsertNextValue(i == 0 ? NAN : i == 1 ? INFINITY : i == 2 ? -INFINITY : float(g->GetPoint(i)[0]));
+        nan->InsertNextValue(NAN);
+    }
+    g->GetPointData()->AddArray(f);
+    g->GetPointData()->AddArray(nan);
+    // Binary: VTK's ASCII reader cannot read back the "nan" its writer writes.
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    writer->SetFileName(file.c_str());
+    writer->SetInputData(g);
+    writer->SetDataModeToBinary();
+    ASSERT_EQ(writer->Write(), 1);
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    bool seen = false;
+    for (const json& field : j["fields"]) {
+        if (field["name"] != "f") continue;
+        seen = true;
+        EXPECT_EQ(field["range"], json::array({0.0, 3.0})) << field.dump();
+        EXPECT_EQ(field["non_finite"], 3) << field.dump();
+    }
+    EXPECT_TRUE(seen) << j.dump(2);
+    EXPECT_TRUE(err_has_all(r, {"field 'f' has 3 values that are NaN or infinite", "render transparent"}));
+    RunResult shown = run({"render", file, "--field", "all_nan", "--size", "16x16", "--out-raw", dir / "x.raw", "-q"}, 120);
+    EXPECT_TRUE(exits_with(shown, 0));
+    EXPECT_TRUE(err_has_all(shown, {"the frame shows nothing"})) << "an all-NaN field is transparent, not a solid block";
+}
+
 TEST(info_cli_ClusterArray, NonFiniteIdsAreRefusedNamingTheCell) {
     // A NaN key breaks std::map's ordering: the whole mesh became one cluster, with exit 0.
     TempDir dir;
