@@ -43,7 +43,30 @@ std::string cell_type_name(int type) {
                            : "unknown VTK cell type " + std::to_string(type);
 }
 
-// The piece as one cluster over all of its points, cells in VTK order, voxels as hexahedra.
+// Whether a point is one the renderer can use: finite as a float, and within 1e18 of the origin,
+// beyond which squared lengths overflow a float and the bounds become infinite.
+bool usable_point(glm::vec3 p) {
+    for (int k = 0; k < 3; ++k)
+        if (!(std::abs(p[k]) <= 1e18f)) return false;
+    return true;
+}
+
+// Cell i of the grid, if every point of it is usable: the cells convert_piece keeps.
+bool usable_cell(vtkUnstructuredGrid* grid, vtkIdType i) {
+    vtkIdType n;
+    const vtkIdType* ids;
+    grid->GetCellPoints(i, n, ids);
+    for (vtkIdType k = 0; k < n; ++k) {
+        if (ids[k] < 0 || ids[k] >= grid->GetNumberOfPoints()) return true;  // convert_piece names it
+        double p[3];
+        grid->GetPoint(ids[k], p);
+        if (!usable_point(glm::vec3(float(p[0]), float(p[1]), float(p[2])))) return false;
+    }
+    return true;
+}
+
+// The piece as one cluster over all of its points, cells in VTK order, voxels as hexahedra;
+// cells with an unusable point are skipped.
 Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
     vtkUnstructuredGrid* grid = piece.grid;
     Cluster c;
@@ -58,7 +81,7 @@ Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
         grid->GetPoint(i, p);
         c.points[size_t(i)] = glm::vec3(float(p[0]), float(p[1]), float(p[2]));
     }
-    uint64_t skipped = 0;
+    uint64_t skipped = 0, unusable = 0;
     vtkIdType ncells = grid->GetNumberOfCells();
     for (vtkIdType i = 0; i < ncells; ++i) {
         int vtk_type = grid->GetCellType(i);
@@ -92,6 +115,10 @@ Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
                                  " but the piece has " + std::to_string(npoints) + " points");
             v[k] = uint(ids[k]);
         }
+        if (!usable_cell(grid, i)) {
+            ++unusable;
+            continue;
+        }
         if (vtk_type == VTK_VOXEL) {
             std::swap(v[2], v[3]);
             std::swap(v[6], v[7]);
@@ -104,8 +131,39 @@ Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
     }
     if (skipped > 0)
         Progress::warn(piece.name + ": skipped " + std::to_string(skipped) + " 0-D, 1-D or 2-D cells (shellmarch renders volume cells)");
+    if (unusable > 0)
+        Progress::warn(piece.name + ": skipped " + std::to_string(unusable) +
+                       " cells that use a point with a NaN, infinite or huge (beyond 1e18) coordinate");
     report.skipped_cells += skipped;
     return c;
+}
+
+// Coordinates far from the origin or a mesh very small: the float ray math (queries, left
+// tests, t = k dt) loses its cells there, and images come out blank.
+void warn_about_units(const std::string& path, const std::vector<Cluster>& clusters) {
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (const Cluster& c : clusters)
+        for (glm::vec3 p : c.points) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+    if (!(lo.x <= hi.x)) return;
+    glm::vec3 m = glm::max(glm::abs(lo), glm::abs(hi));
+    float reach = std::max({m.x, m.y, m.z}), across = glm::length(hi - lo);
+    char text[256];
+    if (reach > 1e13f) {
+        std::snprintf(text, sizeof text,
+                      "coordinates reach %.3g; beyond about 1e13 the float ray math loses cells and images may be blank: "
+                      "rescale or recentre the mesh",
+                      double(reach));
+        Progress::warn(path + ": " + text);
+    } else if (across < 1e-12f || across < 1e-5f * reach) {
+        std::snprintf(text, sizeof text,
+                      "the mesh is %.3g across at %.3g from the origin; floats cannot tell its cells apart there and images "
+                      "may be blank: rescale or recentre the mesh",
+                      double(across), double(reach));
+        Progress::warn(path + ": " + text);
+    }
 }
 
 uint64_t count_duplicate_points(const std::vector<glm::vec3>& points) {
@@ -136,6 +194,7 @@ std::vector<uint> labels_from_array(const Piece& piece, const std::string& name,
     std::array<std::vector<double>, SM_ELEMENT_TYPES> by_type;
     for (vtkIdType i = 0; i < piece.grid->GetNumberOfCells(); ++i) {
         int t = piece.grid->GetCellType(i);
+        if (!usable_cell(piece.grid, i)) continue;
         double value = array->GetComponent(i, 0);
         // A NaN would break the ordering of the ids below, and every cell would land in one cluster.
         if (!std::isfinite(value))
@@ -500,6 +559,7 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
         progress.update(double(step + 1) / double(ds.times.size()));
     }
     progress.done();
+    if (options.keep.empty()) warn_about_units(path, ds.clusters);
     for (Field& f : ds.fields) {
         if (f.range[0] > f.range[1]) f.range[0] = f.range[1] = 0.0;  // no finite value at all
         // Said once, by the process that reads the whole mesh (info, or render on one rank).

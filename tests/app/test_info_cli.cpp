@@ -31,6 +31,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <tuple>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -140,6 +141,15 @@ void write_first_half(const fs::path& from, const std::string& to) {
     std::string bytes = slurp(from.string());
     ASSERT_GT(bytes.size(), 2u) << from;
     write_text(to, bytes.substr(0, bytes.size() / 2));
+}
+
+// Binary: VTK's ASCII reader cannot read back the "nan" and "inf" its writer writes.
+bool write_vtu_binary(vtkUnstructuredGrid* grid, const std::string& path) {
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    writer->SetFileName(path.c_str());
+    writer->SetInputData(grid);
+    writer->SetDataModeToBinary();
+    return writer->Write() == 1;
 }
 
 Grid grid_with_points(const std::vector<std::array<double, 3>>& pts) {
@@ -608,6 +618,29 @@ TEST(info_cli_Partition, EightMetisClustersCoverTheMeshAndAddInterfaceShell) {
 // ---------------------------------------------------------------------------------------------
 // 4. --cluster-array
 
+TEST(info_cli_Points, CellsOnBadPointsAreSkippedAndTheRestRenders) {
+    // One NaN point left a black hole, one infinite or 1e38 point blanked the whole image (the
+    // bounds overflowed, and dt with them).
+    TempDir dir;
+    Grid g = hex_block(3, 3, 2);  // 18 hexahedra; point 5 (x = 1, y = 1) is used by four, point 0 by one of them
+    g->GetPoints()->SetPoint(0, NAN, 0, 0);
+    g->GetPoints()->SetPoint(5, 1e38, 1, 0);
+    auto f = vtkSmartPointer<vtkFloatArray>::New();
+    f->SetName("f");
+    for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i) f->InsertNextValue(float(i));
+    g->GetPointData()->AddArray(f);
+    const std::string file = dir / "holes.vtu";
+    ASSERT_TRUE(write_vtu_binary(g, file));
+    json j;
+    RunResult r;
+    ASSERT_TRUE(info_json({file}, j, &r));
+    EXPECT_EQ(j.value("cell_count", uint64_t(0)), 14u) << j.dump(2);
+    EXPECT_TRUE(err_has_all(r, {"skipped 4 cells that use a point with a NaN, infinite or huge"}));
+    RunResult shown = run({"render", file, "--size", "24x24", "--out-raw", dir / "x.raw", "-q"}, 120);
+    EXPECT_TRUE(exits_with(shown, 0));
+    EXPECT_EQ(shown.err.find("shows nothing"), std::string::npos) << "the other 14 cells should show" << shown.describe();
+}
+
 TEST(info_cli_Fields, NonFiniteValuesAreCountedLeftOutOfRangesAndTransparent) {
     // A NaN, +Inf and -Inf made the range [-inf, inf] (null in --json) and the image a solid block.
     TempDir dir;
@@ -622,12 +655,7 @@ TEST(info_cli_Fields, NonFiniteValuesAreCountedLeftOutOfRangesAndTransparent) {
     }
     g->GetPointData()->AddArray(f);
     g->GetPointData()->AddArray(nan);
-    // Binary: VTK's ASCII reader cannot read back the "nan" its writer writes.
-    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-    writer->SetFileName(file.c_str());
-    writer->SetInputData(g);
-    writer->SetDataModeToBinary();
-    ASSERT_EQ(writer->Write(), 1);
+    ASSERT_TRUE(write_vtu_binary(g, file));
     json j;
     RunResult r;
     ASSERT_TRUE(info_json({file}, j, &r));
@@ -882,6 +910,26 @@ TEST(info_cli_BadInput, PvdTimestepsMustBeFiniteNumbers) {
         RunResult r = info_run(file);
         EXPECT_TRUE(rejects(r, "series.pvd"));
         EXPECT_TRUE(err_has_all(r, {"\"" + t + "\"", "not a finite number"}));
+    }
+}
+
+TEST(info_cli_Points, FarAndTinyMeshesAreNamed) {
+    TempDir dir;
+    for (const auto& [name, scale, offset, words] :
+         std::vector<std::tuple<std::string, double, double, std::string>>{{"far", 1.0, 1e15, "coordinates reach"},
+                                                                          {"tiny", 1e-14, 0.0, "across"}}) {
+        SCOPED_TRACE(name);
+        Grid g = hex_block(2, 2, 1);
+        for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i) {
+            double p[3];
+            g->GetPoint(i, p);
+            g->GetPoints()->SetPoint(i, p[0] * scale + offset, p[1] * scale, p[2] * scale);
+        }
+        const std::string file = dir / (name + ".vtu");
+        write_vtu(g, file);
+        RunResult r = info_run(file);
+        EXPECT_TRUE(exits_with(r, 0));
+        EXPECT_TRUE(err_has_all(r, {words, "rescale"}));
     }
 }
 
