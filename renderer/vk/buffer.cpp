@@ -15,9 +15,24 @@ uint32_t memory_type(VkPhysicalDevice physical, uint32_t allowed, VkMemoryProper
     throw VulkanError(std::string("no memory with properties ") + std::to_string(want) + " on " + props.deviceName);
 }
 
+namespace {
+
+// What to say when a buffer does not fit: most often a frame's fragment lists.
+[[noreturn]] void out_of_memory(VkDeviceSize bytes, const std::string& why) {
+    throw VulkanError("a device buffer of " + std::to_string(bytes >> 20) + " MiB: " + why +
+                      "; a smaller --size, or --fragments two-pass (which stores only the fragments a frame has), needs less");
+}
+
+}  // namespace
+
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data) {
     Buffer b;
     b.size = std::max<VkDeviceSize>(size, 4);
+    VkPhysicalDeviceMemoryProperties mp;
+    vkGetPhysicalDeviceMemoryProperties(ctx.physical, &mp);
+    VkDeviceSize largest = 0;
+    for (uint32_t i = 0; i < mp.memoryHeapCount; ++i) largest = std::max(largest, mp.memoryHeaps[i].size);
+    if (b.size > largest) out_of_memory(b.size, "more than the device's largest memory heap (" + std::to_string(largest >> 20) + " MiB)");
     VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     bci.size = b.size;
     bci.usage = usage | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
@@ -31,7 +46,12 @@ Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageF
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, &flags};
     mai.allocationSize = req.size;
     mai.memoryTypeIndex = type;
-    VK_CHECK(vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory));
+    VkResult allocated = vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory);
+    if (allocated == VK_ERROR_OUT_OF_DEVICE_MEMORY || allocated == VK_ERROR_OUT_OF_HOST_MEMORY) {
+        vkDestroyBuffer(ctx.device, b.buffer, nullptr);
+        out_of_memory(req.size, "the device is out of memory");
+    }
+    VK_CHECK(allocated);
     VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));
     VK_CHECK(vkMapMemory(ctx.device, b.memory, 0, VK_WHOLE_SIZE, 0, &b.mapped));
     if (data) std::memcpy(b.mapped, data, size);

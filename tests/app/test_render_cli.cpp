@@ -584,6 +584,15 @@ TEST(render_cli_BadInput, AFailingOutputLeavesNoOtherBehind) {
     EXPECT_EQ(left, std::vector<std::string>{"taken"}) << "outputs or temporaries left behind" << r.describe();
 }
 
+TEST(render_cli_BadInput, AFrameTooLargeForTheDeviceSaysWhatToDo) {
+    // 16384^2 pixels of 1024 fragments: 5 TiB of lists, which failed deep in the driver.
+    TempDir dir;
+    RunResult r = run({"render", flange, "--size", "16384x16384", "--fragments", "fixed:1024:drop", "--out-raw", dir / "x.raw", "-q"}, 120);
+    EXPECT_TRUE(exits_with(r, 2));
+    EXPECT_TRUE(err_has(r, "--fragments two-pass"));
+    EXPECT_FALSE(fs::exists(dir / "x.raw"));
+}
+
 TEST(render_cli_BadInput, MissingFile) {
     TempDir dir;
     const std::string file = dir / "not_there.vtu";
