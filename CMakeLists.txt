@@ -12,6 +12,13 @@ if(SHELLMARCH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# libFuzzer targets (tests/fuzz/), built by clang: every library gets the fuzzer's coverage and
+# ASan + UBSan; the targets are the only ones that link the fuzzer itself.
+option(SHELLMARCH_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
+if(SHELLMARCH_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 # Vulkan structs are written Type t{VK_STRUCTURE_TYPE_...} and zero the rest on purpose.
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
@@ -103,3 +110,16 @@ target_link_libraries(bench_oracle_image PRIVATE shellmarch_vtk_oracle nlohmann_
 add_executable(bench_march_profile bench/march_profile.cpp)
 target_include_directories(bench_march_profile PRIVATE ${SHADER_OUT})
 target_link_libraries(bench_march_profile PRIVATE shellmarch_renderer)
+
+if(SHELLMARCH_FUZZ)
+  add_executable(fuzz_mesh tests/fuzz/fuzz_mesh.cpp)
+  target_link_libraries(fuzz_mesh PRIVATE shellmarch_renderer)
+  add_executable(fuzz_transfer_function tests/fuzz/fuzz_transfer_function.cpp)
+  target_link_libraries(fuzz_transfer_function PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
+  add_executable(fuzz_session tests/fuzz/fuzz_session.cpp app/view_state.cpp)
+  target_link_libraries(fuzz_session PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
+  foreach(target fuzz_mesh fuzz_transfer_function fuzz_session)
+    target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

@@ -27,6 +27,7 @@ packages=(
   libvtk9-dev libmetis-dev
   libgtest-dev nlohmann-json3-dev libcli11-dev libstb-dev
   xvfb xauth xdotool
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

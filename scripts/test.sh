@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds shellmarch twice (release, and ASan+UBSan), and runs the
-# tests: everything in the release build, the unit tests in the sanitizer build.
+# tests: everything in the release build, the unit tests in the sanitizer build; then builds the
+# libFuzzer targets with clang and runs the transfer-function and session ones for 30 s each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,3 +16,7 @@ cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSHELLMARCH_SANITIZE
 cmake --build build-asan -j "$jobs"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --output-on-failure -j "$jobs" -L unit)
+
+CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHELLMARCH_FUZZ=ON
+cmake --build build-fuzz -j "$jobs" --target fuzz_mesh fuzz_transfer_function fuzz_session
+bash tests/fuzz/run.sh build-fuzz 30 transfer_function session

@@ -136,6 +136,50 @@ void check_file(const std::string& path) {
     if (fs::file_size(path, ec) == 0) throw InputError(path + ": the file is empty");
 }
 
+// The sizes at the head of each array of a .vtu's raw appended data (VTK's writers' default),
+// checked against the file before VTK's XML parser allocates for them: a block count or size
+// broken in a compressed header had it allocate gigabytes (found by tests/fuzz/fuzz_mesh).
+// Uncompressed, the header is the array's byte count; compressed, it is the block count, the
+// block size, the last block's size, then each block's compressed size.
+void check_appended_headers(const std::string& path, std::ifstream& in, const std::string& head, double bytes) {
+    size_t appended = head.find("<AppendedData encoding=\"raw\"");
+    if (appended == std::string::npos) return;
+    size_t marker = head.find('_', appended);
+    if (marker == std::string::npos) return;
+    const double start = double(marker + 1);
+    const bool wide = head.find("header_type=\"UInt64\"") < appended;
+    const bool compressed = head.find("compressor=") < appended;
+    const size_t word = wide ? 8 : 4;
+    auto broken = [&](const std::string& what) {
+        throw InputError(path + ": the appended data's " + what + " does not fit the file's " + std::to_string(uint64_t(bytes)) +
+                         " bytes: a broken or truncated file");
+    };
+    auto read_word = [&](double at) {
+        if (at + double(word) > bytes) broken("array header");
+        in.clear();
+        in.seekg(std::streamoff(at));
+        uint64_t value = 0;
+        in.read(reinterpret_cast<char*>(&value), std::streamsize(word));
+        if (!in) broken("array header");
+        return double(value);
+    };
+    for (size_t at = head.find("offset=\""); at != std::string::npos && at < appended; at = head.find("offset=\"", at + 1)) {
+        double offset = std::strtod(head.c_str() + at + 8, nullptr);
+        if (!(offset >= 0) || start + offset > bytes) broken("array offset " + std::to_string(offset));
+        double here = start + offset;
+        if (!compressed) {
+            if (read_word(here) > bytes) broken("array size");
+            continue;
+        }
+        double blocks = read_word(here), block = read_word(here + double(word)), last = read_word(here + 2.0 * double(word));
+        if (blocks * double(word) > bytes) broken("block count " + std::to_string(uint64_t(blocks)));
+        if ((blocks * block + last) > bytes * 1032.0) broken("uncompressed size");
+        double sum = 0;
+        for (double b = 0; b < blocks; ++b) sum += read_word(here + (3.0 + b) * double(word));
+        if (sum > bytes) broken("compressed size");
+    }
+}
+
 // The counts a .vtu (NumberOfPoints, NumberOfCells) or legacy .vtk (POINTS n, CELLS n size)
 // header claims, checked against the file before VTK allocates for them: a negative count
 // crashes VTK's XML reader, and a count far beyond what the file's bytes can hold makes the
@@ -160,6 +204,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
                              " bytes can hold: a broken or truncated file");
     };
     if (format == Format::Vtu) {
+        check_appended_headers(path, in, head, bytes);
         for (const char* attribute : {"NumberOfPoints=\"", "NumberOfCells=\""}) {
             for (size_t at = head.find(attribute); at != std::string::npos; at = head.find(attribute, at + 1)) {
                 size_t from = at + std::strlen(attribute), to = head.find('"', from);

@@ -897,6 +897,21 @@ TEST(info_cli_BadInput, RandomBytesAreNotEchoedToTheTerminal) {
         }
 }
 
+TEST(info_cli_BadInput, ABrokenCompressionHeaderIsRefusedBeforeReading) {
+    // Found by tests/fuzz/fuzz_mesh: a block count broken in a compressed array's header had
+    // VTK's XML parser allocate gigabytes.
+    TempDir dir;
+    std::string bytes = slurp((shared / "flange/flange_000.vtu").string());
+    size_t data = bytes.find('_', bytes.find("<AppendedData encoding=\"raw\"")) + 1;
+    ASSERT_NE(data, std::string::npos + 1);
+    const uint32_t blocks = 0x7FFFFFF0u;  // the first array's block count (UInt32 headers)
+    std::memcpy(&bytes[data], &blocks, sizeof blocks);
+    write_text(dir / "broken.vtu", bytes);
+    RunResult r = info_run(dir / "broken.vtu");
+    EXPECT_TRUE(rejects(r, "broken.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"appended data's block count", "does not fit"}));
+}
+
 TEST(info_cli_BadInput, PvdTimestepsMustBeFiniteNumbers) {
     // VTK's attribute parsing reads all three as 0, which silently reorders a series.
     TempDir dir;

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Runs libFuzzer targets for SECONDS each (default 30) from seed corpora made of real files:
+#   bash tests/fuzz/run.sh BUILD_DIR [SECONDS [TARGET...]]   (targets: mesh transfer_function session)
+# BUILD_DIR is a clang build configured with -DSHELLMARCH_FUZZ=ON. A target that crashes, trips a
+# sanitizer or throws anything but InputError fails the run; its reproducer is left in
+# BUILD_DIR/fuzz/findings/. Prints each target's executions per second.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(cd "$here/../.." && pwd)
+build=$(cd "$1" && pwd)
+seconds=${2:-30}
+targets=("${@:3}")
+[ ${#targets[@]} -gt 0 ] || targets=(mesh transfer_function session)
+shared=$root/../shared/data
+work=$build/fuzz
+rm -rf "$work/corpus"
+mkdir -p "$work/corpus/mesh" "$work/corpus/transfer_function" "$work/corpus/session" "$work/findings"
+
+# Mesh seeds: the format byte (0 .vtu, 1 .vtk, 2 .pvd) and the file.
+seed() { { printf "\\$(printf '%03o' "$1")"; cat "$2"; } >"$work/corpus/mesh/$(basename "$2").$1"; }
+seed 0 "$root/data/flange/flange_000.vtu"
+[ -f "$shared/spx.vtk" ] && seed 1 "$shared/spx.vtk"
+seed 2 "$root/data/flange/flange.pvd"
+printf '# vtk DataFile Version 3.0\ntet\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\nPOINT_DATA 4\nSCALARS f float\nLOOKUP_TABLE default\n0 1 2 3\n' >"$work/corpus/mesh/tet.vtk.raw"
+seed 1 "$work/corpus/mesh/tet.vtk.raw" && rm "$work/corpus/mesh/tet.vtk.raw"
+
+printf '[{"Name":"seed","ColorSpace":"Diverging","RGBPoints":[0,0.23,0.3,0.75, 0.5,0.86,0.86,0.86, 1,0.7,0.016,0.15],"Points":[0,0,0.5,0, 1,1,0.5,0],"NanColor":[1,1,0]}]\n' \
+  >"$work/corpus/transfer_function/cool_to_warm.json"
+cp "$here/seed_session.json" "$work/corpus/session/"
+
+status=0
+export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
+for target in "${targets[@]}"; do
+  log=$work/$target.log
+  if "$build/fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
+      -artifact_prefix="$work/findings/$target-" "$work/corpus/$target" >"$log" 2>&1; then
+    runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+    echo "fuzz_$target: no finding in ${seconds} s, $runs runs, $((runs / seconds)) per second"
+  else
+    echo "fuzz_$target: FINDING (see $log and $work/findings/)" >&2
+    grep -E '^==|ERROR|terminate|what\(\)' "$log" | head -20 >&2
+    status=1
+  fi
+done
+exit $status
