@@ -5,6 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <limits>
+#include <type_traits>
 #include <fstream>
 #include <sstream>
 
@@ -13,18 +16,28 @@ namespace {
 
 nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
 
+// A JSON number as a T, refused unless it is finite, fits T and, for an integer T, is whole:
+// converting 2e47 to an int is undefined (found by tests/fuzz/fuzz_session).
+template <class T>
+T checked(const nlohmann::json& v, const std::string& what) {
+    constexpr bool whole = std::is_integral_v<T>;
+    if (!v.is_number()) throw InputError(what + " must be a number");
+    double x = v.get<double>();
+    if (!std::isfinite(x) || x < double(std::numeric_limits<T>::lowest()) || x > double(std::numeric_limits<T>::max()) ||
+        (whole && x != std::floor(x)))
+        throw InputError(what + " must be a " + (whole ? "whole number" : "number") + " that fits, not " + v.dump());
+    return T(x);
+}
+
 glm::vec3 vec(const nlohmann::json& j, const std::string& where) {
-    if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
-        throw InputError(where + ": expected three numbers");
-    glm::vec3 v{j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
-    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) throw InputError(where + ": not finite");
-    return v;
+    if (!j.is_array() || j.size() != 3) throw InputError(where + ": expected three numbers");
+    return {checked<float>(j[0], where + "[0]"), checked<float>(j[1], where + "[1]"), checked<float>(j[2], where + "[2]")};
 }
 
 template <class T>
 T number(const nlohmann::json& j, const char* key, const std::string& path) {
-    if (!j.contains(key) || !j[key].is_number()) throw InputError(path + ": '" + key + "' must be a number");
-    return j[key].get<T>();
+    if (!j.contains(key)) throw InputError(path + ": '" + key + "' must be a number");
+    return checked<T>(j[key], path + ": '" + key + "'");
 }
 
 }  // namespace
@@ -65,8 +78,8 @@ ViewState read_view_state(const std::string& path) {
         s.field = j.at("field").get<std::string>();
         s.timestep = number<int>(j, "timestep", path);
         const nlohmann::json& size = j.at("size");
-        s.width = size.at(0).get<uint>();
-        s.height = size.at(1).get<uint>();
+        s.width = checked<uint>(size.at(0), path + ": size[0]");
+        s.height = checked<uint>(size.at(1), path + ": size[1]");
         s.dt = number<float>(j, "dt", path);
         s.unit_distance = number<float>(j, "unit_distance", path);
         s.fragments = j.at("fragments").get<std::string>();

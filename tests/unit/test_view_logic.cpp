@@ -5,6 +5,10 @@
 #include "renderer/mesh/dataset.h"
 
 #include <gtest/gtest.h>
+
+#include <iterator>
+
+#include <tuple>
 #include <glm/geometric.hpp>
 
 #include <cstdlib>
@@ -161,6 +165,37 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
     s.tfs["p"] = default_transfer_function(0, 1);
     write_view_state(s, path);
     EXPECT_THROW(read_view_state(path), InputError);
+
+    // Numbers that do not fit where they go (converting them was undefined; fuzz_session found it).
+    s.tfs.clear();
+    s.tfs["T"] = default_transfer_function(0, 1);
+    write_view_state(s, path);
+    std::ifstream in(path);
+    const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const auto& [key, value, what] : std::vector<std::tuple<std::string, std::string, std::string>>{
+             {"\"timestep\": ", "2e47", "'timestep' must be a whole number that fits"},
+             {"\"timestep\": ", "1.5", "'timestep' must be a whole number"},
+             {"\"dt\": ", "1e300", "'dt' must be a number that fits"}}) {
+        SCOPED_TRACE(key + value);
+        std::string text = good;
+        size_t at = text.find(key);
+        ASSERT_NE(at, std::string::npos) << good;
+        at += key.size();
+        text.replace(at, text.find_first_of(",\n", at) - at, value);
+        std::ofstream(path) << text;
+        std::string message;
+        EXPECT_THROW(
+            {
+                try {
+                    read_view_state(path);
+                } catch (const InputError& e) {
+                    message = e.what();
+                    throw;
+                }
+            },
+            InputError);
+        EXPECT_NE(message.find(what), std::string::npos) << message;
+    }
 }
 
 }  // namespace
