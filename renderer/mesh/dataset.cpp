@@ -51,7 +51,8 @@ bool usable_point(glm::vec3 p) {
     return true;
 }
 
-// Cell i of the grid, if every point of it is usable: the cells convert_piece keeps.
+// Cell i of the grid, if every point of it is usable: the cells convert_piece keeps (it tests
+// the points it has already converted).
 bool usable_cell(vtkUnstructuredGrid* grid, vtkIdType i) {
     vtkIdType n;
     const vtkIdType* ids;
@@ -115,7 +116,7 @@ Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
                                  " but the piece has " + std::to_string(npoints) + " points");
             v[k] = uint(ids[k]);
         }
-        if (!usable_cell(grid, i)) {
+        if (!std::all_of(v, v + n, [&](uint id) { return usable_point(c.points[id]); })) {
             ++unusable;
             continue;
         }
