@@ -30,6 +30,15 @@ StagedOutputs::~StagedOutputs() {
     if (committed) return;
     std::error_code ec;
     for (const auto& [temporary, path] : files) fs::remove(temporary, ec);
+    for (auto folder = folders.rbegin(); folder != folders.rend(); ++folder) fs::remove(*folder, ec);
+}
+
+void stage_folder(StagedOutputs& outputs, const std::string& option, const std::string& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) return;
+    if (fs::exists(path, ec)) throw InputError(option + " " + path + ": not a folder");
+    if (!fs::create_directory(path, ec)) throw InputError(option + " " + path + ": cannot create the folder (" + ec.message() + ")");
+    outputs.folders.push_back(path);
 }
 
 void stage_file(StagedOutputs& outputs, const std::string& path, const std::string& bytes, const std::string& what) {

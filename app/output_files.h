@@ -18,10 +18,11 @@ void check_output_path(const std::string& option, const std::string& path);
 // ("the PNG"). Throws InputError.
 void write_file(const std::string& path, const std::string& bytes, const std::string& what);
 
-// A run's outputs: (temporary, final path) in the order they were staged. Removes the
-// temporaries when destroyed uncommitted.
+// A run's outputs: (temporary, final path) in the order they were staged, and the folders the
+// run made for them. Removes the temporaries, then those folders, when destroyed uncommitted.
 struct StagedOutputs {
     std::vector<std::pair<std::string, std::string>> files;
+    std::vector<std::string> folders;
     bool committed = false;
     StagedOutputs() = default;
     StagedOutputs(const StagedOutputs&) = delete;
@@ -31,6 +32,10 @@ struct StagedOutputs {
 
 // bytes for path, written to a temporary beside it (write_file's checks).
 void stage_file(StagedOutputs& outputs, const std::string& path, const std::string& bytes, const std::string& what);
+
+// Makes the folder path, if it is not there, for outputs to be staged in; an uncommitted run
+// removes it again. Throws InputError naming the option.
+void stage_folder(StagedOutputs& outputs, const std::string& option, const std::string& path);
 
 // Renames every temporary onto its path. Throws InputError naming the one that fails.
 void commit_outputs(StagedOutputs& outputs);

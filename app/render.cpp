@@ -155,7 +155,9 @@ CheckedOptions check_options(const RenderOptions& o) {
         if (!path.empty()) check_output_path(option, path);
     if (!o.heatmap.empty()) {
         std::error_code ec;
-        if (!std::filesystem::is_directory(o.heatmap, ec)) check_output_path("--heatmap", o.heatmap);
+        if (std::filesystem::exists(o.heatmap, ec) && !std::filesystem::is_directory(o.heatmap, ec))
+            throw InputError("--heatmap " + o.heatmap + ": not a folder; give a folder for the heatmap PNGs");
+        check_output_path("--heatmap", o.heatmap);
     }
     if (!o.timesteps.empty() && o.orbit) throw InputError("--timesteps and --orbit: one at a time");
     if (o.orbit && (*o.orbit < 1 || *o.orbit > 100000)) throw InputError("--orbit: expected 1 to 100000 frames");
@@ -205,9 +207,7 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
 
 void write_heatmaps(StagedOutputs& outputs, const std::string& dir, const std::vector<std::vector<uint>>& counts, uint width,
                     uint height) {
-    std::error_code ec;
-    std::filesystem::create_directories(dir, ec);
-    if (!std::filesystem::is_directory(dir)) throw InputError(dir + ": cannot create the heatmap folder");
+    stage_folder(outputs, "--heatmap", dir);
     std::vector<float> all = sum_counts(counts);
     float most = *std::max_element(all.begin(), all.end());
     for (size_t r = 0; r < counts.size(); ++r) {

@@ -32,6 +32,11 @@
 #include <map>
 #include <new>
 #include <set>
+#include <string_view>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 
@@ -180,6 +185,149 @@ void check_appended_headers(const std::string& path, std::ifstream& in, const st
     }
 }
 
+// A file mapped read-only, for checks that look at a few of its bytes without reading it all.
+class MappedFile {
+public:
+    explicit MappedFile(const std::string& path) {
+        int fd = ::open(path.c_str(), O_RDONLY);
+        if (fd < 0) throw InputError(path + ": cannot be opened");
+        off_t size = ::lseek(fd, 0, SEEK_END);
+        void* at = size > 0 ? ::mmap(nullptr, size_t(size), PROT_READ, MAP_PRIVATE, fd, 0) : MAP_FAILED;
+        ::close(fd);
+        if (at == MAP_FAILED) throw InputError(path + ": cannot be read");
+        text = std::string_view(static_cast<const char*>(at), size_t(size));
+    }
+    ~MappedFile() { ::munmap(const_cast<char*>(text.data()), text.size()); }
+    MappedFile(const MappedFile&) = delete;
+    MappedFile& operator=(const MappedFile&) = delete;
+    std::string_view text;
+};
+
+// The value of name="..." in an XML tag; empty if it has none.
+std::string attribute(std::string_view tag, const std::string& name) {
+    size_t at = tag.find(" " + name + "=\"");
+    if (at == std::string_view::npos) return "";
+    size_t from = at + name.size() + 3, to = tag.find('"', from);
+    return to == std::string_view::npos ? "" : std::string(tag.substr(from, to - from));
+}
+
+size_t word_size(const std::string& vtk_type) {
+    if (vtk_type == "Int8" || vtk_type == "UInt8") return 1;
+    if (vtk_type == "Int16" || vtk_type == "UInt16") return 2;
+    if (vtk_type == "Int64" || vtk_type == "UInt64" || vtk_type == "Float64") return 8;
+    return 4;
+}
+
+// The uncompressed byte count in an array's binary header (see check_appended_headers); -1
+// where the header does not fit in the bytes given.
+double header_bytes(std::string_view h, size_t word, bool compressed) {
+    auto read = [&](size_t i) {
+        uint64_t value = 0;
+        std::memcpy(&value, h.data() + i * word, word);
+        return double(value);
+    };
+    if (h.size() < (compressed ? 3 : 1) * word) return -1;
+    if (!compressed) return read(0);
+    double blocks = read(0), block = read(1), last = read(2);
+    return blocks == 0 ? 0 : (blocks - 1) * block + (last > 0 ? last : block);
+}
+
+std::string base64_head(std::string_view text, size_t bytes) {
+    static const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string out;
+    uint32_t bits = 0;
+    int count = 0;
+    for (char c : text) {
+        size_t v = alphabet.find(c);
+        if (v == std::string::npos) break;
+        bits = (bits << 6) | uint32_t(v);
+        if ((count += 6) >= 8) {
+            count -= 8;
+            out += char((bits >> count) & 0xff);
+            if (out.size() == bytes) break;
+        }
+    }
+    return out;
+}
+
+// How many values a DataArray holds by its own data: ascii tokens, or the byte count in the
+// header of its inline base64 or raw appended data; -1 where that cannot be told.
+double array_values(std::string_view file, size_t tag_begin, size_t tag_end, size_t appended_start, bool base64_appended,
+                    size_t header_word, bool compressed) {
+    std::string_view tag = file.substr(tag_begin, tag_end - tag_begin);
+    std::string format = attribute(tag, "format");
+    size_t word = word_size(attribute(tag, "type"));
+    size_t body = tag_end + 1;
+    if (format == "ascii") {
+        double tokens = 0;
+        bool in_token = false;
+        for (size_t i = body; i < file.size() && file[i] != '<'; ++i) {
+            bool space = std::isspace(static_cast<unsigned char>(file[i])) != 0;
+            if (!space && !in_token) ++tokens;
+            in_token = !space;
+        }
+        return tokens;
+    }
+    size_t data = std::string_view::npos;
+    bool base64 = true;
+    if (format == "binary") {
+        data = file.find_first_not_of(" \t\r\n", body);
+    } else if (format == "appended" && appended_start != std::string_view::npos) {
+        double offset = std::strtod(attribute(tag, "offset").c_str(), nullptr);
+        if (offset >= 0 && appended_start + offset < double(file.size())) data = appended_start + size_t(offset);
+        base64 = base64_appended;
+    }
+    if (data == std::string_view::npos) return -1;
+    const size_t header = 3 * header_word;
+    double bytes = header_bytes(base64 ? base64_head(file.substr(data, 64), header) : file.substr(data, header), header_word, compressed);
+    return bytes < 0 ? -1 : std::floor(bytes / double(word));
+}
+
+// Each piece's NumberOfPoints and NumberOfCells held against its Points and types arrays: VTK
+// reads as many values as the header claims, so a claim smaller than the data drops cells and
+// points without a word.
+void check_counts_match_arrays(const std::string& path) {
+    MappedFile mapped(path);
+    std::string_view file = mapped.text;
+    size_t appended = file.find("<AppendedData");
+    size_t xml_end = appended == std::string_view::npos ? file.size() : appended;
+    size_t appended_start = appended == std::string_view::npos ? appended : file.find('_', appended);
+    if (appended_start != std::string_view::npos) ++appended_start;
+    const bool base64 = appended != std::string_view::npos &&
+                        attribute(file.substr(appended, file.find('>', appended) - appended), "encoding") == "base64";
+    size_t vtkfile = std::min(file.find("<VTKFile"), xml_end);
+    std::string_view root = file.substr(vtkfile, std::min(file.find('>', vtkfile), xml_end) - vtkfile);
+    const size_t header_word = attribute(root, "header_type") == "UInt64" ? 8 : 4;
+    const bool compressed = !attribute(root, "compressor").empty();
+    // The first DataArray of a section, or the one of that name.
+    auto find_array = [&](size_t section, const char* section_end, const std::string& name) {
+        size_t end = std::min(xml_end, file.find(section_end, section));
+        for (size_t tag = file.find("<DataArray", section); tag < end; tag = file.find("<DataArray", tag + 1)) {
+            size_t close = file.find('>', tag);
+            if (close >= end) break;
+            if (name.empty() || attribute(file.substr(tag, close - tag), "Name") == name) return std::pair{tag, close};
+        }
+        return std::pair{std::string_view::npos, std::string_view::npos};
+    };
+    auto check = [&](std::pair<size_t, size_t> array, const char* claim, double claimed, double each, const char* what) {
+        if (array.first == std::string_view::npos) return;
+        double values = array_values(file, array.first, array.second, appended_start, base64, header_word, compressed);
+        if (values >= 0 && values != claimed * each)
+            throw InputError(path + ": the header claims " + claim + "=" + std::to_string(uint64_t(claimed)) + " but its data holds " +
+                             std::to_string(uint64_t(values / each)) + " " + what + ": a file edited or written inconsistently");
+    };
+    for (size_t piece = file.find("<Piece"); piece < xml_end; piece = file.find("<Piece", piece + 1)) {
+        std::string_view tag = file.substr(piece, file.find('>', piece) - piece);
+        size_t points = file.find("<Points>", piece), cells = file.find("<Cells>", piece);
+        if (points < xml_end)
+            check(find_array(points, "</Points>", ""), "NumberOfPoints", std::strtod(attribute(tag, "NumberOfPoints").c_str(), nullptr),
+                  3.0, "points");
+        if (cells < xml_end)
+            check(find_array(cells, "</Cells>", "types"), "NumberOfCells", std::strtod(attribute(tag, "NumberOfCells").c_str(), nullptr),
+                  1.0, "cells");
+    }
+}
+
 // The counts a .vtu (NumberOfPoints, NumberOfCells) or legacy .vtk (POINTS n, CELLS n size)
 // header claims, checked against the file before VTK allocates for them: a negative count
 // crashes VTK's XML reader, and a count far beyond what the file's bytes can hold makes the
@@ -213,6 +361,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
                 check(name, head.substr(from, to - from), name == "NumberOfPoints" ? 3.0 : 2.0);
             }
         }
+        check_counts_match_arrays(path);
     } else if (format == Format::LegacyVtk) {
         std::istringstream lines(head);
         std::string line;

@@ -883,6 +883,42 @@ TEST(info_cli_BadInput, HeadersClaimingImpossibleCountsAreRefusedBeforeReading) 
     EXPECT_TRUE(err_has_all(r, {"CELLS", "5000000000"}));
 }
 
+TEST(info_cli_BadInput, HeaderCountsSmallerThanTheDataAreRefused) {
+    // VTK reads as many values as the header claims: a smaller NumberOfCells or NumberOfPoints
+    // dropped the rest of the mesh without a word. Every encoding VTK writes is held to it.
+    TempDir dir;
+    Grid grid = hex_block(3, 2, 2);
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    writer->SetInputData(grid);
+    struct Mode {
+        const char* name;
+        int data_mode;
+        bool compressed;
+    };
+    for (Mode mode : {Mode{"ascii", vtkXMLWriter::Ascii, false}, Mode{"binary", vtkXMLWriter::Binary, true},
+                      Mode{"appended", vtkXMLWriter::Appended, false}, Mode{"appended-zlib", vtkXMLWriter::Appended, true}}) {
+        SCOPED_TRACE(mode.name);
+        const std::string good = dir / (std::string(mode.name) + ".vtu");
+        writer->SetFileName(good.c_str());
+        writer->SetDataMode(mode.data_mode);
+        if (mode.compressed) writer->SetCompressorTypeToZLib(); else writer->SetCompressorTypeToNone();
+        ASSERT_EQ(writer->Write(), 1);
+        EXPECT_EQ(info_run(good).code, 0) << "the unedited file must load";
+        const std::string text = slurp(good);
+        for (auto [claim, real, smaller] : {std::tuple{"NumberOfCells", "12", "11"}, std::tuple{"NumberOfPoints", "36", "30"}}) {
+            std::string from = std::string(claim) + "=\"" + real + "\"";
+            size_t at = text.find(from);
+            ASSERT_NE(at, std::string::npos) << from;
+            std::string bad = text;
+            bad.replace(at, from.size(), std::string(claim) + "=\"" + smaller + "\"");
+            write_text(dir / "bad.vtu", bad);
+            RunResult r = info_run(dir / "bad.vtu");
+            EXPECT_TRUE(rejects(r, "bad.vtu"));
+            EXPECT_TRUE(err_has_all(r, {std::string(claim) + "=" + smaller, std::string("holds ") + real}));
+        }
+    }
+}
+
 TEST(info_cli_BadInput, RandomBytesAreNotEchoedToTheTerminal) {
     TempDir dir;
     std::string bytes = "# vtk DataFile Version 3.0\nnoise\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 10 float\n";

@@ -571,14 +571,14 @@ TEST(render_cli_BadInput, OutputsAreCheckedBeforeLoading) {
     }
 }
 
-TEST(render_cli_BadInput, AFailingOutputLeavesNoOtherBehind) {
-    // --heatmap names a file, so its folder cannot be made; that happens after --out and
-    // --out-raw were written, and neither may be left, nor any temporary.
+TEST(render_cli_BadInput, AHeatmapFolderThatIsAFileIsRefusedBeforeAnythingIsWritten) {
+    // It failed only after --out and --out-raw had been written. Neither may be left, nor any
+    // temporary; a run that fails later removes what it staged (test_output_files).
     TempDir dir;
     write_text(dir / "taken", "a file");
     RunResult r = run({"render", flange, "--size", "16x16", "--out", dir / "a.png", "--out-raw", dir / "a.raw", "--heatmap",
                        dir / "taken", "-q"});
-    EXPECT_TRUE(rejects(r, "heatmap folder"));
+    EXPECT_TRUE(rejects(r, "taken: not a folder"));
     std::vector<std::string> left;
     for (const auto& e : fs::directory_iterator(dir.path)) left.push_back(e.path().filename().string());
     EXPECT_EQ(left, std::vector<std::string>{"taken"}) << "outputs or temporaries left behind" << r.describe();

@@ -60,6 +60,36 @@ TEST(OutputFiles, OnlyACommittedRunLeavesItsOutputs) {
     fs::remove_all(dir);
 }
 
+TEST(OutputFiles, AFolderMadeForOutputsGoesWithAFailedRun) {
+    fs::path dir = temp_dir();
+    fs::create_directory(dir / "kept");
+    {
+        StagedOutputs outputs;
+        stage_folder(outputs, "--heatmap", (dir / "made").string());
+        stage_folder(outputs, "--heatmap", (dir / "kept").string());
+        stage_file(outputs, (dir / "made" / "a.png").string(), "first", "a");
+        stage_file(outputs, (dir / "kept" / "b.png").string(), "second", "b");
+        EXPECT_TRUE(fs::is_directory(dir / "made"));
+    }
+    EXPECT_EQ(names(dir), std::vector<std::string>{"kept"}) << "the folder this run made is gone, the one it found is not";
+    EXPECT_TRUE(names(dir / "kept").empty());
+    {
+        StagedOutputs outputs;
+        stage_folder(outputs, "--heatmap", (dir / "made").string());
+        stage_file(outputs, (dir / "made" / "a.png").string(), "first", "a");
+        commit_outputs(outputs);
+    }
+    EXPECT_EQ(names(dir / "made"), std::vector<std::string>{"a.png"}) << "a committed run keeps its folder";
+    try {
+        StagedOutputs outputs;
+        stage_folder(outputs, "--heatmap", (dir / "made" / "a.png").string());
+        ADD_FAILURE() << "a folder was made over a file";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("--heatmap"), std::string::npos) << e.what();
+    }
+    fs::remove_all(dir);
+}
+
 TEST(OutputFiles, AFullDiskIsAnErrorNamingTheFile) {
     try {
         write_file("/dev/full", std::string(1 << 16, 'x'), "the PNG");
