@@ -51,6 +51,7 @@ function(shellmarch_shader name source)
   set_property(GLOBAL APPEND PROPERTY SHELLMARCH_SHADERS ${out})
 endfunction()
 shellmarch_shader(march march)
+shellmarch_shader(march_compute march -DSM_TRAVERSAL_COMPUTE)
 shellmarch_shader(scan scan)
 shellmarch_shader(compact compact)
 shellmarch_shader(composite composite)
@@ -64,6 +65,7 @@ add_library(shellmarch_renderer STATIC
   ${shader_headers}
   renderer/frame.cpp
   renderer/rank_renderer.cpp
+  renderer/shell_bvh.cpp
   renderer/text_file.cpp
   renderer/transfer_function.cpp
   renderer/reference/cpu_marcher.cpp

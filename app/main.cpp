@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <map>
 #include <string>
 
 namespace {
@@ -86,6 +87,16 @@ int main(int argc, char** argv) {
         ->check(whole_from(1));
     info_cmd->add_flag("-q,--quiet", info.quiet, "no progress on stderr");
 
+    const std::map<std::string, sm::Traversal> traversals = {
+        {"auto", sm::Traversal::Auto}, {"ray-query", sm::Traversal::RayQuery}, {"compute", sm::Traversal::Compute}};
+    auto add_traversal = [&](CLI::App* command, sm::Traversal& into) {
+        command
+            ->add_option_function<std::string>(
+                "--traversal", [&traversals, &into](const std::string& name) { into = traversals.at(name); },
+                "how shell entries and exits are found: ray-query (VK_KHR_ray_query), compute (a BVH searched in a "
+                "compute shader: any Vulkan 1.2 device), or auto (ray-query where the device has it); default auto")
+            ->check(CLI::IsMember({"auto", "ray-query", "compute"}));
+    };
     sm::RenderOptions render;
     CLI::App* render_cmd = app.add_subcommand(
         "render", "Render one frame headless with the Vulkan ray-query marcher, on one rank or under mpirun on N.");
@@ -133,6 +144,7 @@ int main(int argc, char** argv) {
     for (const char* o : {"--field", "--timestep", "--size", "--camera", "--tf", "--tf-range", "--dt", "--unit-distance",
                           "--background", "--fragments", "--compositor"})
         session->excludes(render_cmd->get_option(o));
+    add_traversal(render_cmd, render.traversal);
     render_cmd->add_flag("--reference", render.reference, "use the CPU reference marcher (slow; for testing)");
     render_cmd->add_flag("-q,--quiet", render.quiet, "no progress on stderr");
 
@@ -156,6 +168,7 @@ int main(int argc, char** argv) {
     view_cmd->add_option("--partition", view.load.partition, "split each piece into N clusters with METIS")
         ->check(whole_from(1));
     view_cmd->add_flag("--no-prefetch", view.no_prefetch, "read each timestep only when it is shown");
+    add_traversal(view_cmd, view.traversal);
     view_cmd->add_flag("--reference", view.reference, "use the CPU reference marcher (slow; for testing)");
     view_cmd->add_flag("-q,--quiet", view.quiet, "no progress on stderr");
 

@@ -389,11 +389,13 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
                             {"ranks", ranks_json(last.ranks, memory)},
                             {"compositor", o.compositor},
                             {"device", session.device},
+                            {"traversal", session.traversal},
                             {"field", session.field},
                             {"size", {last.width, last.height}},
                             {"dt", request.settings.dt},
                             {"unit_distance", request.settings.unit_distance}};
         j["memory"] = memory_json(memory);
+        j["memory"]["traversal_bytes"] = memory.traversal;
         if (!error_stats.is_null()) j["error_heatmap"] = error_stats;
         stage_file(outputs, o.stats, j.dump(2) + "\n", "the statistics");
     }
@@ -421,6 +423,7 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
     so.load.values_field = o.field;
     so.load.values_timestep = checked.timesteps.empty() ? o.timestep : checked.timesteps.front();
     so.reference = o.reference;
+    so.traversal = o.traversal;
     so.quiet = o.quiet;
     Session session;
     if (!start_session(session, so, job, progress)) return 0;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "renderer/mesh/dataset.h"
+#include "renderer/traversal.h"
 
 #include <optional>
 
@@ -29,6 +30,7 @@ struct RenderOptions {
     std::string error_heatmap;        // PNG of the per-pixel L2 difference between the two compositors
     std::string heatmap;              // folder for per-rank and combined fragment-count images
     bool reference = false;         // the CPU reference marcher instead of the GPU
+    Traversal traversal = Traversal::Auto;
     bool quiet = false;
 };
 

@@ -328,8 +328,11 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     broadcast_value(s.data.hi);
     broadcast_value(s.data.cells);
     broadcast_value(s.data.timesteps);
-    if (!s.scene.clusters.empty()) create_rank_renderer(s.renderer, s.scene, options.reference);
+    if (!s.scene.clusters.empty()) create_rank_renderer(s.renderer, s.scene, options.reference, options.traversal);
+    s.base.memory.traversal = s.renderer.ctx ? s.renderer.marcher.traversal_bytes : s.renderer.reference_bvh.bytes();
     s.device = whole ? s.renderer.device : options.reference ? "CPU reference" : "Vulkan on each worker";
+    s.traversal = whole || options.reference ? s.renderer.traversal : traversal_name(options.traversal);
+    if (job.rank == 0 && !s.owner_lines.empty()) s.owner_lines.front() += ", shell traversal " + s.traversal;
 }
 
 bool start_session(Session& s, const SessionOptions& options, const MpiJob& job, Progress& progress) {

@@ -74,6 +74,7 @@ struct SessionOptions {
     std::string path;
     LoadOptions load;    // values_field / values_timestep: what the first frame shows
     bool reference = false;  // the CPU reference marcher instead of the GPU
+    Traversal traversal = Traversal::Auto;
     bool quiet = false;
 };
 
@@ -95,6 +96,7 @@ struct Session {
     Scene scene;
     RankRenderer renderer;
     std::string device;        // rank 0: the renderer of one rank, or a word for several
+    std::string traversal;     // rank 0: how that renderer finds shell entries and exits (as --traversal names it)
     TimestepSource own;        // the clusters this rank read itself: the scene's first own.piece.size()
     TimestepSource shipped;    // rank 0: clusters it cut from shared pieces; received by shipped_owner
     std::vector<int> shipped_owner;

@@ -35,7 +35,7 @@ double median_integrate_ms(GpuMarcher& m, const Scene& scene, const FrameSetting
 uint64_t counted(GpuMarcher& m, const Scene& scene, const FrameSettings& s, const uint32_t* spirv, size_t bytes, double* ms,
                  int runs) {
     destroy_pipeline(*m.ctx, m.pipeline);
-    m.pipeline = create_march_pipeline(*m.ctx, spirv, bytes);
+    m.pipeline = create_march_pipeline(*m.ctx, spirv, bytes, true);
     *ms = median_integrate_ms(m, scene, s, runs);
     return static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_ELEMENT_STEPS];
 }
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
     s.width = s.height = size;
 
     VulkanContext ctx = create_context(false);
-    GpuMarcher m = create_gpu_marcher(ctx, scene);
+    GpuMarcher m = create_gpu_marcher(ctx, scene, Traversal::RayQuery);
     double frame_ms = median_integrate_ms(m, scene, s, runs);
     FrameSettings coarse = s;
     coarse.dt *= 10.0f;

@@ -17,6 +17,8 @@ import os
 import statistics
 import sys
 
+# shellmarch itself, once per traversal: (key, label, file prefix in each case's folder).
+OURS = [("shellmarch", "shellmarch ray-query", "sm"), ("shellmarch_compute", "shellmarch compute", "smc")]
 PEERS = [("projected", "Projected Tetra"), ("resample", "Resample To Image"), ("bunyk", "Bunyk ray cast")]
 
 
@@ -100,15 +102,19 @@ def collect(run_dir):
         info = load_json(os.path.join(ddir, "info.json")) or {}
         c = {"dataset": name, "size": size, "width": w, "height": h, "dir": cdir,
              "cells": info.get("cell_count"), "cell_types": {k: v for k, v in info.get("cells", {}).items() if v}}
-        sm = load_json(os.path.join(cdir, "sm_stats.json"))
-        c["shellmarch"] = {"status": read(os.path.join(cdir, "sm.status")) or "missing"}
-        if sm and c["shellmarch"]["status"] == "ok":
-            f = sm["frames"]
-            ms, warm = median_after_first([x["frame_ms"] for x in f])
-            c["shellmarch"].update({
-                "frame_ms": ms, "warm": warm, "device": sm.get("device"), "dt": sm.get("dt"),
-                "unit_distance": sm.get("unit_distance"), "frames_ms": [x["frame_ms"] for x in f],
-                **{k: median_after_first([x[k] for x in f])[0] for k in ("integrate_ms", "compact_ms", "composite_ms")}})
+        for key, _, prefix in OURS:
+            sm = load_json(os.path.join(cdir, prefix + "_stats.json"))
+            status = read(os.path.join(cdir, prefix + ".status"))
+            if not status:
+                continue
+            c[key] = {"status": status}
+            if sm and status == "ok":
+                f = sm["frames"]
+                ms, warm = median_after_first([x["frame_ms"] for x in f])
+                c[key].update({
+                    "frame_ms": ms, "warm": warm, "device": sm.get("device"), "traversal": sm.get("traversal"),
+                    "dt": sm.get("dt"), "unit_distance": sm.get("unit_distance"), "frames_ms": [x["frame_ms"] for x in f],
+                    **{k: median_after_first([x[k] for x in f])[0] for k in ("integrate_ms", "compact_ms", "composite_ms")}})
         for key, _ in PEERS:
             status = read(os.path.join(cdir, "pv_%s.status" % key))
             if not status:
@@ -130,7 +136,7 @@ def collect(run_dir):
             c["oracle"]["total_ms"] = o.get("total_ms")
             if rgb is None:
                 c["oracle"]["status"] = "oracle image unreadable"
-        for key, png in [("shellmarch", "sm_0.png")] + [(k, "pv_%s.png" % k) for k, _ in PEERS]:
+        for key, png in [(k, p + "_0.png") for k, _, p in OURS] + [(k, "pv_%s.png" % k) for k, _ in PEERS]:
             if key in c and c[key]["status"] == "ok" and rgb is not None:
                 c[key]["error"] = image_error(os.path.join(cdir, png), rgb)
         cases.append(c)
@@ -177,8 +183,8 @@ def plots(cases, results_dir, provenance, limit_s):
         if old.startswith("frame_time_") and old.endswith(".png"):
             os.remove(os.path.join(results_dir, old))
     written = []
-    series = [("shellmarch", "shellmarch", "o", "-")] + [(k, "ParaView " + label, m, "--")
-                                                         for (k, label), m in zip(PEERS, "s^D")]
+    series = [(k, label, m, "-") for (k, label, _), m in zip(OURS, "ov")] + [(k, "ParaView " + label, m, "--")
+                                                                             for (k, label), m in zip(PEERS, "s^D")]
     for name in dict.fromkeys(c["dataset"] for c in cases):
         rows = [c for c in cases if c["dataset"] == name]
         fig, ax = plt.subplots(figsize=(6.4, 4.6))
@@ -221,17 +227,19 @@ def table(run_dir, results_dir):
     cases = collect(run_dir)
     meta = {k: read(os.path.join(run_dir, k + ".txt")) for k in ("invocation", "date", "machine", "limit_s", "frames")}
     limit_s = float(meta["limit_s"] or 0)
-    device = next((c["shellmarch"]["device"] for c in cases if c["shellmarch"].get("device")), "?")
+    device = next((c[k]["device"] for c in cases for k, _, _ in OURS if c.get(k, {}).get("device")), "?")
     gl = next((c[k]["gl_renderer"] for c in cases for k, _ in PEERS if c.get(k, {}).get("gl_renderer")), None)
     machine = "%s; Vulkan: %s%s" % (meta["machine"], device, "; ParaView OpenGL: %s" % gl if gl else "")
     provenance = "%s | %s | %s" % (meta["invocation"], machine, meta["date"])
     figures = plots(cases, results_dir, provenance, limit_s)
 
     peers = [(k, label) for k, label in PEERS if any(k in c for c in cases)]
-    head = ["dataset", "cells", "size", "shellmarch ms"] + ["%s ms" % label for _, label in peers]
-    if any(k == "projected" for k, _ in peers):
-        head.append("Projected Tetra / shellmarch")
-    head += ["error shellmarch"] + ["error %s" % label for _, label in peers]
+    ours = [(k, label) for k, label, _ in OURS if any(k in c for c in cases)]
+    projected = any(k == "projected" for k, _ in peers)
+    head = ["dataset", "cells", "size"] + ["%s ms" % label for _, label in ours] + ["%s ms" % label for _, label in peers]
+    if projected:
+        head += ["Projected Tetra / %s" % label for _, label in ours]
+    head += ["error %s" % label for _, label in ours] + ["error %s" % label for _, label in peers]
     lines = ["# shellmarch against ParaView 5.11", "",
              "`%s`" % meta["invocation"], "",
              "- date: %s" % meta["date"],
@@ -243,16 +251,19 @@ def table(run_dir, results_dir):
              "each (loading included)" % limit_s, "",
              "| " + " | ".join(head) + " |", "|" + "|".join("---" if i < 3 else "---:" for i in range(len(head))) + "|"]
     for c in cases:
-        row = [c["dataset"], cells_text(c), c["size"], fmt_ms(c["shellmarch"])] + [fmt_ms(c.get(k)) for k, _ in peers]
-        if any(k == "projected" for k, _ in peers):
-            pt, sm = c.get("projected"), c["shellmarch"]
-            row.append("%.2f" % (pt["frame_ms"] / sm["frame_ms"]) if pt and pt["status"] == "ok" and sm["status"] == "ok"
-                       else "-")
-        row += [fmt_err(c["shellmarch"], c["oracle"]["status"])] + [fmt_err(c.get(k), c["oracle"]["status"]) for k, _ in peers]
+        row = [c["dataset"], cells_text(c), c["size"]] + [fmt_ms(c.get(k)) for k, _ in ours] + [fmt_ms(c.get(k)) for k, _ in peers]
+        if projected:
+            pt = c.get("projected")
+            for k, _ in ours:
+                sm = c.get(k)
+                row.append("%.2f" % (pt["frame_ms"] / sm["frame_ms"]) if pt and pt["status"] == "ok" and sm and sm["status"] == "ok"
+                           else "-")
+        row += [fmt_err(c.get(k), c["oracle"]["status"]) for k, _ in ours] + [fmt_err(c.get(k), c["oracle"]["status"]) for k, _ in peers]
         lines.append("| " + " | ".join(row) + " |")
     lines += ["",
-              "shellmarch ms: `frame_ms` of `render --orbit N --stats` (integrate + compact + composite on the "
-              "Vulkan device, no loading). ParaView ms: Render() plus glFinish. Projected Tetra / shellmarch above 1: "
+              "shellmarch ms: `frame_ms` of `render --orbit N --stats --traversal T` (integrate + compact + composite "
+              "on the Vulkan device, no loading); ray-query finds shell entries and exits with VK_KHR_ray_query, "
+              "compute with a BVH searched in a compute shader. ParaView ms: Render() plus glFinish. Projected Tetra / shellmarch above 1: "
               "shellmarch is faster. Resample To Image resamples onto a %s grid (ParaView's default "
               "SamplingDimensions) once, in its first frame, then ray casts that image with vtkSmartVolumeMapper. "
               "Bunyk ray cast is vtkUnstructuredGridVolumeRayCastMapper, on the CPU." %

@@ -11,6 +11,7 @@
 #   DATASETS      names from: bluntfin flange motorbike wavelet (default: all four), or FILE:FIELD entries
 #   SIZES         square sizes (N) or WxH (default: 256 512 1024)
 #   FRAMES        orbit frames per (dataset, size), the first a warm-up (default: 5)
+#   TRAVERSALS    shellmarch's --traversal values to time, each a column (default: ray-query compute)
 #   PEERS         from: projected resample bunyk (default: all three; "" for none)
 #   PEER_LIMIT_S  seconds each ParaView process (one per dataset, size, peer) may take (default: 300)
 #   ORACLE        the oracle program (default: build/bench_oracle_image; error columns say
@@ -32,7 +33,7 @@ repo=$(dirname "$bench")
 # Shell quoting for the recorded commands, readable: 'a b' rather than a\ b.
 quote() { if [[ $1 =~ ^[A-Za-z0-9_./:,=%+-]+$ ]]; then printf '%s' "$1"; else printf "'%s'" "${1//\'/\'\\\'\'}"; fi; }
 invocation=""
-for v in DATASETS SIZES FRAMES PEERS PEER_LIMIT_S ORACLE ORACLE_LIMIT_S OPACITY SHELLMARCH RESULTS; do
+for v in DATASETS SIZES FRAMES TRAVERSALS PEERS PEER_LIMIT_S ORACLE ORACLE_LIMIT_S OPACITY SHELLMARCH RESULTS; do
   if [ -n "${!v+x}" ]; then invocation+="$v=$(quote "${!v}") "; fi
 done
 invocation+="bash bench/run.sh"
@@ -56,6 +57,7 @@ cd "$repo"  # every path below is relative to the repository, as the recorded co
 datasets=${DATASETS-bluntfin flange motorbike wavelet}
 sizes=${SIZES-256 512 1024}
 frames=${FRAMES:-5}
+traversals=${TRAVERSALS-ray-query compute}
 peers=${PEERS-projected resample bunyk}
 limit=${PEER_LIMIT_S:-300}
 oracle=${ORACLE:-build/bench_oracle_image}
@@ -174,14 +176,17 @@ for d in "${names[@]}"; do
     w=${size%x*}
     h=${size#*x}
 
-    say "$d $size: shellmarch, $frames orbit frames"
-    sm_cmd=("$shellmarch" render "$file" --field "$field" ${timestep:+--timestep "$timestep"} --size "$size"
-            --camera "$camera" --tf "$dd/tf.json" --dt "$dt" --unit-distance "$unit_distance" --orbit "$frames"
-            --stats "$cd_/sm_stats.json" --out "$cd_/sm_%d.png" -q)
-    record "${sm_cmd[@]}"
-    if "${sm_cmd[@]}" >"$cd_/sm.log" 2>&1; then echo ok >"$cd_/sm.status"; else
-      echo "failed (rc $?)" >"$cd_/sm.status"; say "$d $size: shellmarch failed:"; tail -n 20 "$cd_/sm.log" >&2
-    fi
+    for t in $traversals; do
+      case $t in ray-query) k=sm ;; compute) k=smc ;; *) die "TRAVERSALS: ray-query or compute, not '$t'" ;; esac
+      say "$d $size: shellmarch --traversal $t, $frames orbit frames"
+      sm_cmd=("$shellmarch" render "$file" --field "$field" ${timestep:+--timestep "$timestep"} --size "$size"
+              --camera "$camera" --tf "$dd/tf.json" --dt "$dt" --unit-distance "$unit_distance" --orbit "$frames"
+              --traversal "$t" --stats "$cd_/${k}_stats.json" --out "$cd_/${k}_%d.png" -q)
+      record "${sm_cmd[@]}"
+      if "${sm_cmd[@]}" >"$cd_/$k.log" 2>&1; then echo ok >"$cd_/$k.status"; else
+        echo "failed (rc $?)" >"$cd_/$k.status"; say "$d $size: shellmarch --traversal $t failed:"; tail -n 20 "$cd_/$k.log" >&2
+      fi
+    done
 
     if [ -x "$oracle" ]; then
       # The oracle's image is the same for the same inputs: kept across runs, keyed on them.

@@ -14,7 +14,8 @@ namespace sm {
 static_assert(sizeof(Camera) == 64, "Camera");
 static_assert(sizeof(ClusterGpu) == 128, "ClusterGpu: 11 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
-static_assert(sizeof(FrameParams) == 160, "FrameParams");
+static_assert(sizeof(FrameParams) == 184, "FrameParams");
+static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48, "BVH nodes and triangles");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
 static_assert(sizeof(CompositeParams) == 40, "CompositeParams: four references, then pixels and lists");

@@ -6,11 +6,15 @@
 
 namespace sm {
 
-void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference) {
-    if (reference) return;
+void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal) {
+    if (reference) {
+        r.reference_bvh = build_shell_bvh(scene);
+        return;
+    }
     r.ctx = create_context(validation_requested());
     r.device = r.ctx->device_name;
-    r.marcher = create_gpu_marcher(*r.ctx, scene);
+    r.marcher = create_gpu_marcher(*r.ctx, scene, traversal);
+    r.traversal = traversal_name(r.marcher.traversal);
 }
 
 void destroy_rank_renderer(RankRenderer& r) {
@@ -26,7 +30,7 @@ FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettin
     times = RankFrameTimes{};
     if (!r.ctx) {
         auto t0 = std::chrono::steady_clock::now();
-        FragmentLists lists = render_cpu(scene, s);
+        FragmentLists lists = render_cpu(scene, s, r.reference_bvh);
         times.integrate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         return lists;
     }

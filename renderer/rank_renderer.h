@@ -3,6 +3,7 @@
 // and pipeline compilation.
 #pragma once
 
+#include "renderer/shell_bvh.h"
 #include "renderer/vk/gpu_marcher.h"
 
 #include <optional>
@@ -12,13 +13,15 @@ namespace sm {
 struct RankRenderer {
     std::optional<VulkanContext> ctx;  // none: the CPU reference renders
     GpuMarcher marcher;
+    ShellBvh reference_bvh;            // the CPU reference's shell queries
     std::string device = "CPU reference";
+    std::string traversal = "compute";  // how shell entries and exits are found (the reference searches the BVH)
     // Per cluster, per point: values staged for the next swap_values, on the host (the CPU
     // reference reads the scene's; the GPU keeps its own copy staged on the device).
     std::vector<std::vector<float>> staged;
 };
 
-void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference);
+void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal);
 // Throws VulkanError when validation reported errors during the session.
 void destroy_rank_renderer(RankRenderer& r);
 

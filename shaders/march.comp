@@ -1,8 +1,11 @@
 #version 460
 // The marcher: one invocation per pixel. Shell-to-shell traversal with ray queries against the
-// rank's TLAS (one instance per cluster), then element marching (shared/march.h).
+// rank's TLAS (one instance per cluster), or with SM_TRAVERSAL_COMPUTE through the rank's shell
+// BVH, then element marching (shared/march.h).
 #extension GL_GOOGLE_include_directive : require
+#ifndef SM_TRAVERSAL_COMPUTE
 #extension GL_EXT_ray_query : require
+#endif
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require
 

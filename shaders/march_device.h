@@ -1,13 +1,17 @@
 // What the marcher needs on the device, for every shader that runs it or its shell queries: the
-// bindings, the buffer accessors and the two ray queries against the rank's TLAS (one instance
-// per cluster), then the marcher itself (shared/march.h). Included after the #extension lines.
+// bindings, the buffer accessors and the two shell queries, then the marcher itself
+// (shared/march.h). The queries are ray queries against the rank's TLAS (one instance per
+// cluster), or with SM_TRAVERSAL_COMPUTE a search of the rank's shell BVH (shared/bvh_search.h),
+// which needs no ray-tracing extension. Included after the #extension lines.
 #ifndef SM_MARCH_DEVICE_H
 #define SM_MARCH_DEVICE_H
 
 #include "shared/frame.h"
 
 layout(local_size_x = SM_LOCAL_SIZE, local_size_y = SM_LOCAL_SIZE) in;
+#ifndef SM_TRAVERSAL_COMPUTE
 layout(binding = SM_BINDING_TLAS) uniform accelerationStructureEXT tlas;
+#endif
 layout(binding = SM_BINDING_FRAME, scalar) readonly buffer Frame { FrameParams frame; };
 
 #define SM_SCENE uint
@@ -36,6 +40,22 @@ void sm_note_segment(FrameParams f, uint steps, bool lost) {
 #endif
 }
 
+#ifdef SM_TRAVERSAL_COMPUTE
+BvhNode sm_bvh_node(uint scene, uint i) { return frame.bvh_nodes.n[i]; }
+BvhTriangle sm_bvh_triangle(uint scene, uint i) { return frame.bvh_triangles.t[i]; }
+uint sm_bvh_size(uint scene) { return frame.bvh_node_count; }
+uint sm_bvh_root(uint scene, uint c) { return frame.clusters.c[c].bvh_root; }
+
+#include "shared/bvh_search.h"
+
+bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim) {
+    return sm_bvh_find_exit(scene, o, d, tmin, t, cluster, prim);
+}
+
+bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
+    return sm_bvh_find_entry(scene, o, d, tmin, cluster, prim);
+}
+#else
 // The nearest shell triangle the ray leaves through: outward triangles the ray enters by face
 // it, and front faces are culled.
 bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim) {
@@ -70,6 +90,7 @@ bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uin
     prim = rayQueryGetIntersectionPrimitiveIndexEXT(q, true);
     return true;
 }
+#endif
 
 #include "shared/march.h"
 

@@ -64,6 +64,10 @@ shellmarch_test(test_viewer app app/test_viewer.cpp)
 target_compile_definitions(test_viewer PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(test_viewer shellmarch)
 
+# The compute traversal against ray queries, and its BVH search against every triangle in turn.
+shellmarch_test(test_traversal gpu gpu/test_traversal.cpp)
+target_link_libraries(test_traversal PRIVATE shellmarch_vtk_oracle)
+
 shellmarch_test(test_lists gpu gpu/test_lists.cpp)
 target_link_libraries(test_lists PRIVATE shellmarch_vtk_oracle)
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "renderer/mesh/dataset.h"
+#include "renderer/traversal.h"
 
 namespace sm {
 
@@ -18,6 +19,7 @@ struct ViewOptions {
     std::string script;           // UI actions (app/view/script.h)
     std::string stats;            // JSON of every frame shown, written at exit
     bool reference = false;
+    Traversal traversal = Traversal::Auto;
     bool no_prefetch = false;
     bool quiet = false;
 };

@@ -267,6 +267,7 @@ MemoryReport& MemoryReport::operator+=(const MemoryReport& o) {
     shell += o.shell;
     elements_compact += o.elements_compact;
     elements_uncompacted += o.elements_uncompacted;
+    traversal += o.traversal;
     return *this;
 }
 

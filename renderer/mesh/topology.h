@@ -47,6 +47,7 @@ struct MemoryReport {
     uint64_t shell = 0;
     uint64_t elements_compact = 0;
     uint64_t elements_uncompacted = 0;  // four bytes per vertex id of every element
+    uint64_t traversal = 0;             // the BLAS, their index buffers and the TLAS, or the BVH (compute, CPU reference)
     MemoryReport& operator+=(const MemoryReport& o);
 };
 

@@ -5,12 +5,7 @@
 
 namespace sm {
 
-struct CpuScene {
-    const Scene* scene;
-    std::vector<glm::vec3> lo, hi;  // per cluster bounds
-};
-
-#define SM_SCENE const CpuScene*
+#define SM_SCENE const ShellBvh*
 
 template <class T>
 const T* host(uint64_t address) {
@@ -38,72 +33,24 @@ inline void sm_note_segment(FrameParams f, uint steps, bool lost) {
     if (lost) __atomic_fetch_add(&stats[SM_STAT_LOST_SEGMENTS], 1u, __ATOMIC_RELAXED);
 }
 
-namespace {
+inline BvhNode sm_bvh_node(SM_SCENE scene, uint i) { return scene->nodes[i]; }
+inline BvhTriangle sm_bvh_triangle(SM_SCENE scene, uint i) { return scene->triangles[i]; }
+inline uint sm_bvh_size(SM_SCENE scene) { return uint(scene->nodes.size()); }
+inline uint sm_bvh_root(SM_SCENE scene, uint c) { return scene->cluster_roots[c]; }
 
-bool hits_box(glm::dvec3 o, glm::dvec3 d, glm::vec3 lo, glm::vec3 hi, double tmin) {
-    double t0 = tmin, t1 = INFINITY;
-    for (int a = 0; a < 3; ++a) {
-        double inv = 1.0 / d[a];
-        double n = (double(lo[a]) - o[a]) * inv, f = (double(hi[a]) - o[a]) * inv;
-        if (n > f) std::swap(n, f);
-        t0 = std::max(t0, n);
-        t1 = std::min(t1, f * (1.0 + 1e-9));
-        if (t0 > t1) return false;
-    }
-    return true;
-}
+}  // namespace sm
 
-// The nearest triangle of cluster c at t >= tmin that the ray leaves through (its right-hand
-// normal along the ray), as a ray query culling front faces reports it.
-bool nearest_back_face(const Scene& s, uint c, glm::dvec3 o, glm::dvec3 d, double tmin, double& best, uint& prim) {
-    const ClusterTopology& topo = s.topology[c];
-    const std::vector<glm::vec3>& p = s.clusters[c].points;
-    bool found = false;
-    for (size_t i = 0; i < topo.shell.size(); ++i) {
-        const ShellTriangle& tri = topo.shell[i];
-        glm::dvec3 a(p[tri.v[0]]), b(p[tri.v[1]]), e(p[tri.v[2]]);
-        glm::dvec3 e1 = b - a, e2 = e - a;
-        if (glm::dot(glm::cross(e1, e2), d) <= 0.0) continue;
-        glm::dvec3 h = glm::cross(d, e2);
-        double det = glm::dot(e1, h);
-        if (det == 0.0) continue;
-        double inv = 1.0 / det;
-        glm::dvec3 sv = o - a;
-        double u = glm::dot(sv, h) * inv;
-        if (u < 0.0 || u > 1.0) continue;
-        glm::dvec3 q = glm::cross(sv, e1);
-        double v = glm::dot(d, q) * inv;
-        if (v < 0.0 || u + v > 1.0) continue;
-        double t = glm::dot(e2, q) * inv;
-        if (t < tmin || t >= best) continue;
-        best = t;
-        prim = uint(i);
-        found = true;
-    }
-    return found;
-}
+#include "shaders/shared/bvh_search.h"
 
-}  // namespace
+namespace sm {
 
+// The compute traversal's queries: the reference takes the same path through the same BVH.
 bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, float& t, uint& cluster, uint& prim) {
-    double best = INFINITY;
-    bool found = false;
-    for (uint c = 0; c < scene->scene->clusters.size(); ++c) {
-        if (!hits_box(o, d, scene->lo[c], scene->hi[c], tmin)) continue;
-        uint p;
-        if (nearest_back_face(*scene->scene, c, o, d, tmin, best, p)) {
-            cluster = c;
-            prim = p;
-            found = true;
-        }
-    }
-    t = float(best);
-    return found;
+    return sm_bvh_find_exit(scene, o, d, tmin, t, cluster, prim);
 }
 
 bool sm_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uint cluster, uint& prim) {
-    double best = INFINITY;
-    return nearest_back_face(*scene->scene, cluster, o, d, tmin, best, prim);
+    return sm_bvh_find_entry(scene, o, d, tmin, cluster, prim);
 }
 
 }  // namespace sm
@@ -112,19 +59,13 @@ bool sm_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uint cluster, uin
 
 namespace sm {
 
-FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings) {
-    CpuScene cpu{&scene, {}, {}};
+FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings) { return render_cpu(scene, settings, build_shell_bvh(scene)); }
+
+FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh) {
     std::vector<ClusterGpu> table;
     for (size_t i = 0; i < scene.clusters.size(); ++i) {
         const Cluster& c = scene.clusters[i];
         const ClusterTopology& t = scene.topology[i];
-        glm::vec3 lo(INFINITY), hi(-INFINITY);
-        for (const glm::vec3& p : c.points) {
-            lo = glm::min(lo, p);
-            hi = glm::max(hi, p);
-        }
-        cpu.lo.push_back(lo);
-        cpu.hi.push_back(hi);
         ClusterGpu g = cluster_gpu(c, t);
         auto addr = [](const auto& v) { return uint64_t(reinterpret_cast<uintptr_t>(v.data())); };
         g.points = addr(c.points);
@@ -158,7 +99,7 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings) {
         for (unsigned w = 0; w < threads; ++w)
             pool.emplace_back([&, w] {
                 for (uint y = w; y < settings.height; y += threads)
-                    for (uint x = 0; x < settings.width; ++x) sm_render_pixel(&cpu, fp, x, y);
+                    for (uint x = 0; x < settings.width; ++x) sm_render_pixel(&bvh, fp, x, y);
             });
         for (std::thread& t : pool) t.join();
     };

@@ -1,11 +1,16 @@
 // The marcher on the CPU, from the same shaders/shared/ source as the GPU's: the reference the
-// GPU images are tested against. Shell queries are brute force over every shell triangle.
+// GPU images are tested against. Shell queries search the compute traversal's BVH
+// (shaders/shared/bvh_search.h), with the code the device runs.
 #pragma once
 
 #include "renderer/frame.h"
+#include "renderer/shell_bvh.h"
 
 namespace sm {
 
+// bvh: build_shell_bvh(scene), made once for many frames.
+FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh);
+// Builds the scene's BVH for this one frame.
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings);
 
 }  // namespace sm

@@ -30,21 +30,23 @@ VkPipeline create_pipeline(const VulkanContext& ctx, VkShaderModule module, VkPi
 
 }  // namespace
 
-MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes) {
+MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes, bool tlas) {
     MarchPipeline p;
+    p.tlas = tlas;
     p.module = create_module(ctx, spirv, bytes);
 
     VkDescriptorSetLayoutBinding bindings[2] = {};
-    bindings[0].binding = 0;
-    bindings[0].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    bindings[0].binding = SM_BINDING_FRAME;
+    bindings[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     bindings[0].descriptorCount = 1;
     bindings[0].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-    bindings[1].binding = 1;
-    bindings[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    bindings[1].binding = SM_BINDING_TLAS;
+    bindings[1].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
     bindings[1].descriptorCount = 1;
     bindings[1].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    const uint32_t count = tlas ? 2 : 1;
     VkDescriptorSetLayoutCreateInfo dl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-    dl.bindingCount = 2;
+    dl.bindingCount = count;
     dl.pBindings = bindings;
     VK_CHECK(vkCreateDescriptorSetLayout(ctx.device, &dl, nullptr, &p.set_layout));
     VkPipelineLayoutCreateInfo pl{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -53,10 +55,10 @@ MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* sp
     VK_CHECK(vkCreatePipelineLayout(ctx.device, &pl, nullptr, &p.layout));
     p.pipeline = create_pipeline(ctx, p.module, p.layout);
 
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1}, {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}};
+    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1}};
     VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     dp.maxSets = 1;
-    dp.poolSizeCount = 2;
+    dp.poolSizeCount = count;
     dp.pPoolSizes = sizes;
     VK_CHECK(vkCreateDescriptorPool(ctx.device, &dp, nullptr, &p.pool));
     VkDescriptorSetAllocateInfo da{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
@@ -68,22 +70,22 @@ MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* sp
 }
 
 void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame) {
+    VkDescriptorBufferInfo bi{frame.buffer, 0, VK_WHOLE_SIZE};
     VkWriteDescriptorSetAccelerationStructureKHR as{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
     as.accelerationStructureCount = 1;
     as.pAccelerationStructures = &tlas.handle;
-    VkDescriptorBufferInfo bi{frame.buffer, 0, VK_WHOLE_SIZE};
     VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-    w[0].pNext = &as;
     w[0].dstSet = p.set;
-    w[0].dstBinding = 0;
+    w[0].dstBinding = SM_BINDING_FRAME;
     w[0].descriptorCount = 1;
-    w[0].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    w[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+    w[0].pBufferInfo = &bi;
+    w[1].pNext = &as;
     w[1].dstSet = p.set;
-    w[1].dstBinding = 1;
+    w[1].dstBinding = SM_BINDING_TLAS;
     w[1].descriptorCount = 1;
-    w[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    w[1].pBufferInfo = &bi;
-    vkUpdateDescriptorSets(ctx.device, 2, w, 0, nullptr);
+    w[1].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    vkUpdateDescriptorSets(ctx.device, p.tlas ? 2 : 1, w, 0, nullptr);
 }
 
 void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p) {

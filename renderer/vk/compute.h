@@ -7,8 +7,9 @@
 
 namespace sm {
 
-// The marcher's pipeline: binding 0 the TLAS, binding 1 the frame parameters.
+// The marcher's pipeline: the frame parameters, and for the ray-query traversal the TLAS.
 struct MarchPipeline {
+    bool tlas = false;  // whether it binds a TLAS
     VkShaderModule module = VK_NULL_HANDLE;
     VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
     VkPipelineLayout layout = VK_NULL_HANDLE;
@@ -17,7 +18,8 @@ struct MarchPipeline {
     VkDescriptorSet set = VK_NULL_HANDLE;
 };
 
-MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes);
+MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes, bool tlas);
+// tlas is not read by a pipeline without one.
 void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame);
 void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p);
 

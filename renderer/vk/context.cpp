@@ -45,32 +45,39 @@ bool has_layer(const char* name) {
     return false;
 }
 
-const char* const device_extensions[] = {VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME, VK_KHR_RAY_QUERY_EXTENSION_NAME,
-                                         VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME};
+const char* const ray_query_extensions[] = {VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME, VK_KHR_RAY_QUERY_EXTENSION_NAME,
+                                            VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME};
 
-// What the device lacks for the marcher, or "" when it has everything.
+// What the device lacks for the marcher with the compute traversal, or "" when it has it all.
 std::string missing_on(VkPhysicalDevice device) {
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+    vkGetPhysicalDeviceFeatures2(device, &features);
+    std::string missing;
+    if (!v12.bufferDeviceAddress) missing += "bufferDeviceAddress ";
+    if (!v12.scalarBlockLayout) missing += "scalarBlockLayout ";
+    return missing;
+}
+
+// Whether the device has ray queries against acceleration structures, and they are not turned
+// off by SHELLMARCH_NO_RAY_QUERY=1 (which makes any device look like one without them).
+bool has_ray_queries(VkPhysicalDevice device) {
+    const char* off = std::getenv("SHELLMARCH_NO_RAY_QUERY");
+    if (off && std::string(off) == "1") return false;
     uint32_t n = 0;
     vkEnumerateDeviceExtensionProperties(device, nullptr, &n, nullptr);
     std::vector<VkExtensionProperties> available(n);
     vkEnumerateDeviceExtensionProperties(device, nullptr, &n, available.data());
-    std::string missing;
-    for (const char* want : device_extensions) {
+    for (const char* want : ray_query_extensions) {
         bool found = false;
         for (const auto& e : available) found = found || std::strcmp(e.extensionName, want) == 0;
-        if (!found) missing += std::string(missing.empty() ? "" : ", ") + want;
+        if (!found) return false;
     }
-    if (!missing.empty()) return missing;
     VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
     VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
-    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
-    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &as};
     vkGetPhysicalDeviceFeatures2(device, &features);
-    if (!rq.rayQuery) missing += "rayQuery ";
-    if (!as.accelerationStructure) missing += "accelerationStructure ";
-    if (!v12.bufferDeviceAddress) missing += "bufferDeviceAddress ";
-    if (!v12.scalarBlockLayout) missing += "scalarBlockLayout ";
-    return missing;
+    return rq.rayQuery && as.accelerationStructure;
 }
 
 template <class F>
@@ -133,6 +140,7 @@ VulkanContext create_context(bool validation) {
     VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, nullptr));
     std::vector<VkPhysicalDevice> devices(count);
     VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, devices.data()));
+    // The first device with ray queries, else the first that can run the compute traversal.
     std::string rejected;
     for (VkPhysicalDevice d : devices) {
         VkPhysicalDeviceProperties props;
@@ -142,19 +150,24 @@ VulkanContext create_context(bool validation) {
             rejected += std::string(rejected.empty() ? "" : "; ") + props.deviceName + " lacks " + missing;
             continue;
         }
+        bool ray_query = has_ray_queries(d);
+        if (ctx.physical && !ray_query) continue;
         ctx.physical = d;
         ctx.device_name = props.deviceName;
         ctx.limits = props.limits;
-        break;
+        ctx.ray_query = ray_query;
+        if (ray_query) break;
     }
     if (!ctx.physical) {
         std::string what = devices.empty() ? "no Vulkan device at all" : rejected;
         destroy_context(ctx);
-        throw VulkanError("no Vulkan device with ray queries: " + what);
+        throw VulkanError("no Vulkan device with buffer device addresses and scalar block layout: " + what);
     }
-    ctx.as_properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;
-    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &ctx.as_properties};
-    vkGetPhysicalDeviceProperties2(ctx.physical, &props2);
+    if (ctx.ray_query) {
+        ctx.as_properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;
+        VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &ctx.as_properties};
+        vkGetPhysicalDeviceProperties2(ctx.physical, &props2);
+    }
 
     uint32_t nq = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(ctx.physical, &nq, nullptr);
@@ -180,15 +193,17 @@ VulkanContext create_context(bool validation) {
     rq.rayQuery = VK_TRUE;
     VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
     as.accelerationStructure = VK_TRUE;
-    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, ctx.ray_query ? &as : nullptr};
     v12.bufferDeviceAddress = VK_TRUE;
     v12.scalarBlockLayout = VK_TRUE;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
     VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     dci.queueCreateInfoCount = 1;
     dci.pQueueCreateInfos = &qci;
-    dci.enabledExtensionCount = uint32_t(std::size(device_extensions));
-    dci.ppEnabledExtensionNames = device_extensions;
+    if (ctx.ray_query) {
+        dci.enabledExtensionCount = uint32_t(std::size(ray_query_extensions));
+        dci.ppEnabledExtensionNames = ray_query_extensions;
+    }
     VK_CHECK(vkCreateDevice(ctx.physical, &dci, nullptr, &ctx.device));
     vkGetDeviceQueue(ctx.device, ctx.queue_family, 0, &ctx.queue);
 
@@ -197,13 +212,16 @@ VulkanContext create_context(bool validation) {
     pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
     VK_CHECK(vkCreateCommandPool(ctx.device, &pci, nullptr, &ctx.command_pool));
 
-    ctx.fn.create_acceleration_structure = load<PFN_vkCreateAccelerationStructureKHR>(ctx.device, "vkCreateAccelerationStructureKHR");
-    ctx.fn.destroy_acceleration_structure = load<PFN_vkDestroyAccelerationStructureKHR>(ctx.device, "vkDestroyAccelerationStructureKHR");
-    ctx.fn.get_build_sizes = load<PFN_vkGetAccelerationStructureBuildSizesKHR>(ctx.device, "vkGetAccelerationStructureBuildSizesKHR");
-    ctx.fn.cmd_build_acceleration_structures =
-        load<PFN_vkCmdBuildAccelerationStructuresKHR>(ctx.device, "vkCmdBuildAccelerationStructuresKHR");
-    ctx.fn.get_acceleration_structure_address =
-        load<PFN_vkGetAccelerationStructureDeviceAddressKHR>(ctx.device, "vkGetAccelerationStructureDeviceAddressKHR");
+    if (ctx.ray_query) {
+        ctx.fn.create_acceleration_structure = load<PFN_vkCreateAccelerationStructureKHR>(ctx.device, "vkCreateAccelerationStructureKHR");
+        ctx.fn.destroy_acceleration_structure =
+            load<PFN_vkDestroyAccelerationStructureKHR>(ctx.device, "vkDestroyAccelerationStructureKHR");
+        ctx.fn.get_build_sizes = load<PFN_vkGetAccelerationStructureBuildSizesKHR>(ctx.device, "vkGetAccelerationStructureBuildSizesKHR");
+        ctx.fn.cmd_build_acceleration_structures =
+            load<PFN_vkCmdBuildAccelerationStructuresKHR>(ctx.device, "vkCmdBuildAccelerationStructuresKHR");
+        ctx.fn.get_acceleration_structure_address =
+            load<PFN_vkGetAccelerationStructureDeviceAddressKHR>(ctx.device, "vkGetAccelerationStructureDeviceAddressKHR");
+    }
     return ctx;
 }
 

@@ -44,6 +44,7 @@ struct VulkanContext {
     uint32_t queue_family = 0;
     VkCommandPool command_pool = VK_NULL_HANDLE;
     std::string device_name;
+    bool ray_query = false;  // acceleration structures and ray queries (see create_context); fn is empty without
     VkPhysicalDeviceAccelerationStructurePropertiesKHR as_properties{};
     VkPhysicalDeviceLimits limits{};
     VulkanFunctions fn;
@@ -53,8 +54,10 @@ struct VulkanContext {
 };
 
 // Creates an instance (with VK_LAYER_KHRONOS_validation when validation is set; an error if the
-// layer is missing) and a device on the first GPU with ray queries; an error naming every device
-// and what it lacks when there is none.
+// layer is missing) and a device on the first GPU with ray queries, else the first that can run
+// the compute traversal; an error naming every device and what it lacks when there is none.
+// SHELLMARCH_NO_RAY_QUERY=1 in the environment makes every device look as if it had no ray
+// queries (ray_query stays false), to test the fallback on a device that has them.
 VulkanContext create_context(bool validation);
 void destroy_context(VulkanContext& ctx);
 

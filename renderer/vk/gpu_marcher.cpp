@@ -1,6 +1,8 @@
 #include "renderer/vk/gpu_marcher.h"
 
+#include "renderer/shell_bvh.h"
 #include "shaders/march.spv.h"
+#include "shaders/march_compute.spv.h"
 
 #include <chrono>
 #include <cstring>
@@ -18,16 +20,23 @@ Buffer upload(const VulkanContext& ctx, const std::vector<T>& v, VkBufferUsageFl
 
 }  // namespace
 
-GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene) {
+GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Traversal traversal) {
+    if (traversal == Traversal::RayQuery && !ctx.ray_query)
+        throw VulkanError("--traversal ray-query: " + ctx.device_name +
+                          " has no ray queries (VK_KHR_ray_query with acceleration structures); use --traversal compute");
     GpuMarcher m;
     m.ctx = &ctx;
+    m.traversal = traversal == Traversal::Auto ? (ctx.ray_query ? Traversal::RayQuery : Traversal::Compute) : traversal;
+    const bool rq = m.traversal == Traversal::RayQuery;
+    // Only with the extension may a buffer be an acceleration-structure build input.
+    const VkBufferUsageFlags input = rq ? storage | as_input : storage;
     std::vector<ClusterGpu> table;
     std::vector<AccelStructure> blas;
     for (size_t i = 0; i < scene.clusters.size(); ++i) {
         const Cluster& c = scene.clusters[i];
         const ClusterTopology& t = scene.topology[i];
         GpuCluster g;
-        g.points = upload(ctx, c.points, storage | as_input);
+        g.points = upload(ctx, c.points, input);
         g.scalars[0] = upload(ctx, scene.scalars[i]);
         g.scalars[1] = upload(ctx, scene.scalars[i]);
         g.tets = upload(ctx, t.tets);
@@ -36,12 +45,15 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene) {
         g.hexes = upload(ctx, t.hexes);
         for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.neighbors[k] = upload(ctx, t.neighbors[k]);
         g.shell = upload(ctx, t.shell);
-        std::vector<uint> indices;
-        indices.reserve(t.shell.size() * 3);
-        for (const ShellTriangle& s : t.shell) indices.insert(indices.end(), s.v, s.v + 3);
-        g.indices = upload(ctx, indices, storage | as_input);
-        g.blas = build_blas(ctx, g.points, uint32_t(c.points.size()), g.indices, uint32_t(t.shell.size()));
-        blas.push_back(g.blas);
+        if (rq) {
+            std::vector<uint> indices;
+            indices.reserve(t.shell.size() * 3);
+            for (const ShellTriangle& s : t.shell) indices.insert(indices.end(), s.v, s.v + 3);
+            g.indices = upload(ctx, indices, input);
+            g.blas = build_blas(ctx, g.points, uint32_t(c.points.size()), g.indices, uint32_t(t.shell.size()));
+            blas.push_back(g.blas);
+            m.traversal_bytes += g.blas.storage.size + g.indices.size;
+        }
 
         ClusterGpu cg = cluster_gpu(c, t);
         cg.points = g.points.address;
@@ -55,10 +67,21 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene) {
         table.push_back(cg);
         m.clusters.push_back(g);
     }
+    if (rq) {
+        m.tlas = build_tlas(ctx, blas);
+        m.traversal_bytes += m.tlas.storage.size;
+        m.pipeline = create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv), true);
+    } else {
+        ShellBvh bvh = build_shell_bvh(scene);
+        for (size_t i = 0; i < table.size(); ++i) table[i].bvh_root = bvh.cluster_roots[i];
+        m.bvh_nodes = upload(ctx, bvh.nodes);
+        m.bvh_triangles = upload(ctx, bvh.triangles);
+        m.bvh_node_count = uint(bvh.nodes.size());
+        m.traversal_bytes = bvh.bytes();
+        m.pipeline = create_march_pipeline(ctx, sm_march_compute_spv, sizeof(sm_march_compute_spv), false);
+    }
     m.cluster_table = upload(ctx, table);
     m.march_stats = create_buffer(ctx, SM_STAT_COUNT * sizeof(uint), storage);
-    m.tlas = build_tlas(ctx, blas);
-    m.pipeline = create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv));
     m.lists = create_list_passes(ctx);
     return m;
 }
@@ -70,6 +93,8 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     FrameTargets& t = m.targets;
     for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed}) destroy_buffer(ctx, *b);
     destroy_accel(ctx, m.tlas);
+    destroy_buffer(ctx, m.bvh_nodes);
+    destroy_buffer(ctx, m.bvh_triangles);
     destroy_buffer(ctx, m.cluster_table);
     destroy_buffer(ctx, m.march_stats);
     for (GpuCluster& g : m.clusters) {
@@ -109,6 +134,9 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     fp.counts = t.counts.address;
     fp.offsets = t.offsets.address;
     fp.march_stats = m.march_stats.address;
+    fp.bvh_nodes = m.bvh_nodes.address;
+    fp.bvh_triangles = m.bvh_triangles.address;
+    fp.bvh_node_count = m.bvh_node_count;
     std::memset(m.march_stats.mapped, 0, SM_STAT_COUNT * sizeof(uint));
 
     FragmentLists lists;

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "renderer/frame.h"
+#include "renderer/traversal.h"
 #include "renderer/vk/lists.h"
 
 namespace sm {
@@ -12,7 +13,7 @@ struct GpuCluster {
     // Per point: the shown values in scalars[shown], the next timestep's staged in the other, so
     // that a timestep change swaps them between frames instead of stalling on the upload.
     Buffer scalars[2];
-    AccelStructure blas;
+    AccelStructure blas;  // ray-query traversal only
 };
 
 // What a frame writes, made at the first frame and grown only when a frame needs more (a larger
@@ -25,17 +26,22 @@ struct FrameTargets {
 
 struct GpuMarcher {
     const VulkanContext* ctx = nullptr;  // not owned
+    Traversal traversal = Traversal::RayQuery;  // never Auto once made
+    uint64_t traversal_bytes = 0;        // the BLAS, their index buffers and the TLAS, or the BVH's nodes and triangles
     std::vector<GpuCluster> clusters;
     Buffer cluster_table;                // ClusterGpu[], host-visible: a timestep swap rewrites its scalars
     Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible
     uint shown = 0;                      // which of GpuCluster::scalars the cluster table points at
-    AccelStructure tlas;
+    AccelStructure tlas;                 // ray-query traversal
+    Buffer bvh_nodes, bvh_triangles;     // compute traversal
+    uint bvh_node_count = 0;
     MarchPipeline pipeline;
     ListPasses lists;
     FrameTargets targets;
 };
 
-GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene);
+// Throws VulkanError when traversal is RayQuery and the device has no ray queries.
+GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Traversal traversal = Traversal::Auto);
 void destroy_gpu_marcher(GpuMarcher& m);
 
 struct GpuFrameTimes {

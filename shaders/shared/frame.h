@@ -3,6 +3,7 @@
 #ifndef SM_FRAME_H
 #define SM_FRAME_H
 
+#include "bvh.h"
 #include "elements.h"
 
 #ifndef __cplusplus
@@ -18,6 +19,8 @@ layout(buffer_reference, scalar) readonly buffer UintRef { uint u[]; };
 layout(buffer_reference, scalar) readonly buffer ShellRef { ShellTriangle t[]; };
 layout(buffer_reference, scalar) readonly buffer Vec4Ref { vec4 v[]; };
 layout(buffer_reference, scalar) buffer CountRef { uint u[]; };
+layout(buffer_reference, scalar) readonly buffer BvhNodeRef { BvhNode n[]; };
+layout(buffer_reference, scalar) readonly buffer BvhTriangleRef { BvhTriangle t[]; };
 layout(buffer_reference, scalar) writeonly buffer ImageRef { vec4 v[]; };
 layout(buffer_reference) buffer ClusterRef;
 layout(buffer_reference) buffer FragmentRef;
@@ -25,7 +28,7 @@ layout(buffer_reference) buffer FragmentRef;
 
 SM_BEGIN
 
-SM_CONST uint SM_BINDING_TLAS = 0u;       // accelerationStructureEXT: one instance per cluster
+SM_CONST uint SM_BINDING_TLAS = 0u;       // accelerationStructureEXT: one instance per cluster; ray-query traversal only
 SM_CONST uint SM_BINDING_FRAME = 1u;      // FrameParams; every other buffer hangs off it
 
 SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels
@@ -66,7 +69,8 @@ struct ClusterGpu {
     uint point_count;
     uint shell_count;
     uint element_count[4];
-    uint pad[2];
+    uint bvh_root;                 // compute traversal: the cluster's root in FrameParams::bvh_nodes
+    uint pad;
 };
 
 // One ray segment through one cluster: its integrated colour and where it began.
@@ -104,6 +108,11 @@ struct FrameParams {
     SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
     SM_REF(CountRef) march_stats;   // SM_STAT_*: counters for the frame, zeroed before it
+    // Compute traversal only (shared/bvh.h): the rank's shell BVH, node 0 its top level's root.
+    SM_REF(BvhNodeRef) bvh_nodes;
+    SM_REF(BvhTriangleRef) bvh_triangles;
+    uint bvh_node_count;
+    uint pad;
 };
 
 SM_CONST uint SM_STAT_LOST_SEGMENTS = 0u;  // segments cut short where the march lost its way

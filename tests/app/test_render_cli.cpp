@@ -593,6 +593,35 @@ TEST(render_cli_BadInput, AFrameTooLargeForTheDeviceSaysWhatToDo) {
     EXPECT_FALSE(fs::exists(dir / "x.raw"));
 }
 
+TEST(render_cli_Traversal, WithoutRayQueriesTheAutomaticChoiceIsTheComputeTraversal) {
+    // SHELLMARCH_NO_RAY_QUERY=1 makes lavapipe look like a GPU without ray queries (an A100's, say).
+    TempDir dir;
+    auto render = [&](const std::string& name, const std::vector<std::string>& more) {
+        std::vector<std::string> args{"render", flange, "--size", "48x48", "--out-raw", dir / (name + ".raw"), "--stats",
+                                      dir / (name + ".json"), "-q"};
+        args.insert(args.end(), more.begin(), more.end());
+        return run(args);
+    };
+    ASSERT_TRUE(exits_with(render("auto", {}), 0));
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "auto.json"))["traversal"], "ray-query") << "lavapipe has ray queries";
+    setenv("SHELLMARCH_NO_RAY_QUERY", "1", 1);
+    RunResult fallback = render("fallback", {});
+    RunResult refused = render("refused", {"--traversal", "ray-query"});
+    RunResult told = run({"render", flange, "--size", "16x16"});
+    unsetenv("SHELLMARCH_NO_RAY_QUERY");
+    ASSERT_TRUE(exits_with(fallback, 0));
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "fallback.json"))["traversal"], "compute");
+    EXPECT_EQ(slurp(dir / "fallback.raw"), slurp(dir / "auto.raw")) << "the two traversals give the flange the same image";
+    EXPECT_TRUE(exits_with(refused, 2));
+    EXPECT_TRUE(err_has(refused, "has no ray queries"));
+    EXPECT_TRUE(err_has(refused, "use --traversal compute"));
+    EXPECT_FALSE(fs::exists(dir / "refused.raw"));
+    EXPECT_TRUE(err_has(told, "shell traversal compute")) << "the choice is printed";
+    RunResult unknown = run({"render", flange, "--traversal", "rtx"});
+    EXPECT_TRUE(exits_with(unknown, 1));
+    EXPECT_TRUE(err_has(unknown, "--traversal: rtx not in {auto,ray-query,compute}"));
+}
+
 TEST(render_cli_BadInput, MissingFile) {
     TempDir dir;
     const std::string file = dir / "not_there.vtu";

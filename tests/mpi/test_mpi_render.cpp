@@ -148,6 +148,28 @@ INSTANTIATE_TEST_SUITE_P(Mpi, RankCount, ::testing::Values(1, 2, 3, 4), [](const
     return std::to_string(info.param) + "ranks";
 });
 
+TEST(MpiTraversal, ThreeRanksWithTheComputeTraversalEqualOneWithRayQueries) {
+    for (const Case& c : cases()) {
+        Loaded l = load_case(c);
+        for (const Frame& f : frames(l, 40)) {
+            SCOPED_TRACE(c.name + ", " + f.name);
+            TempDir dir;
+            std::vector<std::string> one_args = render_args(c, f.settings, dir / "one.raw");
+            one_args.insert(one_args.end(), {"--traversal", "ray-query"});
+            RunResult one = run(one_args);
+            ASSERT_TRUE(exits_with(one, 0));
+            RunResult many = render_mpi(3, c, f.settings, dir / "many.raw", {"--traversal", "compute"});
+            ASSERT_TRUE(exits_with(many, 0));
+            std::vector<glm::vec4> a = read_raw(dir / "one.raw", f.settings), b = read_raw(dir / "many.raw", f.settings);
+            ASSERT_FALSE(a.empty() || b.empty()) << "raw images of the wrong size" << many.describe();
+            Difference d = compare(a, b);
+            EXPECT_GT(d.covered, 0.05) << "the view should see the mesh";
+            EXPECT_LE(d.max, 1.0 / 255) << "1 rank, ray-query vs 3 ranks, compute: " << describe(d, a, b, f.settings.width)
+                                        << many.describe();
+        }
+    }
+}
+
 TEST(MpiCompositor, SingleFragmentIsVisiblyWrongWhereDeepMatchesTheOracle) {
     for (const Case& c : cases()) {
         SCOPED_TRACE(c.name + ", 4 ranks");

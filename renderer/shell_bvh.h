@@ -1,0 +1,23 @@
+// The compute traversal's BVH (shaders/shared/bvh.h) over a rank's scene, built on the host.
+#pragma once
+
+#include "renderer/frame.h"
+#include "shaders/shared/bvh.h"
+
+#include <vector>
+
+namespace sm {
+
+struct ShellBvh {
+    std::vector<BvhNode> nodes;          // node 0: the top level's root
+    std::vector<BvhTriangle> triangles;  // each cluster's, in its leaves' order
+    std::vector<uint> cluster_roots;     // per cluster: its root node
+    uint64_t bytes() const { return nodes.size() * sizeof(BvhNode) + triangles.size() * sizeof(BvhTriangle); }
+};
+
+// Median splits on the longest axis of the centres, SM_BVH_LEAF triangles a leaf: every path is
+// log2 long, so a search's stack of SM_BVH_STACK never overflows (a scene that would is refused
+// with std::length_error).
+ShellBvh build_shell_bvh(const Scene& scene);
+
+}  // namespace sm

@@ -1,0 +1,141 @@
+// The two shell queries of shared/march.h answered from the BVH of shared/bvh.h, with the rules a
+// ray query culling front faces follows: a triangle counts only where the ray leaves through it
+// (its normal along the ray), at tmin <= t, the nearest first; a ray through an edge or vertex
+// hits every triangle there (the watertight test of Woop, Benthin and Wald 2013, which also decides
+// the facing). Before including it each side defines
+//   BvhNode sm_bvh_node(SM_SCENE scene, uint i)
+//   BvhTriangle sm_bvh_triangle(SM_SCENE scene, uint i)
+//   uint sm_bvh_size(SM_SCENE scene)           nodes in the BVH: bounds every search
+//   uint sm_bvh_root(SM_SCENE scene, uint c)   cluster c's root node
+#ifndef SM_BVH_SEARCH_H
+#define SM_BVH_SEARCH_H
+
+#include "bvh.h"
+
+SM_BEGIN
+
+// The ray in the frame where it runs along +z from the origin: axes kx, ky, kz and the shear.
+struct RayShear {
+    uint kx, ky, kz;
+    float sx, sy, sz;
+};
+
+SM_INLINE RayShear sm_ray_shear(vec3 d) {
+    RayShear s;
+    vec3 a = abs(d);
+    s.kz = a.x > a.y ? (a.x > a.z ? 0u : 2u) : (a.y > a.z ? 1u : 2u);
+    s.kx = (s.kz + 1u) % 3u;
+    s.ky = (s.kx + 1u) % 3u;
+    if (d[s.kz] < 0.0f) {  // keeps the winding, so that the sign of det gives the facing
+        uint k = s.kx;
+        s.kx = s.ky;
+        s.ky = k;
+    }
+    s.sx = d[s.kx] / d[s.kz];
+    s.sy = d[s.ky] / d[s.kz];
+    s.sz = 1.0f / d[s.kz];
+    return s;
+}
+
+// t where the ray o + t d leaves through triangle (a, b, c); false if it misses or enters by it.
+// det = -(the sheared normal's z), which has the sign of dot(normal, d): leaving means det < 0,
+// with U, V, W all <= 0, zero on an edge.
+SM_INLINE bool sm_leaving_hit(RayShear s, vec3 o, vec3 a, vec3 b, vec3 c, SM_OUT(float) t) {
+    vec3 A = a - o, B = b - o, C = c - o;
+    float ax = A[s.kx] - s.sx * A[s.kz], ay = A[s.ky] - s.sy * A[s.kz];
+    float bx = B[s.kx] - s.sx * B[s.kz], by = B[s.ky] - s.sy * B[s.kz];
+    float cx = C[s.kx] - s.sx * C[s.kz], cy = C[s.ky] - s.sy * C[s.kz];
+    float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
+    t = 0.0f;
+    if (U > 0.0f || V > 0.0f || W > 0.0f) return false;
+    float det = U + V + W;
+    if (det >= 0.0f) return false;
+    t = (U * s.sz * A[s.kz] + V * s.sz * B[s.kz] + W * s.sz * C[s.kz]) / det;
+    return true;
+}
+
+// Where the ray enters and leaves a box, through the slabs; the far side widened by 3 ulps
+// (Ize 2013) so that rounding never loses a triangle on the box's face.
+SM_INLINE bool sm_box_hit(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmin, float tmax, SM_OUT(float) t_near) {
+    vec3 t0 = (lo - o) * inv, t1 = (hi - o) * inv;
+    vec3 n = min(t0, t1), f = max(t0, t1);
+    t_near = max(max(n.x, n.y), max(n.z, tmin));
+    float t_far = min(min(f.x, f.y), f.z) * 1.0000004f;
+    return t_near <= min(t_far, tmax);
+}
+
+// The nearest triangle at t in [tmin, best) under node `root` that the ray leaves through:
+// best, cluster and prim are updated when one is found. Each node is visited at most once, so
+// sm_bvh_size bounds the loop.
+SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float tmin, SM_INOUT(float) best, SM_INOUT(uint) cluster,
+                              SM_INOUT(uint) prim) {
+    RayShear s = sm_ray_shear(d);
+    // 1e-30 for a zero component: (lo - o) * inf would be NaN where lo == o.
+    vec3 safe = vec3(abs(d.x) > 1e-30f ? d.x : 1e-30f, abs(d.y) > 1e-30f ? d.y : 1e-30f, abs(d.z) > 1e-30f ? d.z : 1e-30f);
+    vec3 inv = vec3(1.0f) / safe;
+    uint stack[SM_BVH_STACK];
+    uint depth = 0u;
+    bool found = false;
+    float t_near;
+    BvhNode n = sm_bvh_node(scene, root);
+    if (!sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near)) return false;
+    const uint bound = sm_bvh_size(scene);
+    for (uint visited = 0u; visited <= bound; ++visited) {
+        bool next = true;  // take the next node from the stack
+        if (n.count == SM_BVH_LINK) {
+            n = sm_bvh_node(scene, n.first);
+            next = !sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near);
+        } else if (n.count == SM_BVH_INNER) {
+            BvhNode l = sm_bvh_node(scene, n.first), r = sm_bvh_node(scene, n.first + 1u);
+            float tl, tr;
+            bool hl = sm_box_hit(l.lo, l.hi, o, inv, tmin, best, tl), hr = sm_box_hit(r.lo, r.hi, o, inv, tmin, best, tr);
+            if (hl && hr) {
+                bool left_first = tl <= tr;
+                if (depth < SM_BVH_STACK) stack[depth++] = left_first ? n.first + 1u : n.first;
+                n = left_first ? l : r;
+                next = false;
+            } else if (hl || hr) {
+                n = hl ? l : r;
+                next = false;
+            }
+        } else {
+            for (uint i = n.first; i < n.first + min(n.count, SM_BVH_LEAF); ++i) {
+                BvhTriangle tri = sm_bvh_triangle(scene, i);
+                float t;
+                if (sm_leaving_hit(s, o, tri.a, tri.b, tri.c, t) && t >= tmin && t < best) {
+                    best = t;
+                    cluster = tri.cluster;
+                    prim = tri.prim;
+                    found = true;
+                }
+            }
+        }
+        if (!next) continue;
+        // A node pushed before `best` shrank may now be beyond it.
+        do {
+            if (depth == 0u) return found;
+            n = sm_bvh_node(scene, stack[--depth]);
+        } while (!sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near));
+    }
+    return found;
+}
+
+SM_INLINE bool sm_bvh_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, SM_OUT(float) t, SM_OUT(uint) cluster, SM_OUT(uint) prim) {
+    float best = 3.0e38f;
+    cluster = 0u;
+    prim = 0u;
+    bool found = sm_bvh_nearest(scene, 0u, o, d, tmin, best, cluster, prim);
+    t = best;
+    return found;
+}
+
+SM_INLINE bool sm_bvh_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uint cluster, SM_OUT(uint) prim) {
+    float best = 3.0e38f;
+    uint c = cluster;
+    prim = 0u;
+    return sm_bvh_nearest(scene, sm_bvh_root(scene, cluster), o, d, tmin, best, c, prim);
+}
+
+SM_END
+
+#endif

@@ -1,0 +1,166 @@
+// The compute traversal (a BVH searched in a compute shader) against ray queries on the same
+// device: the same fragments, the same image; and its triangle test and BVH search against
+// plain geometry on the host.
+#include "renderer/shell_bvh.h"
+#include "tests/gpu/render_check.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace render_check;
+
+namespace sm {
+inline BvhNode sm_bvh_node(const ShellBvh* b, uint i) { return b->nodes[i]; }
+inline BvhTriangle sm_bvh_triangle(const ShellBvh* b, uint i) { return b->triangles[i]; }
+inline uint sm_bvh_size(const ShellBvh* b) { return uint(b->nodes.size()); }
+inline uint sm_bvh_root(const ShellBvh* b, uint c) { return b->cluster_roots[c]; }
+}  // namespace sm
+#define SM_SCENE const ShellBvh*
+#include "shaders/shared/bvh_search.h"
+
+namespace {
+
+struct Case {
+    const char* name;
+    std::string path;
+    const char* field;
+};
+
+std::vector<Case> cases() {
+    return {{"bluntfin_tet", shared + "/bluntfin_tet.vtu", "Density"},
+            {"flange", shared + "/flange/flange_010.vtu", "T"},
+            {"flange_p4", shared + "/flange/partitioned/flange_p4.pvd", "T"},
+            {"motorBike_100", shared + "/motorBike_100.vtu", "p"}};
+}
+
+class ComputeTraversal : public testing::TestWithParam<int> {};
+
+}  // namespace
+
+TEST_P(ComputeTraversal, SameFragmentsAndImageAsRayQueries) {
+    Case c = cases()[size_t(GetParam())];
+    Loaded l = load(c.path, c.field);
+    const glm::vec3 centre = 0.5f * (l.scene.lo + l.scene.hi);
+    struct Shot {
+        const char* name;
+        glm::vec3 direction;
+        float distance;  // from the centre, in diagonals: 0.05 puts the eye inside the bounds
+    };
+    for (Shot shot : {Shot{"outside", {1.0f, -0.8f, 0.6f}, 1.6f}, Shot{"from below", {-0.3f, 0.2f, -1.0f}, 1.6f},
+                      Shot{"inside", {0.4f, 1.0f, 0.3f}, 0.05f}}) {
+        SCOPED_TRACE(std::string(c.name) + ", " + shot.name);
+        FrameSettings s = settings_for(l.scene, l.field, 64, shot.direction);
+        s.view.eye = centre + shot.distance * glm::length(l.scene.hi - l.scene.lo) * glm::normalize(shot.direction);
+        if (shot.distance < 1.0f) s.view.fovy_deg = 90.0f;
+        FragmentLists rq = gpu_lists(l.scene, s, Traversal::RayQuery), bvh = gpu_lists(l.scene, s, Traversal::Compute);
+        EXPECT_GT(rq.total(), 0u) << "the view misses the mesh";
+        EXPECT_EQ(bvh.total(), rq.total()) << "fragments";
+        size_t differing = 0;
+        for (size_t p = 0; p < rq.counts.size(); ++p) differing += rq.counts[p] != bvh.counts[p];
+        EXPECT_EQ(differing, 0u) << "pixels whose fragment count differs";
+        std::vector<glm::vec4> a = composite(rq), b = composite(bvh);
+        Difference d = compare(a, b);
+        EXPECT_LE(d.max, 1.0 / 255) << "compute vs ray-query: " << describe(d, a, b, s.width);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, ComputeTraversal, testing::Range(0, 4),
+                         [](const testing::TestParamInfo<int>& i) { return std::string(cases()[size_t(i.param)].name); });
+
+TEST(BvhSearch, TheTriangleTestKeepsOnlyFacesTheRayLeavesBy) {
+    // The facing from the sign of the sheared determinant, held to dot(normal, d) in double.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    int kept = 0, culled = 0;
+    for (int i = 0; i < 20000; ++i) {
+        glm::vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng));
+        glm::vec3 o = glm::vec3(u(rng), u(rng), u(rng)) * 3.0f, target = (a + b + c) / 3.0f;
+        glm::vec3 d = glm::normalize(target - o);
+        glm::dvec3 n = glm::cross(glm::dvec3(b) - glm::dvec3(a), glm::dvec3(c) - glm::dvec3(a));
+        double facing = glm::dot(n, glm::dvec3(d)) / glm::length(n);
+        if (std::abs(facing) < 1e-3) continue;  // grazing: the sign is up to rounding
+        float t = 0.0f;
+        bool hit = sm::sm_leaving_hit(sm::sm_ray_shear(d), o, a, b, c, t);
+        EXPECT_EQ(hit, facing > 0) << "triangle " << i << ": dot(n, d) = " << facing;
+        if (hit) {
+            glm::vec3 at = o + t * d;
+            // Rounding grows as the ray grazes the plane: about an ulp of t over the facing.
+            EXPECT_NEAR(glm::length(at - target), 0.0f, 1e-5f + 1e-6f * t / float(facing)) << "triangle " << i << ": t = " << t;
+        }
+        (hit ? kept : culled) += 1;
+    }
+    EXPECT_GT(kept, 5000);
+    EXPECT_GT(culled, 5000);
+}
+
+TEST(BvhSearch, ARayThroughAnEdgeOrVertexHitsAFace) {
+    // A fan of four triangles around the origin in z = 0, normals +z; rays along +z through their
+    // shared edges and the shared vertex must not slip between them.
+    const glm::vec3 centre(0.0f), ring[4] = {{1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+    for (glm::vec3 through : {glm::vec3(0.0f), glm::vec3(0.5f, 0.0f, 0.0f), glm::vec3(0.0f, -0.25f, 0.0f), glm::vec3(-0.3f, 0.0f, 0.0f)}) {
+        for (glm::vec3 d : {glm::vec3(0, 0, 1), glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f))}) {
+            glm::vec3 o = through - 2.0f * d;
+            int hits = 0;
+            for (int k = 0; k < 4; ++k) {
+                float t;
+                hits += sm::sm_leaving_hit(sm::sm_ray_shear(d), o, centre, ring[k], ring[(k + 1) % 4], t);
+            }
+            EXPECT_GE(hits, 1) << "through (" << through.x << ", " << through.y << ")";
+        }
+    }
+}
+
+TEST(BvhSearch, FindsWhatEveryTriangleTriedInTurnFinds) {
+    // The search against a loop over every shell triangle, with the same triangle test, on a real
+    // shell: rays from outside and inside, exits and entries of one cluster.
+    Loaded l = load(shared + "/flange/partitioned/flange_p4.pvd", "T");
+    ShellBvh bvh = build_shell_bvh(l.scene);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const glm::vec3 lo = l.scene.lo, hi = l.scene.hi, size = hi - lo;
+    int found = 0;
+    for (int i = 0; i < 3000; ++i) {
+        glm::vec3 o = lo + size * glm::vec3(u(rng) * 1.4f - 0.2f, u(rng) * 1.4f - 0.2f, u(rng) * 1.4f - 0.2f);
+        glm::vec3 target = lo + size * glm::vec3(u(rng), u(rng), u(rng));
+        glm::vec3 d = glm::normalize(target - o);
+        float best = 3.0e38f;
+        uint cluster = 0, prim = 0;
+        bool any = false;
+        for (const BvhTriangle& tri : bvh.triangles) {
+            float t;
+            if (sm::sm_leaving_hit(sm::sm_ray_shear(d), o, tri.a, tri.b, tri.c, t) && t >= 0.0f && t < best) {
+                best = t;
+                cluster = tri.cluster;
+                prim = tri.prim;
+                any = true;
+            }
+        }
+        float t;
+        uint c, p;
+        bool hit = sm::sm_bvh_find_exit(&bvh, o, d, 0.0f, t, c, p);
+        ASSERT_EQ(hit, any) << "ray " << i;
+        if (!hit) continue;
+        ++found;
+        EXPECT_EQ(t, best) << "ray " << i << ": cluster " << c << " prim " << p << " vs cluster " << cluster << " prim " << prim;
+        uint entry;
+        bool entered = sm::sm_bvh_find_entry(&bvh, o + t * d, -d, 1e-6f, c, entry);
+        bool expected = false;
+        float nearest = 3.0e38f;
+        uint want = 0;
+        for (const BvhTriangle& tri : bvh.triangles) {
+            float te;
+            if (tri.cluster == c && sm::sm_leaving_hit(sm::sm_ray_shear(-d), o + t * d, tri.a, tri.b, tri.c, te) && te >= 1e-6f &&
+                te < nearest) {
+                nearest = te;
+                want = tri.prim;
+                expected = true;
+            }
+        }
+        EXPECT_EQ(entered, expected) << "ray " << i;
+        if (entered && expected) {
+            EXPECT_EQ(entry, want) << "ray " << i << " in cluster " << c;
+        }
+    }
+    EXPECT_GT(found, 1000) << "too few rays hit the shell for the test to mean much";
+}
