@@ -52,6 +52,7 @@ function(shellmarch_shader name source)
 endfunction()
 shellmarch_shader(march march)
 shellmarch_shader(march_compute march -DSM_TRAVERSAL_COMPUTE)
+shellmarch_shader(point_query point_query)
 shellmarch_shader(scan scan)
 shellmarch_shader(compact compact)
 shellmarch_shader(composite composite)
@@ -65,7 +66,7 @@ add_library(shellmarch_renderer STATIC
   ${shader_headers}
   renderer/frame.cpp
   renderer/rank_renderer.cpp
-  renderer/shell_bvh.cpp
+  renderer/bvh.cpp
   renderer/text_file.cpp
   renderer/transfer_function.cpp
   renderer/reference/cpu_marcher.cpp

@@ -89,6 +89,15 @@ int main(int argc, char** argv) {
 
     const std::map<std::string, sm::Traversal> traversals = {
         {"auto", sm::Traversal::Auto}, {"ray-query", sm::Traversal::RayQuery}, {"compute", sm::Traversal::Compute}};
+    auto add_sampler = [](CLI::App* command, sm::Sampler& into) {
+        command
+            ->add_option_function<std::string>(
+                "--sampler", [&into](const std::string& name) { into = name == "point-query" ? sm::Sampler::PointQuery : sm::Sampler::March; },
+                "how each sample finds its element: march (element to element from the shell, the default) or "
+                "point-query (each sample located on its own in a BVH of element boxes: the baseline the method beats; "
+                "no --reference)")
+            ->check(CLI::IsMember({"march", "point-query"}));
+    };
     auto add_traversal = [&](CLI::App* command, sm::Traversal& into) {
         command
             ->add_option_function<std::string>(
@@ -145,6 +154,7 @@ int main(int argc, char** argv) {
                           "--background", "--fragments", "--compositor"})
         session->excludes(render_cmd->get_option(o));
     add_traversal(render_cmd, render.traversal);
+    add_sampler(render_cmd, render.sampler);
     render_cmd->add_flag("--reference", render.reference, "use the CPU reference marcher (slow; for testing)");
     render_cmd->add_flag("-q,--quiet", render.quiet, "no progress on stderr");
 
@@ -169,6 +179,7 @@ int main(int argc, char** argv) {
         ->check(whole_from(1));
     view_cmd->add_flag("--no-prefetch", view.no_prefetch, "read each timestep only when it is shown");
     add_traversal(view_cmd, view.traversal);
+    add_sampler(view_cmd, view.sampler);
     view_cmd->add_flag("--reference", view.reference, "use the CPU reference marcher (slow; for testing)");
     view_cmd->add_flag("-q,--quiet", view.quiet, "no progress on stderr");
 

@@ -390,6 +390,7 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
                             {"compositor", o.compositor},
                             {"device", session.device},
                             {"traversal", session.traversal},
+                            {"sampler", sampler_name(o.sampler)},
                             {"field", session.field},
                             {"size", {last.width, last.height}},
                             {"dt", request.settings.dt},
@@ -424,6 +425,7 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
     so.load.values_timestep = checked.timesteps.empty() ? o.timestep : checked.timesteps.front();
     so.reference = o.reference;
     so.traversal = o.traversal;
+    so.sampler = o.sampler;
     so.quiet = o.quiet;
     Session session;
     if (!start_session(session, so, job, progress)) return 0;

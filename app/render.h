@@ -31,6 +31,7 @@ struct RenderOptions {
     std::string heatmap;              // folder for per-rank and combined fragment-count images
     bool reference = false;         // the CPU reference marcher instead of the GPU
     Traversal traversal = Traversal::Auto;
+    Sampler sampler = Sampler::March;
     bool quiet = false;
 };
 

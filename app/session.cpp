@@ -286,6 +286,8 @@ FrameRequest values_request(const std::string& field, int timestep, int prefetch
 }  // namespace
 
 void open_session(Session& s, const SessionOptions& options, const MpiJob& job, Progress& progress) {
+    if (options.reference && options.sampler == Sampler::PointQuery)
+        throw InputError("--sampler point-query: the CPU reference only marches; leave out --reference");
     s.job = &job;
     s.options = options;
     s.timestep = int(options.load.values_timestep);
@@ -328,7 +330,7 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     broadcast_value(s.data.hi);
     broadcast_value(s.data.cells);
     broadcast_value(s.data.timesteps);
-    if (!s.scene.clusters.empty()) create_rank_renderer(s.renderer, s.scene, options.reference, options.traversal);
+    if (!s.scene.clusters.empty()) create_rank_renderer(s.renderer, s.scene, options.reference, options.traversal, options.sampler);
     s.base.memory.traversal = s.renderer.ctx ? s.renderer.marcher.traversal_bytes : s.renderer.reference_bvh.bytes();
     s.device = whole ? s.renderer.device : options.reference ? "CPU reference" : "Vulkan on each worker";
     s.traversal = whole || options.reference ? s.renderer.traversal : traversal_name(options.traversal);

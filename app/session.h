@@ -75,6 +75,7 @@ struct SessionOptions {
     LoadOptions load;    // values_field / values_timestep: what the first frame shows
     bool reference = false;  // the CPU reference marcher instead of the GPU
     Traversal traversal = Traversal::Auto;
+    Sampler sampler = Sampler::March;  // point-query: the baseline; GPU only
     bool quiet = false;
 };
 

@@ -14,8 +14,8 @@ namespace sm {
 static_assert(sizeof(Camera) == 64, "Camera");
 static_assert(sizeof(ClusterGpu) == 128, "ClusterGpu: 11 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
-static_assert(sizeof(FrameParams) == 184, "FrameParams");
-static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48, "BVH nodes and triangles");
+static_assert(sizeof(FrameParams) == 200, "FrameParams");
+static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
 static_assert(sizeof(CompositeParams) == 40, "CompositeParams: four references, then pixels and lists");
@@ -60,7 +60,7 @@ struct FrameSettings {
 FrameSettings default_settings(glm::vec3 lo, glm::vec3 hi, uint64_t cells, double value_lo, double value_hi);
 
 // Samples a ray may take through the bounds: 200 times the default's.
-constexpr float SAMPLE_BUDGET = 100000.0f;
+constexpr float SAMPLE_BUDGET = float(SM_RAY_SAMPLES);
 
 // The smallest sample spacing (world units) for bounds lo..hi seen from eye: a ray takes at most
 // SAMPLE_BUDGET samples through the bounds, and the sample index t / dt stays below 2^24, where a

@@ -6,14 +6,14 @@
 
 namespace sm {
 
-void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal) {
+void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal, Sampler sampler) {
     if (reference) {
         r.reference_bvh = build_shell_bvh(scene);
         return;
     }
     r.ctx = create_context(validation_requested());
     r.device = r.ctx->device_name;
-    r.marcher = create_gpu_marcher(*r.ctx, scene, traversal);
+    r.marcher = create_gpu_marcher(*r.ctx, scene, traversal, sampler);
     r.traversal = traversal_name(r.marcher.traversal);
 }
 

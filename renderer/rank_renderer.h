@@ -3,7 +3,7 @@
 // and pipeline compilation.
 #pragma once
 
-#include "renderer/shell_bvh.h"
+#include "renderer/bvh.h"
 #include "renderer/vk/gpu_marcher.h"
 
 #include <optional>
@@ -21,7 +21,7 @@ struct RankRenderer {
     std::vector<std::vector<float>> staged;
 };
 
-void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal);
+void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal, Sampler sampler);
 // Throws VulkanError when validation reported errors during the session.
 void destroy_rank_renderer(RankRenderer& r);
 

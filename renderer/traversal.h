@@ -1,4 +1,5 @@
-// How the GPU marcher finds each segment's shell entry and exit (--traversal).
+// How the GPU renderer finds each segment's shell entry and exit (--traversal), and how it finds
+// the element of each sample (--sampler).
 #pragma once
 
 namespace sm {
@@ -16,5 +17,11 @@ inline const char* traversal_name(Traversal t) {
     }
     return "auto";
 }
+
+// March: element to element from the shell (the thesis' method). PointQuery: each sample located
+// on its own in a BVH of element boxes (shaders/shared/point_query.h), the baseline it beats.
+enum class Sampler { March, PointQuery };
+
+inline const char* sampler_name(Sampler s) { return s == Sampler::PointQuery ? "point-query" : "march"; }
 
 }  // namespace sm

@@ -590,6 +590,7 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     so.load.values_timestep = start ? start->timestep : o.timestep;
     so.reference = o.reference;
     so.traversal = o.traversal;
+    so.sampler = o.sampler;
     so.quiet = o.quiet;
     Session session;
     if (!start_session(session, so, job, progress)) return 0;

@@ -20,6 +20,7 @@ struct ViewOptions {
     std::string stats;            // JSON of every frame shown, written at exit
     bool reference = false;
     Traversal traversal = Traversal::Auto;
+    Sampler sampler = Sampler::March;
     bool no_prefetch = false;
     bool quiet = false;
 };

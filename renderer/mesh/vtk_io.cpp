@@ -141,6 +141,11 @@ void check_file(const std::string& path) {
     if (fs::file_size(path, ec) == 0) throw InputError(path + ": the file is empty");
 }
 
+// A compressed array's header (block count, block size, last block's size) that VTK's parser
+// would follow out of bounds: no blocks but a last one with bytes crashed it (found by
+// tests/fuzz/fuzz_mesh), as would a last block larger than a block.
+bool inconsistent_blocks(double blocks, double block, double last) { return (blocks == 0 && last > 0) || last > block; }
+
 // The sizes at the head of each array of a .vtu's raw appended data (VTK's writers' default),
 // checked against the file before VTK's XML parser allocates for them: a block count or size
 // broken in a compressed header had it allocate gigabytes (found by tests/fuzz/fuzz_mesh).
@@ -178,6 +183,8 @@ void check_appended_headers(const std::string& path, std::ifstream& in, const st
         }
         double blocks = read_word(here), block = read_word(here + double(word)), last = read_word(here + 2.0 * double(word));
         if (blocks * double(word) > bytes) broken("block count " + std::to_string(uint64_t(blocks)));
+        if (inconsistent_blocks(blocks, block, last))
+            throw InputError(path + ": an appended array's compression header is broken: a broken or edited file");
         if ((blocks * block + last) > bytes * 1032.0) broken("uncompressed size");
         double sum = 0;
         for (double b = 0; b < blocks; ++b) sum += read_word(here + (3.0 + b) * double(word));
@@ -218,18 +225,25 @@ size_t word_size(const std::string& vtk_type) {
     return 4;
 }
 
-// The uncompressed byte count in an array's binary header (see check_appended_headers); -1
-// where the header does not fit in the bytes given.
-double header_bytes(std::string_view h, size_t word, bool compressed) {
-    auto read = [&](size_t i) {
+// The first words of an array's binary header (see check_appended_headers): one uncompressed,
+// three compressed; false where they do not fit in the bytes given.
+bool header_words(std::string_view h, size_t word, bool compressed, double (&w)[3]) {
+    const size_t n = compressed ? 3 : 1;
+    if (h.size() < n * word) return false;
+    for (size_t i = 0; i < 3; ++i) {
         uint64_t value = 0;
-        std::memcpy(&value, h.data() + i * word, word);
-        return double(value);
-    };
-    if (h.size() < (compressed ? 3 : 1) * word) return -1;
-    if (!compressed) return read(0);
-    double blocks = read(0), block = read(1), last = read(2);
-    return blocks == 0 ? 0 : (blocks - 1) * block + (last > 0 ? last : block);
+        if (i < n) std::memcpy(&value, h.data() + i * word, word);
+        w[i] = double(value);
+    }
+    return true;
+}
+
+// The uncompressed byte count in an array's binary header; -1 where it does not fit.
+double header_bytes(std::string_view h, size_t word, bool compressed) {
+    double w[3];
+    if (!header_words(h, word, compressed, w)) return -1;
+    if (!compressed) return w[0];
+    return w[0] == 0 ? 0 : (w[0] - 1) * w[1] + (w[2] > 0 ? w[2] : w[1]);
 }
 
 std::string base64_head(std::string_view text, size_t bytes) {
@@ -316,6 +330,18 @@ void check_counts_match_arrays(const std::string& path) {
             throw InputError(path + ": the header claims " + claim + "=" + std::to_string(uint64_t(claimed)) + " but its data holds " +
                              std::to_string(uint64_t(values / each)) + " " + what + ": a file edited or written inconsistently");
     };
+    if (compressed) {
+        for (size_t tag = file.find("<DataArray"); tag < xml_end; tag = file.find("<DataArray", tag + 1)) {
+            size_t close = file.find('>', tag);
+            if (close >= xml_end || attribute(file.substr(tag, close - tag), "format") != "binary") continue;
+            size_t data = file.find_first_not_of(" \t\r\n", close + 1);
+            if (data == std::string_view::npos) continue;
+            double w[3];
+            if (header_words(base64_head(file.substr(data, 64), 3 * header_word), header_word, true, w) &&
+                inconsistent_blocks(w[0], w[1], w[2]))
+                throw InputError(path + ": an inline array's compression header is broken: a broken or edited file");
+        }
+    }
     for (size_t piece = file.find("<Piece"); piece < xml_end; piece = file.find("<Piece", piece + 1)) {
         std::string_view tag = file.substr(piece, file.find('>', piece) - piece);
         size_t points = file.find("<Points>", piece), cells = file.find("<Cells>", piece);

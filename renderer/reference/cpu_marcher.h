@@ -4,7 +4,7 @@
 #pragma once
 
 #include "renderer/frame.h"
-#include "renderer/shell_bvh.h"
+#include "renderer/bvh.h"
 
 namespace sm {
 

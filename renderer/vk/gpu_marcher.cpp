@@ -1,8 +1,9 @@
 #include "renderer/vk/gpu_marcher.h"
 
-#include "renderer/shell_bvh.h"
+#include "renderer/bvh.h"
 #include "shaders/march.spv.h"
 #include "shaders/march_compute.spv.h"
+#include "shaders/point_query.spv.h"
 
 #include <chrono>
 #include <cstring>
@@ -20,12 +21,14 @@ Buffer upload(const VulkanContext& ctx, const std::vector<T>& v, VkBufferUsageFl
 
 }  // namespace
 
-GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Traversal traversal) {
+GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Traversal traversal, Sampler sampler) {
+    if (sampler == Sampler::PointQuery) traversal = Traversal::Compute;
     if (traversal == Traversal::RayQuery && !ctx.ray_query)
         throw VulkanError("--traversal ray-query: " + ctx.device_name +
                           " has no ray queries (VK_KHR_ray_query with acceleration structures); use --traversal compute");
     GpuMarcher m;
     m.ctx = &ctx;
+    m.sampler = sampler;
     m.traversal = traversal == Traversal::Auto ? (ctx.ray_query ? Traversal::RayQuery : Traversal::Compute) : traversal;
     const bool rq = m.traversal == Traversal::RayQuery;
     // Only with the extension may a buffer be an acceleration-structure build input.
@@ -71,6 +74,14 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
         m.tlas = build_tlas(ctx, blas);
         m.traversal_bytes += m.tlas.storage.size;
         m.pipeline = create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv), true);
+    } else if (sampler == Sampler::PointQuery) {
+        ElementBvh bvh = build_element_bvh(scene);
+        m.bvh_nodes = upload(ctx, bvh.nodes);
+        m.bvh_elements = upload(ctx, bvh.elements);
+        m.element_ids = upload(ctx, bvh.ids);
+        m.bvh_node_count = uint(bvh.nodes.size());
+        m.traversal_bytes = bvh.bytes();
+        m.pipeline = create_march_pipeline(ctx, sm_point_query_spv, sizeof(sm_point_query_spv), false);
     } else {
         ShellBvh bvh = build_shell_bvh(scene);
         for (size_t i = 0; i < table.size(); ++i) table[i].bvh_root = bvh.cluster_roots[i];
@@ -95,6 +106,8 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     destroy_accel(ctx, m.tlas);
     destroy_buffer(ctx, m.bvh_nodes);
     destroy_buffer(ctx, m.bvh_triangles);
+    destroy_buffer(ctx, m.bvh_elements);
+    destroy_buffer(ctx, m.element_ids);
     destroy_buffer(ctx, m.cluster_table);
     destroy_buffer(ctx, m.march_stats);
     for (GpuCluster& g : m.clusters) {
@@ -136,6 +149,8 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     fp.march_stats = m.march_stats.address;
     fp.bvh_nodes = m.bvh_nodes.address;
     fp.bvh_triangles = m.bvh_triangles.address;
+    fp.bvh_elements = m.bvh_elements.address;
+    fp.element_ids = m.element_ids.address;
     fp.bvh_node_count = m.bvh_node_count;
     std::memset(m.march_stats.mapped, 0, SM_STAT_COUNT * sizeof(uint));
 

@@ -27,21 +27,25 @@ struct FrameTargets {
 struct GpuMarcher {
     const VulkanContext* ctx = nullptr;  // not owned
     Traversal traversal = Traversal::RayQuery;  // never Auto once made
+    Sampler sampler = Sampler::March;
     uint64_t traversal_bytes = 0;        // the BLAS, their index buffers and the TLAS, or the BVH's nodes and triangles
     std::vector<GpuCluster> clusters;
     Buffer cluster_table;                // ClusterGpu[], host-visible: a timestep swap rewrites its scalars
     Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible
     uint shown = 0;                      // which of GpuCluster::scalars the cluster table points at
     AccelStructure tlas;                 // ray-query traversal
-    Buffer bvh_nodes, bvh_triangles;     // compute traversal
+    Buffer bvh_nodes, bvh_triangles;     // compute traversal; bvh_nodes the element BVH for point queries
+    Buffer bvh_elements, element_ids;    // point-query sampler
     uint bvh_node_count = 0;
     MarchPipeline pipeline;
     ListPasses lists;
     FrameTargets targets;
 };
 
-// Throws VulkanError when traversal is RayQuery and the device has no ray queries.
-GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Traversal traversal = Traversal::Auto);
+// Throws VulkanError when traversal is RayQuery and the device has no ray queries. The
+// point-query sampler uses no shell traversal (traversal is then Compute: no ray queries).
+GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Traversal traversal = Traversal::Auto,
+                              Sampler sampler = Sampler::March);
 void destroy_gpu_marcher(GpuMarcher& m);
 
 struct GpuFrameTimes {

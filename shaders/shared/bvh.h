@@ -1,5 +1,5 @@
 // The compute traversal's BVH (--traversal compute): the rank's shell triangles, per cluster, under
-// a top level over the clusters, built on the host (renderer/shell_bvh.cpp) and searched by
+// a top level over the clusters, built on the host (renderer/bvh.cpp) and searched by
 // shared/bvh_search.h on the device and in the CPU reference.
 #ifndef SM_BVH_H
 #define SM_BVH_H
@@ -29,6 +29,14 @@ struct BvhTriangle {
     uint prim;  // its index in the cluster's shell
     vec3 c;
     uint pad;
+};
+
+// An element in the point-query sampler's BVH: its vertex ids (in its cluster's points, VTK
+// order) start at FrameParams::element_ids[first].
+struct BvhElement {
+    uint cluster;
+    uint type;   // SM_TET ... SM_HEX
+    uint first;
 };
 
 SM_END

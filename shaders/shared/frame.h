@@ -21,6 +21,7 @@ layout(buffer_reference, scalar) readonly buffer Vec4Ref { vec4 v[]; };
 layout(buffer_reference, scalar) buffer CountRef { uint u[]; };
 layout(buffer_reference, scalar) readonly buffer BvhNodeRef { BvhNode n[]; };
 layout(buffer_reference, scalar) readonly buffer BvhTriangleRef { BvhTriangle t[]; };
+layout(buffer_reference, scalar) readonly buffer ElementRef { BvhElement e[]; };
 layout(buffer_reference, scalar) writeonly buffer ImageRef { vec4 v[]; };
 layout(buffer_reference) buffer ClusterRef;
 layout(buffer_reference) buffer FragmentRef;
@@ -108,12 +109,17 @@ struct FrameParams {
     SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
     SM_REF(CountRef) march_stats;   // SM_STAT_*: counters for the frame, zeroed before it
-    // Compute traversal only (shared/bvh.h): the rank's shell BVH, node 0 its top level's root.
+    // Compute traversal (shared/bvh.h): the rank's shell BVH, node 0 its top level's root.
+    // Point-query sampler: bvh_nodes is the element BVH, over bvh_elements and element_ids.
     SM_REF(BvhNodeRef) bvh_nodes;
     SM_REF(BvhTriangleRef) bvh_triangles;
+    SM_REF(ElementRef) bvh_elements;
+    SM_REF(UintRef) element_ids;
     uint bvh_node_count;
     uint pad;
 };
+
+SM_CONST uint SM_RAY_SAMPLES = 100000u;  // samples a ray may take through the bounds (renderer/frame.h)
 
 SM_CONST uint SM_STAT_LOST_SEGMENTS = 0u;  // segments cut short where the march lost its way
 SM_CONST uint SM_STAT_ELEMENT_STEPS = 1u;  // elements marched; counted by the CPU reference only

@@ -524,6 +524,20 @@ SM_INLINE void sm_insert_fixed(FrameParams fp, uint base, SM_INOUT(uint) count, 
     count += 1u;
 }
 
+// Adds a fragment to the pixel's list as fp.list_mode says (stored: how many it holds; limit:
+// the room a two-pass list has); one that shows nothing is not kept.
+SM_INLINE void sm_keep_fragment(FrameParams fp, uint pixel, SM_INOUT(uint) stored, uint limit, Fragment fr) {
+    if (fr.rgba.w <= 0.0f) return;
+    if (fp.list_mode == SM_LISTS_COUNT) {
+        stored += 1u;
+    } else if (fp.list_mode == SM_LISTS_STORE) {
+        if (stored < limit) sm_set_fragment(fp, sm_offset(fp, pixel) + stored, fr);
+        stored = min(stored + 1u, limit);
+    } else {
+        sm_insert_fixed(fp, pixel * fp.capacity, stored, fr);
+    }
+}
+
 // ---- one pixel ----------------------------------------------------------------------------------
 
 SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py) {
@@ -563,13 +577,7 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
         Fragment fr;
         fr.rgba = sm_march_segment(fp, c, ray, tri.element, K, n, t_entry, t_lo, t_exit);
         fr.depth = t_entry;
-        if (fr.rgba.w <= 0.0f) continue;
-        if (fp.list_mode == SM_LISTS_STORE) {
-            if (stored < limit) sm_set_fragment(fp, sm_offset(fp, pixel) + stored, fr);
-            stored = min(stored + 1u, limit);
-        } else {
-            sm_insert_fixed(fp, pixel * fp.capacity, stored, fr);
-        }
+        sm_keep_fragment(fp, pixel, stored, limit, fr);
     }
     sm_set_count(fp, pixel, stored);
 }

@@ -946,6 +946,32 @@ TEST(info_cli_BadInput, ABrokenCompressionHeaderIsRefusedBeforeReading) {
     RunResult r = info_run(dir / "broken.vtu");
     EXPECT_TRUE(rejects(r, "broken.vtu"));
     EXPECT_TRUE(err_has_all(r, {"appended data's block count", "does not fit"}));
+
+    // Also found by it: no blocks, but a last block of 22,848 bytes, crashed the parser (SIGSEGV).
+    // Inline (base64) arrays are held to the same rule.
+    bytes = slurp((shared / "flange/flange_000.vtu").string());
+    const uint32_t none = 0;
+    std::memcpy(&bytes[data], &none, sizeof none);
+    write_text(dir / "no_blocks.vtu", bytes);
+    r = info_run(dir / "no_blocks.vtu");
+    EXPECT_TRUE(rejects(r, "no_blocks.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"compression header is broken"}));
+
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    writer->SetInputData(hex_block(3, 2, 2));
+    writer->SetFileName((dir / "inline.vtu").c_str());
+    writer->SetDataModeToBinary();
+    writer->SetCompressorTypeToZLib();
+    ASSERT_EQ(writer->Write(), 1);
+    std::string text = slurp(dir / "inline.vtu");
+    size_t tag = text.find("format=\"binary\"");
+    ASSERT_NE(tag, std::string::npos);
+    size_t at = text.find_first_not_of(" \t\r\n", text.find('>', tag) + 1);
+    text.replace(at, 6, "AAAAAA");  // the block count's first four bytes, and more, zero
+    write_text(dir / "inline_broken.vtu", text);
+    r = info_run(dir / "inline_broken.vtu");
+    EXPECT_TRUE(rejects(r, "inline_broken.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"compression header is broken"}));
 }
 
 TEST(info_cli_BadInput, PvdTimestepsMustBeFiniteNumbers) {

@@ -98,10 +98,11 @@ inline VulkanContext& vulkan() {
 }
 
 // One frame's lists from the GPU marcher; a validation error fails the test.
-inline FragmentLists gpu_lists(const Scene& scene, const FrameSettings& s, Traversal traversal = Traversal::Auto) {
+inline FragmentLists gpu_lists(const Scene& scene, const FrameSettings& s, Traversal traversal = Traversal::Auto,
+                               Sampler sampler = Sampler::March) {
     VulkanContext& ctx = vulkan();
     uint32_t before = *ctx.validation_errors;
-    GpuMarcher m = create_gpu_marcher(ctx, scene, traversal);
+    GpuMarcher m = create_gpu_marcher(ctx, scene, traversal, sampler);
     FragmentLists lists = render_gpu(m, scene, s);
     destroy_gpu_marcher(m);
     if (uint32_t(*ctx.validation_errors) != before) ADD_FAILURE() << "Vulkan validation errors (printed above)";

@@ -1,7 +1,7 @@
 // The compute traversal (a BVH searched in a compute shader) against ray queries on the same
-// device: the same fragments, the same image; and its triangle test and BVH search against
-// plain geometry on the host.
-#include "renderer/shell_bvh.h"
+// device: the same fragments, the same image; its triangle test and BVH search against plain
+// geometry on the host; and the point-query sampler against the VTK oracle.
+#include "renderer/bvh.h"
 #include "tests/gpu/render_check.h"
 
 #include <gtest/gtest.h>
@@ -67,6 +67,28 @@ TEST_P(ComputeTraversal, SameFragmentsAndImageAsRayQueries) {
 
 INSTANTIATE_TEST_SUITE_P(Meshes, ComputeTraversal, testing::Range(0, 4),
                          [](const testing::TestParamInfo<int>& i) { return std::string(cases()[size_t(i.param)].name); });
+
+class PointQuery : public testing::TestWithParam<int> {};
+
+TEST_P(PointQuery, WithinTheOracleBounds) {
+    static std::string mixed = write_mixed_mesh(temp_dir());
+    const Case c = GetParam() < 4 ? cases()[size_t(GetParam())] : Case{"mixed_with_pyramids", mixed, "f"};
+    // The oracle reads one file: the partitioned flange is held to the whole one's image.
+    const std::string oracle_file = c.name == std::string("flange_p4") ? shared + "/flange/flange_000.vtu" : c.path;
+    Loaded l = load(c.path, c.field);
+    FrameSettings s = settings_for(l.scene, l.field, 48);
+    FragmentLists lists = gpu_lists(l.scene, s, Traversal::Auto, Sampler::PointQuery);
+    EXPECT_EQ(lists.lost_segments, 0u);
+    std::vector<glm::vec4> image = composite(lists), vtk = oracle_image(oracle_file, l.field, s);
+    Difference d = compare(vtk, image);
+    EXPECT_GT(d.covered, 0.05) << "the view misses the mesh";
+    EXPECT_LE(d.mean, 1.0 / 255) << c.name << " point-query vs VTK: " << describe(d, vtk, image, s.width);
+    EXPECT_LE(d.p99, 4.0 / 255) << c.name << " point-query vs VTK: " << describe(d, vtk, image, s.width);
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, PointQuery, testing::Range(0, 5), [](const testing::TestParamInfo<int>& i) {
+    return i.param < 4 ? std::string(cases()[size_t(i.param)].name) : std::string("mixed_with_pyramids");
+});
 
 TEST(BvhSearch, TheTriangleTestKeepsOnlyFacesTheRayLeavesBy) {
     // The facing from the sign of the sheared determinant, held to dot(normal, d) in double.

@@ -1,4 +1,4 @@
-// The compute traversal's BVH (shaders/shared/bvh.h) over a rank's scene, built on the host.
+// The BVHs of shaders/shared/bvh.h over a rank's scene, built on the host.
 #pragma once
 
 #include "renderer/frame.h"
@@ -19,5 +19,18 @@ struct ShellBvh {
 // log2 long, so a search's stack of SM_BVH_STACK never overflows (a scene that would is refused
 // with std::length_error).
 ShellBvh build_shell_bvh(const Scene& scene);
+
+// The point-query sampler's: one box per element, SM_BVH_LEAF elements a leaf, the elements' full
+// vertex lists beside them (the XOR records cannot be read without an entry face).
+struct ElementBvh {
+    std::vector<BvhNode> nodes;        // node 0: the root
+    std::vector<BvhElement> elements;  // in its leaves' order
+    std::vector<uint> ids;             // each element's vertex ids, at BvhElement::first
+    uint64_t bytes() const {
+        return nodes.size() * sizeof(BvhNode) + elements.size() * sizeof(BvhElement) + ids.size() * sizeof(uint);
+    }
+};
+
+ElementBvh build_element_bvh(const Scene& scene);
 
 }  // namespace sm

@@ -1,4 +1,4 @@
-#include "renderer/shell_bvh.h"
+#include "renderer/bvh.h"
 
 #include <algorithm>
 #include <functional>
@@ -84,6 +84,44 @@ ShellBvh build_shell_bvh(const Scene& scene) {
     };
     uint top = build(bvh.nodes, 0, clusters, 0, clusters.size(), 1, link);
     if (top + deepest + 2 > SM_BVH_STACK) throw std::length_error("the shell BVH is deeper than its search's stack");
+    return bvh;
+}
+
+ElementBvh build_element_bvh(const Scene& scene) {
+    ElementBvh bvh;
+    struct Source {
+        uint cluster, type, index;
+    };
+    std::vector<Source> sources;
+    std::vector<Item> items;
+    for (uint c = 0; c < scene.clusters.size(); ++c) {
+        const Cluster& cl = scene.clusters[c];
+        for (uint type = 0; type < SM_ELEMENT_TYPES; ++type)
+            for (uint e = 0; e < cl.cell_count(type); ++e) {
+                glm::vec3 lo(3.0e38f), hi(-3.0e38f);
+                for (uint k = 0; k < SM_VERTEX_COUNT[type]; ++k) {
+                    glm::vec3 p = cl.points.at(cl.cells[type][e * SM_VERTEX_COUNT[type] + k]);
+                    lo = glm::min(lo, p);
+                    hi = glm::max(hi, p);
+                }
+                items.push_back({lo, hi, 0.5f * (lo + hi), uint(sources.size())});
+                sources.push_back({c, type, e});
+            }
+    }
+    MakeLeaf leaf = [&](BvhNode& n, const Item* it, size_t count) {
+        n.first = uint(bvh.elements.size());
+        n.count = uint(count);
+        for (size_t k = 0; k < count; ++k) {
+            const Source& src = sources[it[k].index];
+            const std::vector<uint>& cells = scene.clusters[src.cluster].cells[src.type];
+            bvh.elements.push_back({src.cluster, src.type, uint(bvh.ids.size())});
+            const size_t from = size_t(src.index) * SM_VERTEX_COUNT[src.type];
+            bvh.ids.insert(bvh.ids.end(), cells.begin() + long(from), cells.begin() + long(from + SM_VERTEX_COUNT[src.type]));
+        }
+    };
+    bvh.nodes.resize(1);
+    if (build(bvh.nodes, 0, items, 0, items.size(), SM_BVH_LEAF, leaf) + 1 > SM_BVH_STACK)
+        throw std::length_error("the element BVH is deeper than its search's stack");
     return bvh;
 }
 

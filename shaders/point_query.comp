@@ -1,0 +1,21 @@
+#version 460
+// The point-query sampler (shared/point_query.h): one invocation per pixel, each sample located
+// on its own in the BVH of element boxes. No ray-tracing extension.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_buffer_reference : require
+#extension GL_EXT_scalar_block_layout : require
+
+// The compute traversal's bindings and accessors: bvh_nodes holds the element BVH here.
+#define SM_TRAVERSAL_COMPUTE
+#include "march_device.h"
+
+BvhElement sm_bvh_element(uint scene, uint i) { return frame.bvh_elements.e[i]; }
+uint sm_element_id(uint scene, uint i) { return frame.element_ids.u[i]; }
+
+#include "shared/point_query.h"
+
+void main() {
+    uvec2 px = gl_GlobalInvocationID.xy;
+    if (px.x >= frame.width || px.y >= frame.height) return;
+    sm_point_query_pixel(0u, frame, px.x, px.y);
+}
