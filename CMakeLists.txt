@@ -35,30 +35,35 @@ find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_package(Vulkan REQUIRED)
 find_package(PkgConfig REQUIRED)
 
-# Shaders become headers of SPIR-V words (sm_NAME_spv) at build time, from shaders/SOURCE.comp
-# with the -D definitions that follow; the depfile lists the shared headers each one includes, so
+# Shaders become headers of SPIR-V words (sm_NAME_spv) at build time, from shaders/SOURCE (the
+# extension names the stage) with the -D definitions that follow; the depfile lists the shared headers each one includes, so
 # only what changed is rebuilt.
 set(SHADER_OUT ${CMAKE_BINARY_DIR}/generated)
 function(shellmarch_shader name source)
-  set(src ${CMAKE_SOURCE_DIR}/shaders/${source}.comp)
+  set(src ${CMAKE_SOURCE_DIR}/shaders/${source})
   set(out ${SHADER_OUT}/shaders/${name}.spv.h)
   add_custom_command(OUTPUT ${out}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${SHADER_OUT}/shaders
     COMMAND ${GLSLANG_VALIDATOR} -V --target-env vulkan1.2 -I${CMAKE_SOURCE_DIR}/shaders ${ARGN} --vn sm_${name}_spv
             --depfile ${out}.d -o ${out} ${src}
     DEPENDS ${src} DEPFILE ${out}.d
-    COMMENT "glslangValidator ${name}.comp")
+    COMMENT "glslangValidator ${source}")
   set_property(GLOBAL APPEND PROPERTY SHELLMARCH_SHADERS ${out})
 endfunction()
-shellmarch_shader(march march)
-shellmarch_shader(march_compute march -DSM_TRAVERSAL_COMPUTE)
-shellmarch_shader(point_query point_query)
-shellmarch_shader(scan scan)
-shellmarch_shader(compact compact)
-shellmarch_shader(composite composite)
+shellmarch_shader(march march.comp)
+shellmarch_shader(march_compute march.comp -DSM_TRAVERSAL_COMPUTE)
+shellmarch_shader(point_query point_query.comp)
+# The pipeline traversal: the marcher as a ray-generation shader, and its hit and miss shaders.
+shellmarch_shader(march_rgen march.rgen)
+shellmarch_shader(shell_hit_rchit shell_hit.rchit)
+shellmarch_shader(shell_hit_rahit shell_hit.rahit)
+shellmarch_shader(shell_hit_rmiss shell_hit.rmiss)
+shellmarch_shader(scan scan.comp)
+shellmarch_shader(compact compact.comp)
+shellmarch_shader(composite composite.comp)
 # For bench/march_profile.cpp only: the marcher counting its element steps, and its queries alone.
-shellmarch_shader(march_counting march -DSM_COUNT_STEPS)
-shellmarch_shader(queries queries)
+shellmarch_shader(march_counting march.comp -DSM_COUNT_STEPS)
+shellmarch_shader(queries queries.comp)
 get_property(shader_headers GLOBAL PROPERTY SHELLMARCH_SHADERS)
 
 # Everything one rank does to turn its clusters into fragments: no MPI, no window.

@@ -88,7 +88,10 @@ int main(int argc, char** argv) {
     info_cmd->add_flag("-q,--quiet", info.quiet, "no progress on stderr");
 
     const std::map<std::string, sm::Traversal> traversals = {
-        {"auto", sm::Traversal::Auto}, {"ray-query", sm::Traversal::RayQuery}, {"compute", sm::Traversal::Compute}};
+        {"auto", sm::Traversal::Auto},
+        {"ray-query", sm::Traversal::RayQuery},
+        {"pipeline", sm::Traversal::Pipeline},
+        {"compute", sm::Traversal::Compute}};
     auto add_sampler = [](CLI::App* command, sm::Sampler& into) {
         command
             ->add_option_function<std::string>(
@@ -102,9 +105,10 @@ int main(int argc, char** argv) {
         command
             ->add_option_function<std::string>(
                 "--traversal", [&traversals, &into](const std::string& name) { into = traversals.at(name); },
-                "how shell entries and exits are found: ray-query (VK_KHR_ray_query), compute (a BVH searched in a "
-                "compute shader: any Vulkan 1.2 device), or auto (ray-query where the device has it); default auto")
-            ->check(CLI::IsMember({"auto", "ray-query", "compute"}));
+                "how shell entries and exits are found: ray-query (VK_KHR_ray_query), pipeline (the same queries traced "
+                "from a ray-generation shader, VK_KHR_ray_tracing_pipeline), compute (a BVH searched in a compute shader: "
+                "any Vulkan 1.2 device), or auto (the first of these the device has); default auto")
+            ->check(CLI::IsMember({"auto", "ray-query", "pipeline", "compute"}));
     };
     sm::RenderOptions render;
     CLI::App* render_cmd = app.add_subcommand(

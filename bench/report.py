@@ -18,7 +18,8 @@ import statistics
 import sys
 
 # shellmarch itself, once per traversal: (key, label, file prefix in each case's folder).
-OURS = [("shellmarch", "shellmarch ray-query", "sm"), ("shellmarch_compute", "shellmarch compute", "smc")]
+OURS = [("shellmarch", "shellmarch ray-query", "sm"), ("shellmarch_pipeline", "shellmarch pipeline", "smp"),
+        ("shellmarch_compute", "shellmarch compute", "smc")]
 PEERS = [("projected", "Projected Tetra"), ("resample", "Resample To Image"), ("bunyk", "Bunyk ray cast")]
 
 
@@ -183,7 +184,7 @@ def plots(cases, results_dir, provenance, limit_s):
         if old.startswith("frame_time_") and old.endswith(".png"):
             os.remove(os.path.join(results_dir, old))
     written = []
-    series = [(k, label, m, "-") for (k, label, _), m in zip(OURS, "ov")] + [(k, "ParaView " + label, m, "--")
+    series = [(k, label, m, "-") for (k, label, _), m in zip(OURS, "ovx")] + [(k, "ParaView " + label, m, "--")
                                                                              for (k, label), m in zip(PEERS, "s^D")]
     for name in dict.fromkeys(c["dataset"] for c in cases):
         rows = [c for c in cases if c["dataset"] == name]

@@ -11,7 +11,8 @@
 #   DATASETS      names from: bluntfin flange motorbike wavelet (default: all four), or FILE:FIELD entries
 #   SIZES         square sizes (N) or WxH (default: 256 512 1024)
 #   FRAMES        orbit frames per (dataset, size), the first a warm-up (default: 5)
-#   TRAVERSALS    shellmarch's --traversal values to time, each a column (default: ray-query compute)
+#   TRAVERSALS    shellmarch's --traversal values to time, each a column, from ray-query pipeline
+#                 compute (default: ray-query compute)
 #   PEERS         from: projected resample bunyk (default: all three; "" for none)
 #   PEER_LIMIT_S  seconds each ParaView process (one per dataset, size, peer) may take (default: 300)
 #   ORACLE        the oracle program (default: build/bench_oracle_image; error columns say
@@ -177,7 +178,7 @@ for d in "${names[@]}"; do
     h=${size#*x}
 
     for t in $traversals; do
-      case $t in ray-query) k=sm ;; compute) k=smc ;; *) die "TRAVERSALS: ray-query or compute, not '$t'" ;; esac
+      case $t in ray-query) k=sm ;; pipeline) k=smp ;; compute) k=smc ;; *) die "TRAVERSALS: ray-query, pipeline or compute, not '$t'" ;; esac
       say "$d $size: shellmarch --traversal $t, $frames orbit frames"
       sm_cmd=("$shellmarch" render "$file" --field "$field" ${timestep:+--timestep "$timestep"} --size "$size"
               --camera "$camera" --tf "$dd/tf.json" --dt "$dt" --unit-distance "$unit_distance" --orbit "$frames"

@@ -4,14 +4,17 @@
 
 namespace sm {
 
-// RayQuery: ray queries against a TLAS of per-cluster BLAS (VK_KHR_ray_query). Compute: a
-// compute-shader search of a host-built BVH (shaders/shared/bvh.h), for devices without ray
-// queries; the CPU reference searches it too. Auto: ray queries where the device has them.
-enum class Traversal { Auto, RayQuery, Compute };
+// RayQuery: ray queries against a TLAS of per-cluster BLAS (VK_KHR_ray_query). Pipeline: the
+// same queries as traces from a ray-generation shader (VK_KHR_ray_tracing_pipeline), for GPUs
+// with pipelines but no ray queries (A100, H100). Compute: a compute-shader search of a
+// host-built BVH (shaders/shared/bvh.h), for any Vulkan 1.2 device; the CPU reference searches
+// it too. Auto: the first of these the device has.
+enum class Traversal { Auto, RayQuery, Pipeline, Compute };
 
 inline const char* traversal_name(Traversal t) {
     switch (t) {
         case Traversal::RayQuery: return "ray-query";
+        case Traversal::Pipeline: return "pipeline";
         case Traversal::Compute: return "compute";
         case Traversal::Auto: break;
     }

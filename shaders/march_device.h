@@ -1,14 +1,17 @@
 // What the marcher needs on the device, for every shader that runs it or its shell queries: the
 // bindings, the buffer accessors and the two shell queries, then the marcher itself
 // (shared/march.h). The queries are ray queries against the rank's TLAS (one instance per
-// cluster), or with SM_TRAVERSAL_COMPUTE a search of the rank's shell BVH (shared/bvh_search.h),
-// which needs no ray-tracing extension. Included after the #extension lines.
+// cluster); with SM_TRAVERSAL_PIPELINE, traceRayEXT against it from a ray-generation shader;
+// with SM_TRAVERSAL_COMPUTE, a search of the rank's shell BVH (shared/bvh_search.h), which
+// needs no ray-tracing extension. Included after the #extension lines.
 #ifndef SM_MARCH_DEVICE_H
 #define SM_MARCH_DEVICE_H
 
 #include "shared/frame.h"
 
+#ifndef SM_TRAVERSAL_PIPELINE
 layout(local_size_x = SM_LOCAL_SIZE, local_size_y = SM_LOCAL_SIZE) in;
+#endif
 #ifndef SM_TRAVERSAL_COMPUTE
 layout(binding = SM_BINDING_TLAS) uniform accelerationStructureEXT tlas;
 #endif
@@ -54,6 +57,31 @@ bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint 
 
 bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
     return sm_bvh_find_entry(scene, o, d, tmin, cluster, prim);
+}
+#elif defined(SM_TRAVERSAL_PIPELINE)
+#include "shell_hit.h"
+
+layout(location = 0) rayPayloadEXT ShellHit hit;
+
+// The queries of the ray-query path below, as traces: the same flags, and the cluster filter in
+// the any-hit shader (shell_hit.rahit), which opaque rays skip.
+bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim) {
+    hit.found = 0u;
+    traceRayEXT(tlas, gl_RayFlagsOpaqueEXT | gl_RayFlagsCullFrontFacingTrianglesEXT, 0xFFu, 0u, 0u, 0u, o, tmin, d, 1e30, 0);
+    t = hit.found != 0u ? hit.t : 0.0;
+    cluster = hit.found != 0u ? hit.cluster : 0u;
+    prim = hit.found != 0u ? hit.prim : 0u;
+    return hit.found != 0u;
+}
+
+bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
+    const bool alone = frame.cluster_count == 1u;
+    hit.found = 0u;
+    hit.only = cluster;
+    uint flags = (alone ? gl_RayFlagsOpaqueEXT : gl_RayFlagsNoOpaqueEXT) | gl_RayFlagsCullFrontFacingTrianglesEXT;
+    traceRayEXT(tlas, flags, 0xFFu, 0u, 0u, 0u, o, tmin, d, 1e30, 0);
+    prim = hit.found != 0u ? hit.prim : 0u;
+    return hit.found != 0u;
 }
 #else
 // The nearest shell triangle the ray leaves through: outward triangles the ray enters by face

@@ -1,8 +1,13 @@
 #include "renderer/vk/compute.h"
 
+#include "shaders/march_rgen.spv.h"
 #include "shaders/shared/frame.h"
+#include "shaders/shell_hit_rahit.spv.h"
+#include "shaders/shell_hit_rchit.spv.h"
+#include "shaders/shell_hit_rmiss.spv.h"
 
 #include <algorithm>
+#include <cstring>
 
 namespace sm {
 namespace {
@@ -28,23 +33,18 @@ VkPipeline create_pipeline(const VulkanContext& ctx, VkShaderModule module, VkPi
     return pipeline;
 }
 
-}  // namespace
-
-MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes, bool tlas) {
-    MarchPipeline p;
-    p.tlas = tlas;
-    p.module = create_module(ctx, spirv, bytes);
-
+// The frame's binding, and the TLAS's when tlas, for the given stages; one set.
+void create_march_descriptors(const VulkanContext& ctx, MarchPipeline& p, VkShaderStageFlags stages) {
     VkDescriptorSetLayoutBinding bindings[2] = {};
     bindings[0].binding = SM_BINDING_FRAME;
     bindings[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     bindings[0].descriptorCount = 1;
-    bindings[0].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    bindings[0].stageFlags = stages;
     bindings[1].binding = SM_BINDING_TLAS;
     bindings[1].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
     bindings[1].descriptorCount = 1;
-    bindings[1].stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
-    const uint32_t count = tlas ? 2 : 1;
+    bindings[1].stageFlags = stages;
+    const uint32_t count = p.tlas ? 2 : 1;
     VkDescriptorSetLayoutCreateInfo dl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     dl.bindingCount = count;
     dl.pBindings = bindings;
@@ -53,8 +53,6 @@ MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* sp
     pl.setLayoutCount = 1;
     pl.pSetLayouts = &p.set_layout;
     VK_CHECK(vkCreatePipelineLayout(ctx.device, &pl, nullptr, &p.layout));
-    p.pipeline = create_pipeline(ctx, p.module, p.layout);
-
     VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1}};
     VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     dp.maxSets = 1;
@@ -66,6 +64,73 @@ MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* sp
     da.descriptorSetCount = 1;
     da.pSetLayouts = &p.set_layout;
     VK_CHECK(vkAllocateDescriptorSets(ctx.device, &da, &p.set));
+}
+
+}  // namespace
+
+MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* spirv, size_t bytes, bool tlas) {
+    MarchPipeline p;
+    p.tlas = tlas;
+    p.modules.push_back(create_module(ctx, spirv, bytes));
+    create_march_descriptors(ctx, p, VK_SHADER_STAGE_COMPUTE_BIT);
+    p.pipeline = create_pipeline(ctx, p.modules[0], p.layout);
+    return p;
+}
+
+MarchPipeline create_trace_pipeline(const VulkanContext& ctx) {
+    if (!ctx.ray_tracing_pipeline) throw VulkanError(ctx.device_name + " has no ray-tracing pipelines");
+    MarchPipeline p;
+    p.tlas = true;
+    p.bind_point = VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR;
+    p.modules = {create_module(ctx, sm_march_rgen_spv, sizeof sm_march_rgen_spv),
+                 create_module(ctx, sm_shell_hit_rmiss_spv, sizeof sm_shell_hit_rmiss_spv),
+                 create_module(ctx, sm_shell_hit_rchit_spv, sizeof sm_shell_hit_rchit_spv),
+                 create_module(ctx, sm_shell_hit_rahit_spv, sizeof sm_shell_hit_rahit_spv)};
+    create_march_descriptors(ctx, p, VK_SHADER_STAGE_RAYGEN_BIT_KHR);
+    const VkShaderStageFlagBits kinds[4] = {VK_SHADER_STAGE_RAYGEN_BIT_KHR, VK_SHADER_STAGE_MISS_BIT_KHR,
+                                            VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR, VK_SHADER_STAGE_ANY_HIT_BIT_KHR};
+    VkPipelineShaderStageCreateInfo stages[4];
+    for (int i = 0; i < 4; ++i) {
+        stages[i] = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+        stages[i].stage = kinds[i];
+        stages[i].module = p.modules[size_t(i)];
+        stages[i].pName = "main";
+    }
+    VkRayTracingShaderGroupCreateInfoKHR groups[3];
+    for (auto& g : groups) {
+        g = {VK_STRUCTURE_TYPE_RAY_TRACING_SHADER_GROUP_CREATE_INFO_KHR};
+        g.generalShader = g.closestHitShader = g.anyHitShader = g.intersectionShader = VK_SHADER_UNUSED_KHR;
+    }
+    groups[0].type = groups[1].type = VK_RAY_TRACING_SHADER_GROUP_TYPE_GENERAL_KHR;
+    groups[0].generalShader = 0;
+    groups[1].generalShader = 1;
+    groups[2].type = VK_RAY_TRACING_SHADER_GROUP_TYPE_TRIANGLES_HIT_GROUP_KHR;
+    groups[2].closestHitShader = 2;
+    groups[2].anyHitShader = 3;
+    VkRayTracingPipelineCreateInfoKHR ci{VK_STRUCTURE_TYPE_RAY_TRACING_PIPELINE_CREATE_INFO_KHR};
+    ci.stageCount = 4;
+    ci.pStages = stages;
+    ci.groupCount = 3;
+    ci.pGroups = groups;
+    ci.maxPipelineRayRecursionDepth = 1;  // only the ray-generation shader traces
+    ci.layout = p.layout;
+    VK_CHECK(ctx.fn.create_ray_tracing_pipelines(ctx.device, VK_NULL_HANDLE, VK_NULL_HANDLE, 1, &ci, nullptr, &p.pipeline));
+
+    // One record per group, each region starting on the base alignment.
+    const VkPhysicalDeviceRayTracingPipelinePropertiesKHR& rt = ctx.rt_properties;
+    auto align = [](VkDeviceSize x, VkDeviceSize a) { return (x + a - 1) / a * a; };
+    const VkDeviceSize handle = rt.shaderGroupHandleSize, stride = align(handle, rt.shaderGroupHandleAlignment);
+    const VkDeviceSize region = align(stride, rt.shaderGroupBaseAlignment);
+    std::vector<uint8_t> handles(3 * handle);
+    VK_CHECK(ctx.fn.get_shader_group_handles(ctx.device, p.pipeline, 0, 3, handles.size(), handles.data()));
+    p.binding_table = create_buffer(ctx, 3 * region + rt.shaderGroupBaseAlignment, VK_BUFFER_USAGE_SHADER_BINDING_TABLE_BIT_KHR);
+    const VkDeviceAddress base = align(p.binding_table.address, rt.shaderGroupBaseAlignment);
+    for (VkDeviceSize g = 0; g < 3; ++g)
+        std::memcpy(static_cast<uint8_t*>(p.binding_table.mapped) + (base - p.binding_table.address) + g * region,
+                    handles.data() + g * handle, handle);
+    p.raygen = {base, stride, stride};
+    p.miss = {base + region, stride, stride};
+    p.hit = {base + 2 * region, stride, stride};
     return p;
 }
 
@@ -93,7 +158,8 @@ void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p) {
     if (p.pipeline) vkDestroyPipeline(ctx.device, p.pipeline, nullptr);
     if (p.layout) vkDestroyPipelineLayout(ctx.device, p.layout, nullptr);
     if (p.set_layout) vkDestroyDescriptorSetLayout(ctx.device, p.set_layout, nullptr);
-    if (p.module) vkDestroyShaderModule(ctx.device, p.module, nullptr);
+    for (VkShaderModule m : p.modules) vkDestroyShaderModule(ctx.device, m, nullptr);
+    destroy_buffer(ctx, p.binding_table);
     p = MarchPipeline{};
 }
 
@@ -144,6 +210,15 @@ void dispatch_pixels(const VulkanContext& ctx, VkCommandBuffer cmd, const MarchP
                      uint32_t local_size) {
     if (width == 0 || height == 0 || local_size == 0)
         throw std::invalid_argument("dispatch_pixels: empty grid " + std::to_string(width) + "x" + std::to_string(height));
+    if (p.bind_point == VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR) {
+        if (uint64_t(width) * height > ctx.rt_properties.maxRayDispatchInvocationCount)
+            throw std::invalid_argument("dispatch_pixels: " + std::to_string(width) + "x" + std::to_string(height) +
+                                        " launches exceed the device's limit");
+        vkCmdBindPipeline(cmd, p.bind_point, p.pipeline);
+        vkCmdBindDescriptorSets(cmd, p.bind_point, p.layout, 0, 1, &p.set, 0, nullptr);
+        ctx.fn.cmd_trace_rays(cmd, &p.raygen, &p.miss, &p.hit, &p.callable, width, height, 1);
+        return;
+    }
     uint32_t gx = (width + local_size - 1) / local_size, gy = (height + local_size - 1) / local_size;
     if (gx > ctx.limits.maxComputeWorkGroupCount[0] || gy > ctx.limits.maxComputeWorkGroupCount[1])
         throw std::invalid_argument("dispatch_pixels: " + std::to_string(gx) + "x" + std::to_string(gy) +

@@ -45,8 +45,7 @@ bool has_layer(const char* name) {
     return false;
 }
 
-const char* const ray_query_extensions[] = {VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME, VK_KHR_RAY_QUERY_EXTENSION_NAME,
-                                            VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME};
+const char* const accel_extensions[] = {VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME, VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME};
 
 // What the device lacks for the marcher with the compute traversal, or "" when it has it all.
 std::string missing_on(VkPhysicalDevice device) {
@@ -59,25 +58,42 @@ std::string missing_on(VkPhysicalDevice device) {
     return missing;
 }
 
-// Whether the device has ray queries against acceleration structures, and they are not turned
-// off by SHELLMARCH_NO_RAY_QUERY=1 (which makes any device look like one without them).
-bool has_ray_queries(VkPhysicalDevice device) {
-    const char* off = std::getenv("SHELLMARCH_NO_RAY_QUERY");
-    if (off && std::string(off) == "1") return false;
+bool turned_off(const char* variable) {
+    const char* value = std::getenv(variable);
+    return value && std::string(value) == "1";
+}
+
+bool has_extension(const std::vector<VkExtensionProperties>& available, const char* want) {
+    for (const auto& e : available)
+        if (std::strcmp(e.extensionName, want) == 0) return true;
+    return false;
+}
+
+// What of ray tracing the device has: acceleration structures with ray queries, with ray-tracing
+// pipelines, or neither. SHELLMARCH_NO_RAY_QUERY=1 hides its ray queries (as on an A100, which has
+// pipelines only), SHELLMARCH_NO_RAY_TRACING=1 all of it.
+struct RayTracing {
+    bool ray_query = false, pipeline = false;
+};
+
+RayTracing ray_tracing_of(VkPhysicalDevice device) {
+    RayTracing rt;
+    if (turned_off("SHELLMARCH_NO_RAY_TRACING")) return rt;
     uint32_t n = 0;
     vkEnumerateDeviceExtensionProperties(device, nullptr, &n, nullptr);
     std::vector<VkExtensionProperties> available(n);
     vkEnumerateDeviceExtensionProperties(device, nullptr, &n, available.data());
-    for (const char* want : ray_query_extensions) {
-        bool found = false;
-        for (const auto& e : available) found = found || std::strcmp(e.extensionName, want) == 0;
-        if (!found) return false;
-    }
-    VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
+    for (const char* want : accel_extensions)
+        if (!has_extension(available, want)) return rt;
+    VkPhysicalDeviceRayTracingPipelineFeaturesKHR rtp{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+    VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR, &rtp};
     VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &as};
     vkGetPhysicalDeviceFeatures2(device, &features);
-    return rq.rayQuery && as.accelerationStructure;
+    if (!as.accelerationStructure) return rt;
+    rt.ray_query = rq.rayQuery && has_extension(available, VK_KHR_RAY_QUERY_EXTENSION_NAME) && !turned_off("SHELLMARCH_NO_RAY_QUERY");
+    rt.pipeline = rtp.rayTracingPipeline && has_extension(available, VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME);
+    return rt;
 }
 
 template <class F>
@@ -140,8 +156,10 @@ VulkanContext create_context(bool validation) {
     VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, nullptr));
     std::vector<VkPhysicalDevice> devices(count);
     VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, devices.data()));
-    // The first device with ray queries, else the first that can run the compute traversal.
+    // The first device with ray queries, else the first with ray-tracing pipelines, else the
+    // first that can run the compute traversal.
     std::string rejected;
+    int best = -1;
     for (VkPhysicalDevice d : devices) {
         VkPhysicalDeviceProperties props;
         vkGetPhysicalDeviceProperties(d, &props);
@@ -150,23 +168,30 @@ VulkanContext create_context(bool validation) {
             rejected += std::string(rejected.empty() ? "" : "; ") + props.deviceName + " lacks " + missing;
             continue;
         }
-        bool ray_query = has_ray_queries(d);
-        if (ctx.physical && !ray_query) continue;
+        RayTracing rt = ray_tracing_of(d);
+        int score = rt.ray_query ? 2 : rt.pipeline ? 1 : 0;
+        if (score <= best) continue;
+        best = score;
         ctx.physical = d;
         ctx.device_name = props.deviceName;
         ctx.limits = props.limits;
-        ctx.ray_query = ray_query;
-        if (ray_query) break;
+        ctx.ray_query = rt.ray_query;
+        ctx.ray_tracing_pipeline = rt.pipeline;
     }
     if (!ctx.physical) {
         std::string what = devices.empty() ? "no Vulkan device at all" : rejected;
         destroy_context(ctx);
         throw VulkanError("no Vulkan device with buffer device addresses and scalar block layout: " + what);
     }
-    if (ctx.ray_query) {
+    const bool accel = ctx.ray_query || ctx.ray_tracing_pipeline;
+    if (accel) {
         ctx.as_properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;
+        ctx.rt_properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR;
+        ctx.as_properties.pNext = &ctx.rt_properties;
         VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &ctx.as_properties};
         vkGetPhysicalDeviceProperties2(ctx.physical, &props2);
+        ctx.as_properties.pNext = nullptr;
+        ctx.rt_properties.pNext = nullptr;
     }
 
     uint32_t nq = 0;
@@ -189,21 +214,39 @@ VulkanContext create_context(bool validation) {
     qci.queueFamilyIndex = ctx.queue_family;
     qci.queueCount = 1;
     qci.pQueuePriorities = &priority;
+    // Only what the device has, and only what was chosen above, is enabled.
+    std::vector<const char*> extensions;
+    void* chain = nullptr;
+    VkPhysicalDeviceRayTracingPipelineFeaturesKHR rtp{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+    rtp.rayTracingPipeline = VK_TRUE;
     VkPhysicalDeviceRayQueryFeaturesKHR rq{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_QUERY_FEATURES_KHR};
     rq.rayQuery = VK_TRUE;
-    VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rq};
+    VkPhysicalDeviceAccelerationStructureFeaturesKHR as{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR};
     as.accelerationStructure = VK_TRUE;
-    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, ctx.ray_query ? &as : nullptr};
+    if (ctx.ray_tracing_pipeline) {
+        rtp.pNext = chain;
+        chain = &rtp;
+        extensions.push_back(VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME);
+    }
+    if (ctx.ray_query) {
+        rq.pNext = chain;
+        chain = &rq;
+        extensions.push_back(VK_KHR_RAY_QUERY_EXTENSION_NAME);
+    }
+    if (accel) {
+        as.pNext = chain;
+        chain = &as;
+        extensions.insert(extensions.end(), std::begin(accel_extensions), std::end(accel_extensions));
+    }
+    VkPhysicalDeviceVulkan12Features v12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, chain};
     v12.bufferDeviceAddress = VK_TRUE;
     v12.scalarBlockLayout = VK_TRUE;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
     VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     dci.queueCreateInfoCount = 1;
     dci.pQueueCreateInfos = &qci;
-    if (ctx.ray_query) {
-        dci.enabledExtensionCount = uint32_t(std::size(ray_query_extensions));
-        dci.ppEnabledExtensionNames = ray_query_extensions;
-    }
+    dci.enabledExtensionCount = uint32_t(extensions.size());
+    dci.ppEnabledExtensionNames = extensions.data();
     VK_CHECK(vkCreateDevice(ctx.physical, &dci, nullptr, &ctx.device));
     vkGetDeviceQueue(ctx.device, ctx.queue_family, 0, &ctx.queue);
 
@@ -212,7 +255,13 @@ VulkanContext create_context(bool validation) {
     pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
     VK_CHECK(vkCreateCommandPool(ctx.device, &pci, nullptr, &ctx.command_pool));
 
-    if (ctx.ray_query) {
+    if (ctx.ray_tracing_pipeline) {
+        ctx.fn.create_ray_tracing_pipelines = load<PFN_vkCreateRayTracingPipelinesKHR>(ctx.device, "vkCreateRayTracingPipelinesKHR");
+        ctx.fn.get_shader_group_handles =
+            load<PFN_vkGetRayTracingShaderGroupHandlesKHR>(ctx.device, "vkGetRayTracingShaderGroupHandlesKHR");
+        ctx.fn.cmd_trace_rays = load<PFN_vkCmdTraceRaysKHR>(ctx.device, "vkCmdTraceRaysKHR");
+    }
+    if (accel) {
         ctx.fn.create_acceleration_structure = load<PFN_vkCreateAccelerationStructureKHR>(ctx.device, "vkCreateAccelerationStructureKHR");
         ctx.fn.destroy_acceleration_structure =
             load<PFN_vkDestroyAccelerationStructureKHR>(ctx.device, "vkDestroyAccelerationStructureKHR");

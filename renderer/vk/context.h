@@ -33,6 +33,9 @@ struct VulkanFunctions {
     PFN_vkGetAccelerationStructureBuildSizesKHR get_build_sizes = nullptr;
     PFN_vkCmdBuildAccelerationStructuresKHR cmd_build_acceleration_structures = nullptr;
     PFN_vkGetAccelerationStructureDeviceAddressKHR get_acceleration_structure_address = nullptr;
+    PFN_vkCreateRayTracingPipelinesKHR create_ray_tracing_pipelines = nullptr;
+    PFN_vkGetRayTracingShaderGroupHandlesKHR get_shader_group_handles = nullptr;
+    PFN_vkCmdTraceRaysKHR cmd_trace_rays = nullptr;
 };
 
 struct VulkanContext {
@@ -44,8 +47,12 @@ struct VulkanContext {
     uint32_t queue_family = 0;
     VkCommandPool command_pool = VK_NULL_HANDLE;
     std::string device_name;
-    bool ray_query = false;  // acceleration structures and ray queries (see create_context); fn is empty without
+    // Acceleration structures with ray queries, with ray-tracing pipelines (see create_context);
+    // without either, fn holds none of their entry points.
+    bool ray_query = false;
+    bool ray_tracing_pipeline = false;
     VkPhysicalDeviceAccelerationStructurePropertiesKHR as_properties{};
+    VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt_properties{};
     VkPhysicalDeviceLimits limits{};
     VulkanFunctions fn;
     bool validation = false;
@@ -54,10 +61,11 @@ struct VulkanContext {
 };
 
 // Creates an instance (with VK_LAYER_KHRONOS_validation when validation is set; an error if the
-// layer is missing) and a device on the first GPU with ray queries, else the first that can run
-// the compute traversal; an error naming every device and what it lacks when there is none.
-// SHELLMARCH_NO_RAY_QUERY=1 in the environment makes every device look as if it had no ray
-// queries (ray_query stays false), to test the fallback on a device that has them.
+// layer is missing) and a device on the first GPU with ray queries, else the first with
+// ray-tracing pipelines, else the first that can run the compute traversal; an error naming
+// every device and what it lacks when there is none. To test the fallbacks on a device that has
+// it all: SHELLMARCH_NO_RAY_QUERY=1 in the environment makes every device look as if it had no
+// ray queries (as an A100 or H100 has none), SHELLMARCH_NO_RAY_TRACING=1 no ray tracing at all.
 VulkanContext create_context(bool validation);
 void destroy_context(VulkanContext& ctx);
 

@@ -24,13 +24,18 @@ Buffer upload(const VulkanContext& ctx, const std::vector<T>& v, VkBufferUsageFl
 GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Traversal traversal, Sampler sampler) {
     if (sampler == Sampler::PointQuery) traversal = Traversal::Compute;
     if (traversal == Traversal::RayQuery && !ctx.ray_query)
-        throw VulkanError("--traversal ray-query: " + ctx.device_name +
-                          " has no ray queries (VK_KHR_ray_query with acceleration structures); use --traversal compute");
+        throw VulkanError("--traversal ray-query: " + ctx.device_name + " has no ray queries (VK_KHR_ray_query with acceleration structures); use " +
+                          (ctx.ray_tracing_pipeline ? "--traversal pipeline or " : "") + "--traversal compute");
+    if (traversal == Traversal::Pipeline && !ctx.ray_tracing_pipeline)
+        throw VulkanError("--traversal pipeline: " + ctx.device_name +
+                          " has no ray-tracing pipelines (VK_KHR_ray_tracing_pipeline with acceleration structures); use --traversal compute");
     GpuMarcher m;
     m.ctx = &ctx;
     m.sampler = sampler;
-    m.traversal = traversal == Traversal::Auto ? (ctx.ray_query ? Traversal::RayQuery : Traversal::Compute) : traversal;
-    const bool rq = m.traversal == Traversal::RayQuery;
+    if (traversal == Traversal::Auto)
+        traversal = ctx.ray_query ? Traversal::RayQuery : ctx.ray_tracing_pipeline ? Traversal::Pipeline : Traversal::Compute;
+    m.traversal = traversal;
+    const bool rq = traversal == Traversal::RayQuery || traversal == Traversal::Pipeline;  // a TLAS of per-cluster BLAS
     // Only with the extension may a buffer be an acceleration-structure build input.
     const VkBufferUsageFlags input = rq ? storage | as_input : storage;
     std::vector<ClusterGpu> table;
@@ -73,7 +78,8 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
     if (rq) {
         m.tlas = build_tlas(ctx, blas);
         m.traversal_bytes += m.tlas.storage.size;
-        m.pipeline = create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv), true);
+        m.pipeline = traversal == Traversal::Pipeline ? create_trace_pipeline(ctx)
+                                                      : create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv), true);
     } else if (sampler == Sampler::PointQuery) {
         ElementBvh bvh = build_element_bvh(scene);
         m.bvh_nodes = upload(ctx, bvh.nodes);

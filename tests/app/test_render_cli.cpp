@@ -213,8 +213,12 @@ TEST(render_cli_Flange, PngRawAndStats) {
     ASSERT_TRUE(exits_with(ri, 0));
     json info = json::parse(ri.out, nullptr, false);
     ASSERT_TRUE(info.is_object() && info.contains("memory")) << ri.out;
-    EXPECT_EQ(s["memory"], info["memory"]) << "render --stats and info --json report different memory\n  render: "
-                                           << s["memory"].dump() << "\n  info:   " << info["memory"].dump();
+    // The renderer's own search structure is render's only: info builds none.
+    json memory = s["memory"];
+    EXPECT_GT(memory.value("traversal_bytes", uint64_t(0)), 0u) << "the BLAS and TLAS\n" << s.dump(2);
+    memory.erase("traversal_bytes");
+    EXPECT_EQ(memory, info["memory"]) << "render --stats and info --json report different memory\n  render: "
+                                      << s["memory"].dump() << "\n  info:   " << info["memory"].dump();
 }
 
 // The PNG is the raw image over --background, rounded to 8 bits, in the same row order.
@@ -593,8 +597,9 @@ TEST(render_cli_BadInput, AFrameTooLargeForTheDeviceSaysWhatToDo) {
     EXPECT_FALSE(fs::exists(dir / "x.raw"));
 }
 
-TEST(render_cli_Traversal, WithoutRayQueriesTheAutomaticChoiceIsTheComputeTraversal) {
-    // SHELLMARCH_NO_RAY_QUERY=1 makes lavapipe look like a GPU without ray queries (an A100's, say).
+TEST(render_cli_Traversal, TheAutomaticChoiceFallsBackToWhatTheDeviceHas) {
+    // SHELLMARCH_NO_RAY_QUERY=1 makes lavapipe look like a GPU with ray-tracing pipelines but no
+    // ray queries (an A100's, say); SHELLMARCH_NO_RAY_TRACING=1 like one without ray tracing.
     TempDir dir;
     auto render = [&](const std::string& name, const std::vector<std::string>& more) {
         std::vector<std::string> args{"render", flange, "--size", "48x48", "--out-raw", dir / (name + ".raw"), "--stats",
@@ -605,21 +610,30 @@ TEST(render_cli_Traversal, WithoutRayQueriesTheAutomaticChoiceIsTheComputeTraver
     ASSERT_TRUE(exits_with(render("auto", {}), 0));
     EXPECT_EQ(nlohmann::json::parse(slurp(dir / "auto.json"))["traversal"], "ray-query") << "lavapipe has ray queries";
     setenv("SHELLMARCH_NO_RAY_QUERY", "1", 1);
-    RunResult fallback = render("fallback", {});
+    RunResult pipeline = render("pipeline", {});
     RunResult refused = render("refused", {"--traversal", "ray-query"});
-    RunResult told = run({"render", flange, "--size", "16x16"});
     unsetenv("SHELLMARCH_NO_RAY_QUERY");
-    ASSERT_TRUE(exits_with(fallback, 0));
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "fallback.json"))["traversal"], "compute");
-    EXPECT_EQ(slurp(dir / "fallback.raw"), slurp(dir / "auto.raw")) << "the two traversals give the flange the same image";
+    setenv("SHELLMARCH_NO_RAY_TRACING", "1", 1);
+    RunResult compute = render("compute", {});
+    RunResult no_pipeline = render("no_pipeline", {"--traversal", "pipeline"});
+    RunResult told = run({"render", flange, "--size", "16x16"});
+    unsetenv("SHELLMARCH_NO_RAY_TRACING");
+    ASSERT_TRUE(exits_with(pipeline, 0));
+    ASSERT_TRUE(exits_with(compute, 0));
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "pipeline.json"))["traversal"], "pipeline");
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "compute.json"))["traversal"], "compute");
+    EXPECT_EQ(slurp(dir / "pipeline.raw"), slurp(dir / "auto.raw")) << "the traversals give the flange the same image";
+    EXPECT_EQ(slurp(dir / "compute.raw"), slurp(dir / "auto.raw")) << "the traversals give the flange the same image";
     EXPECT_TRUE(exits_with(refused, 2));
     EXPECT_TRUE(err_has(refused, "has no ray queries"));
-    EXPECT_TRUE(err_has(refused, "use --traversal compute"));
+    EXPECT_TRUE(err_has(refused, "use --traversal pipeline or --traversal compute"));
     EXPECT_FALSE(fs::exists(dir / "refused.raw"));
+    EXPECT_TRUE(exits_with(no_pipeline, 2));
+    EXPECT_TRUE(err_has(no_pipeline, "has no ray-tracing pipelines"));
     EXPECT_TRUE(err_has(told, "shell traversal compute")) << "the choice is printed";
     RunResult unknown = run({"render", flange, "--traversal", "rtx"});
     EXPECT_TRUE(exits_with(unknown, 1));
-    EXPECT_TRUE(err_has(unknown, "--traversal: rtx not in {auto,ray-query,compute}"));
+    EXPECT_TRUE(err_has(unknown, "--traversal: rtx not in {auto,ray-query,pipeline,compute}"));
 }
 
 TEST(render_cli_BadInput, MissingFile) {

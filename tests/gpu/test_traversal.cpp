@@ -1,5 +1,6 @@
-// The compute traversal (a BVH searched in a compute shader) against ray queries on the same
-// device: the same fragments, the same image; its triangle test and BVH search against plain
+// The pipeline traversal (traces from a ray-generation shader) and the compute traversal (a BVH
+// searched in a compute shader) against ray queries on the same device: the same fragments, the
+// same image; its triangle test and BVH search against plain
 // geometry on the host; and the point-query sampler against the VTK oracle.
 #include "renderer/bvh.h"
 #include "tests/gpu/render_check.h"
@@ -34,11 +35,11 @@ std::vector<Case> cases() {
             {"motorBike_100", shared + "/motorBike_100.vtu", "p"}};
 }
 
-class ComputeTraversal : public testing::TestWithParam<int> {};
+class Traversals : public testing::TestWithParam<int> {};
 
 }  // namespace
 
-TEST_P(ComputeTraversal, SameFragmentsAndImageAsRayQueries) {
+TEST_P(Traversals, PipelineAndComputeGiveTheFragmentsAndImageOfRayQueries) {
     Case c = cases()[size_t(GetParam())];
     Loaded l = load(c.path, c.field);
     const glm::vec3 centre = 0.5f * (l.scene.lo + l.scene.hi);
@@ -53,19 +54,24 @@ TEST_P(ComputeTraversal, SameFragmentsAndImageAsRayQueries) {
         FrameSettings s = settings_for(l.scene, l.field, 64, shot.direction);
         s.view.eye = centre + shot.distance * glm::length(l.scene.hi - l.scene.lo) * glm::normalize(shot.direction);
         if (shot.distance < 1.0f) s.view.fovy_deg = 90.0f;
-        FragmentLists rq = gpu_lists(l.scene, s, Traversal::RayQuery), bvh = gpu_lists(l.scene, s, Traversal::Compute);
+        FragmentLists rq = gpu_lists(l.scene, s, Traversal::RayQuery);
         EXPECT_GT(rq.total(), 0u) << "the view misses the mesh";
-        EXPECT_EQ(bvh.total(), rq.total()) << "fragments";
-        size_t differing = 0;
-        for (size_t p = 0; p < rq.counts.size(); ++p) differing += rq.counts[p] != bvh.counts[p];
-        EXPECT_EQ(differing, 0u) << "pixels whose fragment count differs";
-        std::vector<glm::vec4> a = composite(rq), b = composite(bvh);
-        Difference d = compare(a, b);
-        EXPECT_LE(d.max, 1.0 / 255) << "compute vs ray-query: " << describe(d, a, b, s.width);
+        std::vector<glm::vec4> a = composite(rq);
+        for (Traversal t : {Traversal::Pipeline, Traversal::Compute}) {
+            SCOPED_TRACE(traversal_name(t));
+            FragmentLists other = gpu_lists(l.scene, s, t);
+            EXPECT_EQ(other.total(), rq.total()) << "fragments";
+            size_t differing = 0;
+            for (size_t p = 0; p < rq.counts.size(); ++p) differing += rq.counts[p] != other.counts[p];
+            EXPECT_EQ(differing, 0u) << "pixels whose fragment count differs";
+            std::vector<glm::vec4> b = composite(other);
+            Difference d = compare(a, b);
+            EXPECT_LE(d.max, 1.0 / 255) << traversal_name(t) << " vs ray-query: " << describe(d, a, b, s.width);
+        }
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Meshes, ComputeTraversal, testing::Range(0, 4),
+INSTANTIATE_TEST_SUITE_P(Meshes, Traversals, testing::Range(0, 4),
                          [](const testing::TestParamInfo<int>& i) { return std::string(cases()[size_t(i.param)].name); });
 
 class PointQuery : public testing::TestWithParam<int> {};
