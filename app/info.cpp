@@ -86,12 +86,19 @@ int run_info(const InfoOptions& options) {
                           {"non_finite", f.non_finite}});
     }
     uint64_t cell_total = total_cells[0] + total_cells[1] + total_cells[2] + total_cells[3];
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (const Cluster& c : ds.clusters)
+        for (const glm::vec3& p : c.points) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
     nlohmann::json j = {{"file", ds.path},
                         {"pieces", ds.piece_count},
                         {"clusters", clusters},
                         {"cells", cells_json(total_cells)},
                         {"cell_count", cell_total},
                         {"points", total_points},
+                        {"bounds", {lo.x, hi.x, lo.y, hi.y, lo.z, hi.z}},
                         {"shell_triangles", total_shell},
                         {"fields", fields},
                         {"timesteps", ds.times.size()},

@@ -25,7 +25,10 @@ PEERS = [("projected", "Projected Tetra"), ("resample", "Resample To Image"), ("
 
 def view(d, field, opacity):
     info = json.load(open(os.path.join(d, "info.json")))
-    b = json.load(open(os.path.join(d, "bounds.json")))
+    # ParaView's bounds and ranges of the file it reads; without peers, shellmarch info's (its
+    # ranges over every timestep).
+    b = load_json(os.path.join(d, "bounds.json")) or {
+        "bounds": info["bounds"], "ranges": {f["name"]: f["range"] for f in info["fields"]}}
     if field not in b["ranges"]:
         sys.exit("run.sh: no point field %r; point fields: %s" % (field, sorted(b["ranges"])))
     lo, hi = b["ranges"][field]
@@ -264,7 +267,8 @@ def table(run_dir, results_dir):
     lines += ["",
               "shellmarch ms: `frame_ms` of `render --orbit N --stats --traversal T` (integrate + compact + composite "
               "on the Vulkan device, no loading); ray-query finds shell entries and exits with VK_KHR_ray_query, "
-              "compute with a BVH searched in a compute shader. ParaView ms: Render() plus glFinish. Projected Tetra / shellmarch above 1: "
+              "pipeline with traces from a ray-generation shader, compute with a BVH searched in a compute shader. "
+              "ParaView ms: Render() plus glFinish. Projected Tetra / shellmarch above 1: "
               "shellmarch is faster. Resample To Image resamples onto a %s grid (ParaView's default "
               "SamplingDimensions) once, in its first frame, then ray casts that image with vtkSmartVolumeMapper. "
               "Bunyk ray cast is vtkUnstructuredGridVolumeRayCastMapper, on the CPU." %

@@ -108,7 +108,8 @@ for s in $sizes; do
 done
 if [ ${#names[@]} -eq 0 ] || [ ${#size_list[@]} -eq 0 ]; then die "nothing to run: DATASETS or SIZES is empty"; fi
 
-if [ ! -f "$pypath/paraview/simple.py" ] || ! command -v pvbatch >/dev/null || ! command -v xvfb-run >/dev/null; then
+# Without peers ParaView is not needed: the view comes from shellmarch info's bounds and ranges.
+if [ -n "$peers" ] && { [ ! -f "$pypath/paraview/simple.py" ] || ! command -v pvbatch >/dev/null || ! command -v xvfb-run >/dev/null; }; then
   bash bench/setup_paraview.sh >&2
 fi
 # xvfb-run -a takes the first free X display from -n on; a random start keeps clear of the Xvfb
@@ -162,10 +163,12 @@ for d in "${names[@]}"; do
   dd=$run/$d
   mkdir -p "$dd"
   "$shellmarch" info "$file" --json -q >"$dd/info.json" || die "$d: shellmarch info $file failed"
-  record env PYTHONPATH="$pypath" xvfb-run -a pvbatch bench/paraview_bounds.py "$pvfile"
-  xvfb "$dd/bounds.log" pvbatch bench/paraview_bounds.py "$pvfile" || true
-  grep '^{' "$dd/bounds.log" | tail -n 1 >"$dd/bounds.json" || true
-  [ -s "$dd/bounds.json" ] || { tail -n 20 "$dd/bounds.log" >&2; die "$d: bench/paraview_bounds.py $pvfile failed"; }
+  if [ -n "$peers" ]; then
+    record env PYTHONPATH="$pypath" xvfb-run -a pvbatch bench/paraview_bounds.py "$pvfile"
+    xvfb "$dd/bounds.log" pvbatch bench/paraview_bounds.py "$pvfile" || true
+    grep '^{' "$dd/bounds.log" | tail -n 1 >"$dd/bounds.json" || true
+    [ -s "$dd/bounds.json" ] || { tail -n 20 "$dd/bounds.log" >&2; die "$d: bench/paraview_bounds.py $pvfile failed"; }
+  fi
   read -r camera unit_distance dt < <("$py" bench/report.py view "$dd" "$field" "$opacity") ||
     die "$d: no view (bench/report.py view)"
   say "$d: $file, field $field${timestep:+, timestep $timestep}; camera $camera; unit distance $unit_distance; dt $dt"

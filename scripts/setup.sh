@@ -28,6 +28,7 @@ packages=(
   libgtest-dev nlohmann-json3-dev libcli11-dev libstb-dev
   xvfb xauth xdotool
   clang-14 libclang-rt-14-dev
+  python3 python3-numpy python3-pil
 )
 
 missing=()

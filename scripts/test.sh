@@ -12,6 +12,12 @@ cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build -j "$jobs"
 (cd build && ctest --output-on-failure -j "$jobs")
 
+# The benchmark once, on the smallest dataset at one size and one frame, so that it cannot rot
+# (no ParaView, no timing checked): every traversal must render and meet the oracle.
+RESULTS=build/bench-smoke DATASETS=flange SIZES=64 FRAMES=1 PEERS= TRAVERSALS="ray-query pipeline compute" \
+  bash bench/run.sh >build/bench-smoke.log
+if grep -E -q 'failed|missing|no image' build/bench-smoke/table.md; then cat build/bench-smoke/table.md; exit 1; fi
+
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DSHELLMARCH_SANITIZE=ON
 cmake --build build-asan -j "$jobs"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \

@@ -421,6 +421,30 @@ TEST_P(SharedDataset, CountsMatchVtkReaders) {
     EXPECT_EQ(j.value("points", uint64_t(0) - 1), total_points) << "points summed over clusters: shellmarch vs VTK" << where;
     EXPECT_EQ(j.value("skipped_cells", uint64_t(0) - 1), total_other) << "skipped (non-3-D) cells: shellmarch vs VTK" << where;
 
+    // The bounds of the points that 3-D cells use, as VTK reads them.
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (const Grid& g : pieces)
+        for (vtkIdType c = 0; c < g->GetNumberOfCells(); ++c) {
+            if (type_slot(g->GetCellType(c)) < 0) continue;
+            vtkIdType n;
+            const vtkIdType* ids;
+            g->GetCellPoints(c, n, ids);
+            for (vtkIdType k = 0; k < n; ++k) {
+                double x[3];
+                g->GetPoint(ids[k], x);
+                for (int a = 0; a < 3; ++a) {
+                    lo[a] = std::min(lo[a], x[a]);
+                    hi[a] = std::max(hi[a], x[a]);
+                }
+            }
+        }
+    ASSERT_TRUE(j.contains("bounds") && j["bounds"].size() == 6) << where;
+    for (int a = 0; a < 3; ++a) {
+        const double scale = 1e-6 * std::max(1.0, hi[a] - lo[a]);
+        EXPECT_NEAR(j["bounds"][2 * a].get<double>(), lo[a], scale) << "bounds, axis " << a << " min: shellmarch vs VTK" << where;
+        EXPECT_NEAR(j["bounds"][2 * a + 1].get<double>(), hi[a], scale) << "bounds, axis " << a << " max: shellmarch vs VTK" << where;
+    }
+
     EXPECT_EQ(j.value("timesteps", size_t(0)), times.size()) << "timesteps: shellmarch vs VTK" << where;
     ASSERT_TRUE(j.contains("times") && j["times"].is_array()) << where;
     ASSERT_EQ(j["times"].size(), times.size()) << where;
