@@ -23,6 +23,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -354,6 +355,67 @@ void check_counts_match_arrays(const std::string& path) {
     }
 }
 
+// A legacy .vtk's cells in the layout before version 5 (CELLS n size, then each cell's point
+// count and ids), walked before VTK reads them: VTK's reader trusts each cell's count and writes
+// past its array where one is broken (found by tests/fuzz/fuzz_mesh: valgrind shows the invalid
+// write in vtkDataReader::ReadCellsLegacy). The 5.x layout (OFFSETS, CONNECTIVITY) is left to VTK.
+void check_legacy_cells(const std::string& path) {
+    MappedFile mapped(path);
+    std::string_view file = mapped.text;
+    size_t line = file.find("\nCELLS ");
+    if (line == std::string_view::npos) return;
+    size_t eol = file.find('\n', line + 1);
+    if (eol == std::string_view::npos) return;
+    std::istringstream words{std::string(file.substr(line + 7, eol - line - 7))};
+    uint64_t n = 0, size = 0;
+    if (!(words >> n >> size)) return;  // check_claimed_sizes names a count that is not one
+    const size_t data = eol + 1;
+    size_t first = file.find_first_not_of(" \t\r\n", data);
+    if (first != std::string_view::npos && file.substr(first, 7) == "OFFSETS") return;
+    const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
+    auto broken = [&](uint64_t cell, const std::string& why) {
+        throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) + ": cell " + std::to_string(cell) + " " +
+                         why + ": a broken or edited file");
+    };
+    if (binary && double(data) + 4.0 * double(size) > double(file.size()))
+        throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) + ": the section runs past the end of the file");
+    uint64_t used = 0;  // values of the section taken by the cells so far
+    size_t at = data;   // ascii: where the next value starts
+    auto next = [&](uint64_t cell, long long& value) {
+        if (binary) {
+            size_t offset = data + size_t(used) * 4;
+            if (offset + 4 > file.size()) broken(cell, "runs past the end of the file");
+            const unsigned char* b = reinterpret_cast<const unsigned char*>(file.data() + offset);
+            value = int32_t(uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | uint32_t(b[3]));
+        } else {
+            at = file.find_first_not_of(" \t\r\n", at);
+            if (at == std::string_view::npos) broken(cell, "runs past the end of the file");
+            auto [end, ec] = std::from_chars(file.data() + at, file.data() + file.size(), value);
+            if (ec != std::errc()) broken(cell, "holds '" + vtk_text(std::string(file.substr(at, 16))) + "', not a whole number");
+            at = size_t(end - file.data());
+        }
+        ++used;
+    };
+    for (uint64_t cell = 0; cell < n; ++cell) {
+        if (used >= size) broken(cell, "lies beyond the section's " + std::to_string(size) + " values");
+        long long points = 0;
+        next(cell, points);
+        if (points < 0 || used + uint64_t(points) > size)
+            broken(cell, "claims " + std::to_string(points) + " points, more than the section holds");
+        if (binary) {
+            used += uint64_t(points);
+        } else {
+            for (long long k = 0; k < points; ++k) {
+                long long id;
+                next(cell, id);
+            }
+        }
+    }
+    if (used != size)
+        throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) + ": the cells hold " + std::to_string(used) +
+                         " values: a broken or edited file");
+}
+
 // The counts a .vtu (NumberOfPoints, NumberOfCells) or legacy .vtk (POINTS n, CELLS n size)
 // header claims, checked against the file before VTK allocates for them: a negative count
 // crashes VTK's XML reader, and a count far beyond what the file's bytes can hold makes the
@@ -399,6 +461,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
             if (keyword == "CELLS") check("CELLS size", size, 1.0);
             if (keyword == "CELLS" || keyword == "POINT_DATA" || keyword == "CELL_DATA") break;
         }
+        check_legacy_cells(path);
     }
 }
 

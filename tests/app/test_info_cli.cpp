@@ -23,6 +23,7 @@
 #include <vtkSmartPointer.h>
 #include <vtkStreamingDemandDrivenPipeline.h>
 #include <vtkUnstructuredGrid.h>
+#include <vtkUnstructuredGridWriter.h>
 #include <vtkUnstructuredGridReader.h>
 #include <vtkXMLPUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridReader.h>
@@ -940,6 +941,39 @@ TEST(info_cli_BadInput, HeaderCountsSmallerThanTheDataAreRefused) {
             EXPECT_TRUE(rejects(r, "bad.vtu"));
             EXPECT_TRUE(err_has_all(r, {std::string(claim) + "=" + smaller, std::string("holds ") + real}));
         }
+    }
+}
+
+TEST(info_cli_BadInput, ALegacyCellCountBeyondItsSectionIsRefusedBeforeReading) {
+    // Found by tests/fuzz/fuzz_mesh: VTK's legacy reader trusts each cell's point count and wrote
+    // past its array (valgrind: an invalid write in vtkDataReader::ReadCellsLegacy).
+    TempDir dir;
+    auto writer = vtkSmartPointer<vtkUnstructuredGridWriter>::New();
+    writer->SetInputData(hex_block(2, 1, 1));
+    writer->SetFileVersion(vtkUnstructuredGridWriter::VTK_LEGACY_READER_VERSION_4_2);
+    for (bool binary : {false, true}) {
+        SCOPED_TRACE(binary ? "binary" : "ascii");
+        const std::string good = dir / (binary ? "good_binary.vtk" : "good_ascii.vtk");
+        writer->SetFileName(good.c_str());
+        if (binary) writer->SetFileTypeToBinary(); else writer->SetFileTypeToASCII();
+        ASSERT_EQ(writer->Write(), 1);
+        EXPECT_EQ(info_run(good).code, 0) << "the unedited file must load";
+        std::string text = slurp(good);
+        size_t cells = text.find("\nCELLS 2 18\n");
+        ASSERT_NE(cells, std::string::npos);
+        size_t second = cells + 12;  // the first cell's count
+        if (binary) {
+            second += 4 * 9;  // the second cell's count, big-endian
+            const char big[4] = {0, 0, 0x0b, 0x08};  // 2824
+            text.replace(second, 4, big, 4);
+        } else {
+            second = text.find('\n', second) + 1;
+            text.replace(second, 1, "2824");
+        }
+        write_text(dir / "bad.vtk", text);
+        RunResult r = info_run(dir / "bad.vtk");
+        EXPECT_TRUE(rejects(r, "bad.vtk"));
+        EXPECT_TRUE(err_has_all(r, {"CELLS 2 18", "cell 1 claims 2824 points"}));
     }
 }
 
