@@ -373,23 +373,24 @@ void check_legacy_cells(const std::string& path) {
     size_t first = file.find_first_not_of(" \t\r\n", data);
     if (first != std::string_view::npos && file.substr(first, 7) == "OFFSETS") return;
     const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
-    auto broken = [&](uint64_t cell, const std::string& why) {
+    auto broken = [&](uint64_t cell, const std::string& why, const char* kind = "a broken or edited file") {
         throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) + ": cell " + std::to_string(cell) + " " +
-                         why + ": a broken or edited file");
+                         why + ": " + kind);
     };
     if (binary && double(data) + 4.0 * double(size) > double(file.size()))
-        throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) + ": the section runs past the end of the file");
+        throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) +
+                         ": the section is cut off where the file ends: a truncated file");
     uint64_t used = 0;  // values of the section taken by the cells so far
     size_t at = data;   // ascii: where the next value starts
     auto next = [&](uint64_t cell, long long& value) {
         if (binary) {
             size_t offset = data + size_t(used) * 4;
-            if (offset + 4 > file.size()) broken(cell, "runs past the end of the file");
+            if (offset + 4 > file.size()) broken(cell, "is cut off where the file ends", "a truncated file");
             const unsigned char* b = reinterpret_cast<const unsigned char*>(file.data() + offset);
             value = int32_t(uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | uint32_t(b[3]));
         } else {
             at = file.find_first_not_of(" \t\r\n", at);
-            if (at == std::string_view::npos) broken(cell, "runs past the end of the file");
+            if (at == std::string_view::npos) broken(cell, "is cut off where the file ends", "a truncated file");
             auto [end, ec] = std::from_chars(file.data() + at, file.data() + file.size(), value);
             if (ec != std::errc()) broken(cell, "holds '" + vtk_text(std::string(file.substr(at, 16))) + "', not a whole number");
             at = size_t(end - file.data());
