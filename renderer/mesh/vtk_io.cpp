@@ -355,66 +355,82 @@ void check_counts_match_arrays(const std::string& path) {
     }
 }
 
-// A legacy .vtk's cells in the layout before version 5 (CELLS n size, then each cell's point
-// count and ids), walked before VTK reads them: VTK's reader trusts each cell's count and writes
-// past its array where one is broken (found by tests/fuzz/fuzz_mesh: valgrind shows the invalid
-// write in vtkDataReader::ReadCellsLegacy). The 5.x layout (OFFSETS, CONNECTIVITY) is left to VTK.
-void check_legacy_cells(const std::string& path) {
-    MappedFile mapped(path);
-    std::string_view file = mapped.text;
-    size_t line = file.find("\nCELLS ");
-    if (line == std::string_view::npos) return;
-    size_t eol = file.find('\n', line + 1);
-    if (eol == std::string_view::npos) return;
-    std::istringstream words{std::string(file.substr(line + 7, eol - line - 7))};
+// The cells after a CELLS keyword at `keyword` (see check_legacy_cells).
+void check_legacy_cells_at(const std::string& path, std::string_view file, size_t keyword) {
+    size_t pos = file.find_first_of(" \t\r\n", keyword);
+    auto number = [&](uint64_t& value) {
+        pos = file.find_first_not_of(" \t\r\n", pos);
+        if (pos == std::string_view::npos) return false;
+        auto [end, ec] = std::from_chars(file.data() + pos, file.data() + file.size(), value);
+        if (ec != std::errc()) return false;
+        pos = size_t(end - file.data());
+        return true;
+    };
     uint64_t n = 0, size = 0;
-    if (!(words >> n >> size)) return;  // check_claimed_sizes names a count that is not one
-    const size_t data = eol + 1;
-    size_t first = file.find_first_not_of(" \t\r\n", data);
+    if (pos == std::string_view::npos || !number(n) || !number(size)) return;  // VTK stops there, with an error
+    size_t eol = file.find('\n', pos);
+    const size_t data = eol == std::string_view::npos ? file.size() : eol + 1;
+    size_t first = file.find_first_not_of(" \t\r\n", pos);
     if (first != std::string_view::npos && file.substr(first, 7) == "OFFSETS") return;
     const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
-    auto broken = [&](uint64_t cell, const std::string& why, const char* kind = "a broken or edited file") {
+    // Only a count that would take VTK past the section is refused: a value that is no number, or
+    // a file that ends first, stops VTK's reader with an error of its own.
+    auto overflow = [&](uint64_t cell, const std::string& why) {
         throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) + ": cell " + std::to_string(cell) + " " +
-                         why + ": " + kind);
+                         why + ": a broken or edited file");
     };
-    if (binary && double(data) + 4.0 * double(size) > double(file.size()))
-        throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) +
-                         ": the section is cut off where the file ends: a truncated file");
     uint64_t used = 0;  // values of the section taken by the cells so far
-    size_t at = data;   // ascii: where the next value starts
-    auto next = [&](uint64_t cell, long long& value) {
+    size_t at = pos;    // ascii: where the next value starts
+    auto next = [&](long long& value) {
         if (binary) {
             size_t offset = data + size_t(used) * 4;
-            if (offset + 4 > file.size()) broken(cell, "is cut off where the file ends", "a truncated file");
+            if (offset + 4 > file.size()) return false;
             const unsigned char* b = reinterpret_cast<const unsigned char*>(file.data() + offset);
             value = int32_t(uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | uint32_t(b[3]));
         } else {
             at = file.find_first_not_of(" \t\r\n", at);
-            if (at == std::string_view::npos) broken(cell, "is cut off where the file ends", "a truncated file");
+            if (at == std::string_view::npos) return false;
             auto [end, ec] = std::from_chars(file.data() + at, file.data() + file.size(), value);
-            if (ec != std::errc()) broken(cell, "holds '" + vtk_text(std::string(file.substr(at, 16))) + "', not a whole number");
+            if (ec != std::errc()) return false;
             at = size_t(end - file.data());
         }
         ++used;
+        return true;
     };
     for (uint64_t cell = 0; cell < n; ++cell) {
-        if (used >= size) broken(cell, "lies beyond the section's " + std::to_string(size) + " values");
+        if (used >= size) overflow(cell, "lies beyond the section's " + std::to_string(size) + " values");
         long long points = 0;
-        next(cell, points);
-        if (points < 0 || used + uint64_t(points) > size)
-            broken(cell, "claims " + std::to_string(points) + " points, more than the section holds");
+        if (!next(points)) return;
+        if (points < 0 || used + uint64_t(points) > size) overflow(cell, "claims " + std::to_string(points) + " points, more than the section holds");
         if (binary) {
             used += uint64_t(points);
-        } else {
-            for (long long k = 0; k < points; ++k) {
-                long long id;
-                next(cell, id);
-            }
+            continue;
+        }
+        for (long long k = 0; k < points; ++k) {
+            long long id;
+            if (!next(id)) return;
         }
     }
-    if (used != size)
-        throw InputError(path + ": CELLS " + std::to_string(n) + " " + std::to_string(size) + ": the cells hold " + std::to_string(used) +
-                         " values: a broken or edited file");
+}
+
+// A legacy .vtk's cells in the layout before version 5 (CELLS n size, then each cell's point
+// count and ids), walked before VTK reads them: VTK's reader trusts each cell's count and writes
+// past its array where one is broken (found by tests/fuzz/fuzz_mesh: valgrind shows the invalid
+// write in vtkDataReader::ReadCellsLegacy). Every place VTK could take for the keyword is walked:
+// it reads words, a word that starts with "cells" in any case is the keyword, and a number read
+// before it stops where its digits do ("234CELLS1" is 234, then the keyword). The title line is
+// not read that way. The 5.x layout (OFFSETS, CONNECTIVITY) is left to VTK.
+void check_legacy_cells(const std::string& path) {
+    MappedFile mapped(path);
+    std::string_view file = mapped.text;
+    size_t title = file.find('\n');
+    size_t from = title == std::string_view::npos ? file.size() : file.find('\n', title + 1);
+    for (size_t at = from; at + 5 <= file.size(); ++at) {
+        if ((file[at] | 0x20) != 'c' || (file[at + 1] | 0x20) != 'e' || (file[at + 2] | 0x20) != 'l' || (file[at + 3] | 0x20) != 'l' ||
+            (file[at + 4] | 0x20) != 's')
+            continue;
+        check_legacy_cells_at(path, file, at);
+    }
 }
 
 // The counts a .vtu (NumberOfPoints, NumberOfCells) or legacy .vtk (POINTS n, CELLS n size)
