@@ -19,7 +19,7 @@ import sys
 
 # shellmarch itself, once per traversal: (key, label, file prefix in each case's folder).
 OURS = [("shellmarch", "shellmarch ray-query", "sm"), ("shellmarch_pipeline", "shellmarch pipeline", "smp"),
-        ("shellmarch_compute", "shellmarch compute", "smc")]
+        ("shellmarch_compute", "shellmarch compute", "smc"), ("shellmarch_point_query", "shellmarch point-query", "smq")]
 PEERS = [("projected", "Projected Tetra"), ("resample", "Resample To Image"), ("bunyk", "Bunyk ray cast")]
 
 
@@ -117,6 +117,8 @@ def collect(run_dir):
                 ms, warm = median_after_first([x["frame_ms"] for x in f])
                 c[key].update({
                     "frame_ms": ms, "warm": warm, "device": sm.get("device"), "traversal": sm.get("traversal"),
+                    "traversal_bytes": sm.get("memory", {}).get("traversal_bytes"),
+                    "shell_xor_bytes": sm.get("memory", {}).get("shell_bytes", 0) + sm.get("memory", {}).get("elements_compact_bytes", 0),
                     "dt": sm.get("dt"), "unit_distance": sm.get("unit_distance"), "frames_ms": [x["frame_ms"] for x in f],
                     **{k: median_after_first([x[k] for x in f])[0] for k in ("integrate_ms", "compact_ms", "composite_ms")}})
         for key, _ in PEERS:
@@ -187,7 +189,7 @@ def plots(cases, results_dir, provenance, limit_s):
         if old.startswith("frame_time_") and old.endswith(".png"):
             os.remove(os.path.join(results_dir, old))
     written = []
-    series = [(k, label, m, "-") for (k, label, _), m in zip(OURS, "ovx")] + [(k, "ParaView " + label, m, "--")
+    series = [(k, label, m, "-") for (k, label, _), m in zip(OURS, "ovxP")] + [(k, "ParaView " + label, m, "--")
                                                                              for (k, label), m in zip(PEERS, "s^D")]
     for name in dict.fromkeys(c["dataset"] for c in cases):
         rows = [c for c in cases if c["dataset"] == name]
@@ -267,7 +269,8 @@ def table(run_dir, results_dir):
     lines += ["",
               "shellmarch ms: `frame_ms` of `render --orbit N --stats --traversal T` (integrate + compact + composite "
               "on the Vulkan device, no loading); ray-query finds shell entries and exits with VK_KHR_ray_query, "
-              "pipeline with traces from a ray-generation shader, compute with a BVH searched in a compute shader. "
+              "pipeline with traces from a ray-generation shader, compute with a BVH searched in a compute shader; "
+              "point-query is `--sampler point-query`, each sample located on its own in a BVH of element boxes. "
               "ParaView ms: Render() plus glFinish. Projected Tetra / shellmarch above 1: "
               "shellmarch is faster. Resample To Image resamples onto a %s grid (ParaView's default "
               "SamplingDimensions) once, in its first frame, then ray casts that image with vtkSmartVolumeMapper. "
@@ -280,6 +283,18 @@ def table(run_dir, results_dir):
               "t = k dt, tests/oracle/vtk_oracle.h), both 8-bit RGB over black: mean / p99 of |delta| over the RGB "
               "channels of all pixels, in 1/255. 'oracle not built': build the bench_oracle_image target.",
               ""]
+    if any(c.get(k, {}).get("traversal_bytes") for c in cases for k, _ in ours):
+        mb = lambda v: "%.2f MB" % (v / 1e6) if v else "-"
+        lines += ["Search structures (`memory.traversal_bytes` of `--stats`): the BLAS, their index buffers and the TLAS "
+                  "(ray-query, pipeline), the shell BVH (compute), the element BVH with the elements' vertex lists "
+                  "(point-query); beside them the marcher's shells and XOR records.", "",
+                  "| dataset | " + " | ".join(label for _, label in ours) + " | shells + XOR records |",
+                  "|---|" + "---:|" * (len(ours) + 1)]
+        for c in cases:
+            shell = next((c[k]["shell_xor_bytes"] for k, _ in ours if c.get(k, {}).get("shell_xor_bytes")), 0)
+            lines.append("| %s | %s | %s |" % (c["dataset"], " | ".join(mb(c.get(k, {}).get("traversal_bytes")) for k, _ in ours),
+                                               mb(shell)))
+        lines.append("")
     if figures:
         lines += ["Plots: " + ", ".join("[%s](%s)" % (f, f) for f in figures), ""]
     lines += ["## Commands", "", "```"] + read(os.path.join(run_dir, "commands.txt")).splitlines() + ["```", ""]

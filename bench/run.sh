@@ -11,8 +11,9 @@
 #   DATASETS      names from: bluntfin flange motorbike wavelet (default: all four), or FILE:FIELD entries
 #   SIZES         square sizes (N) or WxH (default: 256 512 1024)
 #   FRAMES        orbit frames per (dataset, size), the first a warm-up (default: 5)
-#   TRAVERSALS    shellmarch's --traversal values to time, each a column, from ray-query pipeline
-#                 compute (default: ray-query compute)
+#   TRAVERSALS    how shellmarch runs, each a column, from ray-query pipeline compute (the marcher
+#                 with that --traversal) and point-query (--sampler point-query, the baseline)
+#                 (default: ray-query compute)
 #   PEERS         from: projected resample bunyk (default: all three; "" for none)
 #   PEER_LIMIT_S  seconds each ParaView process (one per dataset, size, peer) may take (default: 300)
 #   ORACLE        the oracle program (default: build/bench_oracle_image; error columns say
@@ -181,14 +182,20 @@ for d in "${names[@]}"; do
     h=${size#*x}
 
     for t in $traversals; do
-      case $t in ray-query) k=sm ;; pipeline) k=smp ;; compute) k=smc ;; *) die "TRAVERSALS: ray-query, pipeline or compute, not '$t'" ;; esac
-      say "$d $size: shellmarch --traversal $t, $frames orbit frames"
+      case $t in
+        ray-query) k=sm; how=(--traversal ray-query) ;;
+        pipeline) k=smp; how=(--traversal pipeline) ;;
+        compute) k=smc; how=(--traversal compute) ;;
+        point-query) k=smq; how=(--sampler point-query) ;;
+        *) die "TRAVERSALS: ray-query, pipeline, compute or point-query, not '$t'" ;;
+      esac
+      say "$d $size: shellmarch ${how[*]}, $frames orbit frames"
       sm_cmd=("$shellmarch" render "$file" --field "$field" ${timestep:+--timestep "$timestep"} --size "$size"
               --camera "$camera" --tf "$dd/tf.json" --dt "$dt" --unit-distance "$unit_distance" --orbit "$frames"
-              --traversal "$t" --stats "$cd_/${k}_stats.json" --out "$cd_/${k}_%d.png" -q)
+              "${how[@]}" --stats "$cd_/${k}_stats.json" --out "$cd_/${k}_%d.png" -q)
       record "${sm_cmd[@]}"
       if "${sm_cmd[@]}" >"$cd_/$k.log" 2>&1; then echo ok >"$cd_/$k.status"; else
-        echo "failed (rc $?)" >"$cd_/$k.status"; say "$d $size: shellmarch --traversal $t failed:"; tail -n 20 "$cd_/$k.log" >&2
+        echo "failed (rc $?)" >"$cd_/$k.status"; say "$d $size: shellmarch ${how[*]} failed:"; tail -n 20 "$cd_/$k.log" >&2
       fi
     done
 

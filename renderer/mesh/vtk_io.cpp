@@ -424,7 +424,8 @@ void check_legacy_cells(const std::string& path) {
     MappedFile mapped(path);
     std::string_view file = mapped.text;
     size_t title = file.find('\n');
-    size_t from = title == std::string_view::npos ? file.size() : file.find('\n', title + 1);
+    size_t from = title == std::string_view::npos ? title : file.find('\n', title + 1);
+    if (from == std::string_view::npos) return;  // no line after the title: VTK finds no cells
     for (size_t at = from; at + 5 <= file.size(); ++at) {
         if ((file[at] | 0x20) != 'c' || (file[at + 1] | 0x20) != 'e' || (file[at + 2] | 0x20) != 'l' || (file[at + 3] | 0x20) != 'l' ||
             (file[at + 4] | 0x20) != 's')

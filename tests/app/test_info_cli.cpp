@@ -975,6 +975,15 @@ TEST(info_cli_BadInput, ALegacyCellCountBeyondItsSectionIsRefusedBeforeReading) 
         EXPECT_TRUE(rejects(r, "bad.vtk"));
         EXPECT_TRUE(err_has_all(r, {"CELLS 2 18", "cell 1 claims 2824 points"}));
     }
+    // The keyword glued to the number before it, as VTK reads it (found by the fuzzer too).
+    write_text(dir / "glued.vtk", "# vtk DataFile Version 3.0\nglued\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+                                  "0 0 0 1 0 0 0 1 0 0 0 1CELLS 1 5\n400 0 1 2 3\nCELL_TYPES 1\n10\n");
+    RunResult glued = info_run(dir / "glued.vtk");
+    EXPECT_TRUE(rejects(glued, "glued.vtk"));
+    EXPECT_TRUE(err_has_all(glued, {"cell 0 claims 400 points"}));
+    // A file that ends after its title (found by the fuzzer: the search began past the end).
+    write_text(dir / "title_only.vtk", "# vtk DataFile Version 3.0\ncells 2 3");
+    EXPECT_TRUE(rejects(info_run(dir / "title_only.vtk"), "title_only.vtk"));
 }
 
 TEST(info_cli_BadInput, RandomBytesAreNotEchoedToTheTerminal) {
