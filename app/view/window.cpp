@@ -67,7 +67,7 @@ int device_rank(VkPhysicalDeviceType type) {
 void allocate(const ViewerWindow& w, const VkMemoryRequirements& req, VkMemoryPropertyFlags want, VkDeviceMemory& memory) {
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     mai.allocationSize = req.size;
-    mai.memoryTypeIndex = memory_type(w.physical, req.memoryTypeBits, want);
+    mai.memoryTypeIndex = memory_type(w.memory_properties, w.device_name, req.memoryTypeBits, want);
     VK_CHECK(vkAllocateMemory(w.device, &mai, nullptr, &memory));
 }
 
@@ -293,11 +293,13 @@ void pick_device(ViewerWindow& w) {
         } else if (device_rank(props.deviceType) < best_rank) {
             best_rank = device_rank(props.deviceType);
             w.physical = d;
+            w.device_name = props.deviceName;
             w.queue_family = family;
         }
     }
     if (!w.physical)
         throw VulkanError("no Vulkan device can present to the window: " + (devices.empty() ? "no Vulkan device at all" : rejected));
+    vkGetPhysicalDeviceMemoryProperties(w.physical, &w.memory_properties);
 
     float priority = 1.0f;
     VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

@@ -51,6 +51,8 @@ struct ViewerWindow {
     VkDebugUtilsMessengerEXT messenger = VK_NULL_HANDLE;  // only with validation
     VkSurfaceKHR surface = VK_NULL_HANDLE;
     VkPhysicalDevice physical = VK_NULL_HANDLE;
+    std::string device_name;
+    VkPhysicalDeviceMemoryProperties memory_properties{};  // queried once, for every allocation
     VkDevice device = VK_NULL_HANDLE;
     uint32_t queue_family = 0;  // graphics, and presents to the surface
     VkQueue queue = VK_NULL_HANDLE;

@@ -5,14 +5,10 @@
 
 namespace sm {
 
-uint32_t memory_type(VkPhysicalDevice physical, uint32_t allowed, VkMemoryPropertyFlags want) {
-    VkPhysicalDeviceMemoryProperties mem;
-    vkGetPhysicalDeviceMemoryProperties(physical, &mem);
+uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& mem, const std::string& device, uint32_t allowed, VkMemoryPropertyFlags want) {
     for (uint32_t i = 0; i < mem.memoryTypeCount; ++i)
         if ((allowed & (1u << i)) && (mem.memoryTypes[i].propertyFlags & want) == want) return i;
-    VkPhysicalDeviceProperties props;
-    vkGetPhysicalDeviceProperties(physical, &props);
-    throw VulkanError(std::string("no memory with properties ") + std::to_string(want) + " on " + props.deviceName);
+    throw VulkanError("no memory with properties " + std::to_string(want) + " on " + device);
 }
 
 namespace {
@@ -28,8 +24,7 @@ namespace {
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data) {
     Buffer b;
     b.size = std::max<VkDeviceSize>(size, 4);
-    VkPhysicalDeviceMemoryProperties mp;
-    vkGetPhysicalDeviceMemoryProperties(ctx.physical, &mp);
+    const VkPhysicalDeviceMemoryProperties& mp = ctx.memory_properties;
     VkDeviceSize largest = 0;
     for (uint32_t i = 0; i < mp.memoryHeapCount; ++i) largest = std::max(largest, mp.memoryHeaps[i].size);
     if (b.size > largest) out_of_memory(b.size, "more than the device's largest memory heap (" + std::to_string(largest >> 20) + " MiB)");
@@ -40,7 +35,8 @@ Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageF
     VK_CHECK(vkCreateBuffer(ctx.device, &bci, nullptr, &b.buffer));
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(ctx.device, b.buffer, &req);
-    const uint32_t type = memory_type(ctx.physical, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    const uint32_t type =
+        memory_type(mp, ctx.device_name, req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
     VkMemoryAllocateFlagsInfo flags{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
     flags.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, &flags};

@@ -14,9 +14,10 @@ struct Buffer {
     VkDeviceAddress address = 0;
 };
 
-// The first memory type among `allowed` (VkMemoryRequirements::memoryTypeBits) with every one
-// of the `want` properties; throws VulkanError naming the device when there is none.
-uint32_t memory_type(VkPhysicalDevice physical, uint32_t allowed, VkMemoryPropertyFlags want);
+// The first memory type of mem among `allowed` (VkMemoryRequirements::memoryTypeBits) with every
+// one of the `want` properties; throws VulkanError naming the device when there is none.
+uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& mem, const std::string& device, uint32_t allowed,
+                     VkMemoryPropertyFlags want);
 
 // A buffer of size bytes (at least 4), filled with data when given, else zeroed.
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data = nullptr);

@@ -183,6 +183,7 @@ VulkanContext create_context(bool validation) {
         destroy_context(ctx);
         throw VulkanError("no Vulkan device with buffer device addresses and scalar block layout: " + what);
     }
+    vkGetPhysicalDeviceMemoryProperties(ctx.physical, &ctx.memory_properties);
     const bool accel = ctx.ray_query || ctx.ray_tracing_pipeline;
     if (accel) {
         ctx.as_properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;

@@ -54,6 +54,7 @@ struct VulkanContext {
     VkPhysicalDeviceAccelerationStructurePropertiesKHR as_properties{};
     VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt_properties{};
     VkPhysicalDeviceLimits limits{};
+    VkPhysicalDeviceMemoryProperties memory_properties{};  // queried once: every buffer's memory type and heap check
     VulkanFunctions fn;
     bool validation = false;
     // Errors the validation layer reported; owned here so the callback can count them.
