@@ -27,7 +27,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <sstream>
 #include <filesystem>
 #include <map>
@@ -142,57 +141,6 @@ void check_file(const std::string& path) {
     if (fs::file_size(path, ec) == 0) throw InputError(path + ": the file is empty");
 }
 
-// A compressed array's header (block count, block size, last block's size) that VTK's parser
-// would follow out of bounds: no blocks but a last one with bytes crashed it (found by
-// tests/fuzz/fuzz_mesh), as would a last block larger than a block.
-bool inconsistent_blocks(double blocks, double block, double last) { return (blocks == 0 && last > 0) || last > block; }
-
-// The sizes at the head of each array of a .vtu's raw appended data (VTK's writers' default),
-// checked against the file before VTK's XML parser allocates for them: a block count or size
-// broken in a compressed header had it allocate gigabytes (found by tests/fuzz/fuzz_mesh).
-// Uncompressed, the header is the array's byte count; compressed, it is the block count, the
-// block size, the last block's size, then each block's compressed size.
-void check_appended_headers(const std::string& path, std::ifstream& in, const std::string& head, double bytes) {
-    size_t appended = head.find("<AppendedData encoding=\"raw\"");
-    if (appended == std::string::npos) return;
-    size_t marker = head.find('_', appended);
-    if (marker == std::string::npos) return;
-    const double start = double(marker + 1);
-    const bool wide = head.find("header_type=\"UInt64\"") < appended;
-    const bool compressed = head.find("compressor=") < appended;
-    const size_t word = wide ? 8 : 4;
-    auto broken = [&](const std::string& what) {
-        throw InputError(path + ": the appended data's " + what + " does not fit the file's " + std::to_string(uint64_t(bytes)) +
-                         " bytes: a broken or truncated file");
-    };
-    auto read_word = [&](double at) {
-        if (at + double(word) > bytes) broken("array header");
-        in.clear();
-        in.seekg(std::streamoff(at));
-        uint64_t value = 0;
-        in.read(reinterpret_cast<char*>(&value), std::streamsize(word));
-        if (!in) broken("array header");
-        return double(value);
-    };
-    for (size_t at = head.find("offset=\""); at != std::string::npos && at < appended; at = head.find("offset=\"", at + 1)) {
-        double offset = std::strtod(head.c_str() + at + 8, nullptr);
-        if (!(offset >= 0) || start + offset > bytes) broken("array offset " + std::to_string(offset));
-        double here = start + offset;
-        if (!compressed) {
-            if (read_word(here) > bytes) broken("array size");
-            continue;
-        }
-        double blocks = read_word(here), block = read_word(here + double(word)), last = read_word(here + 2.0 * double(word));
-        if (blocks * double(word) > bytes) broken("block count " + std::to_string(uint64_t(blocks)));
-        if (inconsistent_blocks(blocks, block, last))
-            throw InputError(path + ": an appended array's compression header is broken: a broken or edited file");
-        if ((blocks * block + last) > bytes * 1032.0) broken("uncompressed size");
-        double sum = 0;
-        for (double b = 0; b < blocks; ++b) sum += read_word(here + (3.0 + b) * double(word));
-        if (sum > bytes) broken("compressed size");
-    }
-}
-
 // A file mapped read-only, for checks that look at a few of its bytes without reading it all.
 class MappedFile {
 public:
@@ -210,6 +158,55 @@ public:
     MappedFile& operator=(const MappedFile&) = delete;
     std::string_view text;
 };
+
+// A compressed array's header (block count, block size, last block's size) that VTK's parser
+// would follow out of bounds: no blocks but a last one with bytes crashed it (found by
+// tests/fuzz/fuzz_mesh), as would a last block larger than a block.
+bool inconsistent_blocks(double blocks, double block, double last) { return (blocks == 0 && last > 0) || last > block; }
+
+// The sizes at the head of each array of a .vtu's raw appended data (VTK's writers' default),
+// checked against the file before VTK's XML parser allocates for them: a block count or size
+// broken in a compressed header had it allocate gigabytes (found by tests/fuzz/fuzz_mesh).
+// Uncompressed, the header is the array's byte count; compressed, it is the block count, the
+// block size, the last block's size, then each block's compressed size.
+void check_appended_headers(const std::string& path, std::string_view head, std::string_view file) {
+    const double bytes = double(file.size());
+    size_t appended = head.find("<AppendedData encoding=\"raw\"");
+    if (appended == std::string_view::npos) return;
+    size_t marker = head.find('_', appended);
+    if (marker == std::string_view::npos) return;
+    const double start = double(marker + 1);
+    const bool wide = head.find("header_type=\"UInt64\"") < appended;
+    const bool compressed = head.find("compressor=") < appended;
+    const size_t word = wide ? 8 : 4;
+    auto broken = [&](const std::string& what) {
+        throw InputError(path + ": the appended data's " + what + " does not fit the file's " + std::to_string(uint64_t(bytes)) +
+                         " bytes: a broken or truncated file");
+    };
+    auto read_word = [&](double at) {
+        if (at + double(word) > bytes) broken("array header");
+        uint64_t value = 0;
+        std::memcpy(&value, file.data() + size_t(at), word);
+        return double(value);
+    };
+    for (size_t at = head.find("offset=\""); at != std::string_view::npos && at < appended; at = head.find("offset=\"", at + 1)) {
+        double offset = std::strtod(std::string(head.substr(at + 8, 32)).c_str(), nullptr);
+        if (!(offset >= 0) || start + offset > bytes) broken("array offset " + std::to_string(offset));
+        double here = start + offset;
+        if (!compressed) {
+            if (read_word(here) > bytes) broken("array size");
+            continue;
+        }
+        double blocks = read_word(here), block = read_word(here + double(word)), last = read_word(here + 2.0 * double(word));
+        if (blocks * double(word) > bytes) broken("block count " + std::to_string(uint64_t(blocks)));
+        if (inconsistent_blocks(blocks, block, last))
+            throw InputError(path + ": an appended array's compression header is broken: a broken or edited file");
+        if ((blocks * block + last) > bytes * 1032.0) broken("uncompressed size");
+        double sum = 0;
+        for (double b = 0; b < blocks; ++b) sum += read_word(here + (3.0 + b) * double(word));
+        if (sum > bytes) broken("compressed size");
+    }
+}
 
 // The value of name="..." in an XML tag; empty if it has none.
 std::string attribute(std::string_view tag, const std::string& name) {
@@ -301,9 +298,7 @@ double array_values(std::string_view file, size_t tag_begin, size_t tag_end, siz
 // Each piece's NumberOfPoints and NumberOfCells held against its Points and types arrays: VTK
 // reads as many values as the header claims, so a claim smaller than the data drops cells and
 // points without a word.
-void check_counts_match_arrays(const std::string& path) {
-    MappedFile mapped(path);
-    std::string_view file = mapped.text;
+void check_counts_match_arrays(const std::string& path, std::string_view file) {
     size_t appended = file.find("<AppendedData");
     size_t xml_end = appended == std::string_view::npos ? file.size() : appended;
     size_t appended_start = appended == std::string_view::npos ? appended : file.find('_', appended);
@@ -356,7 +351,7 @@ void check_counts_match_arrays(const std::string& path) {
 }
 
 // The cells after a CELLS keyword at `keyword` (see check_legacy_cells).
-void check_legacy_cells_at(const std::string& path, std::string_view file, size_t keyword) {
+void check_legacy_cells_at(const std::string& path, std::string_view file, bool binary, size_t keyword) {
     size_t pos = file.find_first_of(" \t\r\n", keyword);
     auto number = [&](uint64_t& value) {
         pos = file.find_first_not_of(" \t\r\n", pos);
@@ -372,7 +367,6 @@ void check_legacy_cells_at(const std::string& path, std::string_view file, size_
     const size_t data = eol == std::string_view::npos ? file.size() : eol + 1;
     size_t first = file.find_first_not_of(" \t\r\n", pos);
     if (first != std::string_view::npos && file.substr(first, 7) == "OFFSETS") return;
-    const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
     // Only a count that would take VTK past the section is refused: a value that is no number, or
     // a file that ends first, stops VTK's reader with an error of its own.
     auto overflow = [&](uint64_t cell, const std::string& why) {
@@ -420,9 +414,8 @@ void check_legacy_cells_at(const std::string& path, std::string_view file, size_
 // it reads words, a word that starts with "cells" in any case is the keyword, and a number read
 // before it stops where its digits do ("234CELLS1" is 234, then the keyword). The title line is
 // not read that way. The 5.x layout (OFFSETS, CONNECTIVITY) is left to VTK.
-void check_legacy_cells(const std::string& path) {
-    MappedFile mapped(path);
-    std::string_view file = mapped.text;
+void check_legacy_cells(const std::string& path, std::string_view file) {
+    const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
     size_t title = file.find('\n');
     size_t from = title == std::string_view::npos ? title : file.find('\n', title + 1);
     if (from == std::string_view::npos) return;  // no line after the title: VTK finds no cells
@@ -430,7 +423,7 @@ void check_legacy_cells(const std::string& path) {
         if ((file[at] | 0x20) != 'c' || (file[at + 1] | 0x20) != 'e' || (file[at + 2] | 0x20) != 'l' || (file[at + 3] | 0x20) != 'l' ||
             (file[at + 4] | 0x20) != 's')
             continue;
-        check_legacy_cells_at(path, file, at);
+        check_legacy_cells_at(path, file, binary, at);
     }
 }
 
@@ -440,12 +433,11 @@ void check_legacy_cells(const std::string& path) {
 // readers allocate gigabytes for a file of a few hundred bytes. Every claimed value takes at
 // least a byte, or a 1032th of one compressed (zlib's best ratio).
 void check_claimed_sizes(const std::string& path, Format format) {
-    std::ifstream in(path, std::ios::binary);
-    std::string head(64 * 1024, '\0');
-    in.read(head.data(), std::streamsize(head.size()));
-    head.resize(size_t(in.gcount()));
-    std::error_code ec;
-    const double bytes = double(fs::file_size(path, ec));
+    if (format != Format::Vtu && format != Format::LegacyVtk) return;
+    MappedFile mapped(path);
+    const std::string_view file = mapped.text;
+    const std::string head(file.substr(0, 64 * 1024));
+    const double bytes = double(file.size());
     const bool compressed = head.find("compressor=") != std::string::npos;
     const double most = bytes * (compressed ? 1032.0 : 1.0);
     auto check = [&](const std::string& claim, const std::string& text, double values_each) {
@@ -458,7 +450,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
                              " bytes can hold: a broken or truncated file");
     };
     if (format == Format::Vtu) {
-        check_appended_headers(path, in, head, bytes);
+        check_appended_headers(path, head, file);
         for (const char* attribute : {"NumberOfPoints=\"", "NumberOfCells=\""}) {
             for (size_t at = head.find(attribute); at != std::string::npos; at = head.find(attribute, at + 1)) {
                 size_t from = at + std::strlen(attribute), to = head.find('"', from);
@@ -467,7 +459,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
                 check(name, head.substr(from, to - from), name == "NumberOfPoints" ? 3.0 : 2.0);
             }
         }
-        check_counts_match_arrays(path);
+        check_counts_match_arrays(path, file);
     } else if (format == Format::LegacyVtk) {
         std::istringstream lines(head);
         std::string line;
@@ -479,7 +471,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
             if (keyword == "CELLS") check("CELLS size", size, 1.0);
             if (keyword == "CELLS" || keyword == "POINT_DATA" || keyword == "CELL_DATA") break;
         }
-        check_legacy_cells(path);
+        check_legacy_cells(path, file);
     }
 }
 
