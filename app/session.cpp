@@ -331,9 +331,9 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     broadcast_value(s.data.cells);
     broadcast_value(s.data.timesteps);
     if (!s.scene.clusters.empty()) create_rank_renderer(s.renderer, s.scene, options.reference, options.traversal, options.sampler);
-    s.base.memory.traversal = s.renderer.ctx ? s.renderer.marcher.traversal_bytes : s.renderer.reference_bvh.bytes();
+    s.base.memory.traversal = traversal_bytes(s.renderer);
     s.device = whole ? s.renderer.device : options.reference ? "CPU reference" : "Vulkan on each worker";
-    s.traversal = whole || options.reference ? s.renderer.traversal : traversal_name(options.traversal);
+    s.traversal = whole || options.reference ? traversal_in_use(s.renderer) : traversal_name(options.traversal);
     if (job.rank == 0 && !s.owner_lines.empty()) s.owner_lines.front() += ", shell traversal " + s.traversal;
 }
 

@@ -14,8 +14,11 @@ void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, T
     r.ctx = create_context(validation_requested());
     r.device = r.ctx->device_name;
     r.marcher = create_gpu_marcher(*r.ctx, scene, traversal, sampler);
-    r.traversal = traversal_name(r.marcher.traversal);
 }
+
+const char* traversal_in_use(const RankRenderer& r) { return r.ctx ? traversal_name(r.marcher.traversal) : "compute"; }
+
+uint64_t traversal_bytes(const RankRenderer& r) { return r.ctx ? r.marcher.traversal_bytes : r.reference_bvh.bytes(); }
 
 void destroy_rank_renderer(RankRenderer& r) {
     if (!r.ctx) return;

@@ -15,7 +15,6 @@ struct RankRenderer {
     GpuMarcher marcher;
     ShellBvh reference_bvh;            // the CPU reference's shell queries
     std::string device = "CPU reference";
-    std::string traversal = "compute";  // how shell entries and exits are found (the reference searches the BVH)
     // Per cluster, per point: values staged for the next swap_values, on the host (the CPU
     // reference reads the scene's; the GPU keeps its own copy staged on the device).
     std::vector<std::vector<float>> staged;
@@ -24,6 +23,11 @@ struct RankRenderer {
 void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal, Sampler sampler);
 // Throws VulkanError when validation reported errors during the session.
 void destroy_rank_renderer(RankRenderer& r);
+
+// How r finds shell entries and exits (as --traversal names it; the reference searches the BVH),
+// and the bytes of what it searches.
+const char* traversal_in_use(const RankRenderer& r);
+uint64_t traversal_bytes(const RankRenderer& r);
 
 struct RankFrameTimes {
     double integrate_ms = 0.0;

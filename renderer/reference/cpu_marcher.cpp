@@ -1,11 +1,11 @@
 #include "renderer/reference/cpu_marcher.h"
 
+#include "renderer/reference/bvh_search_cpu.h"
+
 #include <cmath>
 #include <thread>
 
 namespace sm {
-
-#define SM_SCENE const ShellBvh*
 
 template <class T>
 const T* host(uint64_t address) {
@@ -32,17 +32,6 @@ inline void sm_note_segment(FrameParams f, uint steps, bool lost) {
     __atomic_fetch_add(&stats[SM_STAT_ELEMENT_STEPS], steps, __ATOMIC_RELAXED);
     if (lost) __atomic_fetch_add(&stats[SM_STAT_LOST_SEGMENTS], 1u, __ATOMIC_RELAXED);
 }
-
-inline BvhNode sm_bvh_node(SM_SCENE scene, uint i) { return scene->nodes[i]; }
-inline BvhTriangle sm_bvh_triangle(SM_SCENE scene, uint i) { return scene->triangles[i]; }
-inline uint sm_bvh_size(SM_SCENE scene) { return uint(scene->nodes.size()); }
-inline uint sm_bvh_root(SM_SCENE scene, uint c) { return scene->cluster_roots[c]; }
-
-}  // namespace sm
-
-#include "shaders/shared/bvh_search.h"
-
-namespace sm {
 
 // The compute traversal's queries: the reference takes the same path through the same BVH.
 bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, float& t, uint& cluster, uint& prim) {

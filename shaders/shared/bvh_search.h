@@ -54,14 +54,27 @@ SM_INLINE bool sm_leaving_hit(RayShear s, vec3 o, vec3 a, vec3 b, vec3 c, SM_OUT
     return true;
 }
 
-// Where the ray enters and leaves a box, through the slabs; the far side widened by 3 ulps
-// (Ize 2013) so that rounding never loses a triangle on the box's face.
-SM_INLINE bool sm_box_hit(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmin, float tmax, SM_OUT(float) t_near) {
+// 1 / d for the slab tests, 1e-30 standing in for a zero component: (lo - o) * inf would be NaN
+// where lo == o.
+SM_INLINE vec3 sm_inverse_direction(vec3 d) {
+    return vec3(1.0f) / vec3(abs(d.x) > 1e-30f ? d.x : 1e-30f, abs(d.y) > 1e-30f ? d.y : 1e-30f, abs(d.z) > 1e-30f ? d.z : 1e-30f);
+}
+
+// Where the ray's line enters and leaves a box, through the slabs (inv: sm_inverse_direction).
+SM_INLINE void sm_box_span(vec3 lo, vec3 hi, vec3 o, vec3 inv, SM_OUT(float) t_near, SM_OUT(float) t_far) {
     vec3 t0 = (lo - o) * inv, t1 = (hi - o) * inv;
     vec3 n = min(t0, t1), f = max(t0, t1);
-    t_near = max(max(n.x, n.y), max(n.z, tmin));
-    float t_far = min(min(f.x, f.y), f.z) * 1.0000004f;
-    return t_near <= min(t_far, tmax);
+    t_near = max(max(n.x, n.y), n.z);
+    t_far = min(min(f.x, f.y), f.z);
+}
+
+// Whether the ray meets a box within [tmin, tmax]; the far side widened by 3 ulps (Ize 2013) so
+// that rounding never loses a triangle on the box's face.
+SM_INLINE bool sm_box_hit(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmin, float tmax, SM_OUT(float) t_near) {
+    float t_far;
+    sm_box_span(lo, hi, o, inv, t_near, t_far);
+    t_near = max(t_near, tmin);
+    return t_near <= min(t_far * 1.0000004f, tmax);
 }
 
 // The nearest triangle at t in [tmin, best) under node `root` that the ray leaves through:
@@ -70,9 +83,7 @@ SM_INLINE bool sm_box_hit(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmin, float 
 SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float tmin, SM_INOUT(float) best, SM_INOUT(uint) cluster,
                               SM_INOUT(uint) prim) {
     RayShear s = sm_ray_shear(d);
-    // 1e-30 for a zero component: (lo - o) * inf would be NaN where lo == o.
-    vec3 safe = vec3(abs(d.x) > 1e-30f ? d.x : 1e-30f, abs(d.y) > 1e-30f ? d.y : 1e-30f, abs(d.z) > 1e-30f ? d.z : 1e-30f);
-    vec3 inv = vec3(1.0f) / safe;
+    vec3 inv = sm_inverse_direction(d);
     uint stack[SM_BVH_STACK];
     uint depth = 0u;
     bool found = false;

@@ -4,7 +4,7 @@
 // and confirmed by its interpolation weights: no shells, no neighbours, no XOR records. The
 // samples and their shading are the marcher's; consecutive samples in one cluster make one
 // fragment, which the compositor takes as it takes the marcher's segments. Included after
-// shared/march.h, with accessors for the element BVH:
+// shared/march.h and shared/bvh_search.h (its box test), with accessors for the element BVH:
 //   BvhNode sm_bvh_node(SM_SCENE scene, uint i)        uint sm_bvh_size(SM_SCENE scene)
 //   BvhElement sm_bvh_element(SM_SCENE scene, uint i)  uint sm_element_id(SM_SCENE scene, uint i)
 #ifndef SM_POINT_QUERY_H
@@ -101,10 +101,9 @@ SM_INLINE void sm_point_query_pixel(SM_SCENE scene, FrameParams fp, uint px, uin
     uint limit = fp.list_mode == SM_LISTS_STORE ? sm_count(fp, pixel) : fp.capacity;
     // The ray's stretch through the root's box.
     BvhNode root = sm_bvh_node(scene, 0u);
-    vec3 safe = vec3(abs(d.x) > 1e-30f ? d.x : 1e-30f, abs(d.y) > 1e-30f ? d.y : 1e-30f, abs(d.z) > 1e-30f ? d.z : 1e-30f);
-    vec3 t0 = (root.lo - o) / safe, t1 = (root.hi - o) / safe;
-    vec3 t_lo = min(t0, t1), t_hi = max(t0, t1);
-    float t_in = max(max(t_lo.x, t_lo.y), max(t_lo.z, 0.0f)), t_out = min(min(t_hi.x, t_hi.y), t_hi.z);
+    float t_in, t_out;
+    sm_box_span(root.lo, root.hi, o, sm_inverse_direction(d), t_in, t_out);
+    t_in = max(t_in, 0.0f);
     Fragment fr;
     fr.rgba = vec4(0.0f);
     fr.depth = 0.0f;

@@ -2,7 +2,7 @@
 // searched in a compute shader) against ray queries on the same device: the same fragments, the
 // same image; its triangle test and BVH search against plain
 // geometry on the host; and the point-query sampler against the VTK oracle.
-#include "renderer/bvh.h"
+#include "renderer/reference/bvh_search_cpu.h"
 #include "tests/gpu/render_check.h"
 
 #include <gtest/gtest.h>
@@ -10,15 +10,6 @@
 #include <random>
 
 using namespace render_check;
-
-namespace sm {
-inline BvhNode sm_bvh_node(const ShellBvh* b, uint i) { return b->nodes[i]; }
-inline BvhTriangle sm_bvh_triangle(const ShellBvh* b, uint i) { return b->triangles[i]; }
-inline uint sm_bvh_size(const ShellBvh* b) { return uint(b->nodes.size()); }
-inline uint sm_bvh_root(const ShellBvh* b, uint c) { return b->cluster_roots[c]; }
-}  // namespace sm
-#define SM_SCENE const ShellBvh*
-#include "shaders/shared/bvh_search.h"
 
 namespace {
 
