@@ -31,7 +31,6 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
                           " has no ray-tracing pipelines (VK_KHR_ray_tracing_pipeline with acceleration structures); use --traversal compute");
     GpuMarcher m;
     m.ctx = &ctx;
-    m.sampler = sampler;
     if (traversal == Traversal::Auto)
         traversal = ctx.ray_query ? Traversal::RayQuery : ctx.ray_tracing_pipeline ? Traversal::Pipeline : Traversal::Compute;
     m.traversal = traversal;

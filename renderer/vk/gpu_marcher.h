@@ -27,7 +27,6 @@ struct FrameTargets {
 struct GpuMarcher {
     const VulkanContext* ctx = nullptr;  // not owned
     Traversal traversal = Traversal::RayQuery;  // never Auto once made
-    Sampler sampler = Sampler::March;
     uint64_t traversal_bytes = 0;        // the BLAS, their index buffers and the TLAS, or the BVH's nodes and triangles
     std::vector<GpuCluster> clusters;
     Buffer cluster_table;                // ClusterGpu[], host-visible: a timestep swap rewrites its scalars
