@@ -64,6 +64,8 @@ shellmarch_shader(composite composite.comp)
 # For bench/march_profile.cpp only: the marcher counting its element steps, and its queries alone.
 shellmarch_shader(march_counting march.comp -DSM_COUNT_STEPS)
 shellmarch_shader(queries queries.comp)
+shellmarch_shader(march_counting_compute march.comp -DSM_COUNT_STEPS -DSM_TRAVERSAL_COMPUTE)
+shellmarch_shader(queries_compute queries.comp -DSM_TRAVERSAL_COMPUTE)
 get_property(shader_headers GLOBAL PROPERTY SHELLMARCH_SHADERS)
 
 # Everything one rank does to turn its clusters into fragments: no MPI, no window.

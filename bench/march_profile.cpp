@@ -9,7 +9,9 @@
 #include "renderer/vk/gpu_marcher.h"
 
 #include "shaders/march_counting.spv.h"
+#include "shaders/march_counting_compute.spv.h"
 #include "shaders/queries.spv.h"
+#include "shaders/queries_compute.spv.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -35,7 +37,7 @@ double median_integrate_ms(GpuMarcher& m, const Scene& scene, const FrameSetting
 uint64_t counted(GpuMarcher& m, const Scene& scene, const FrameSettings& s, const uint32_t* spirv, size_t bytes, double* ms,
                  int runs) {
     destroy_pipeline(*m.ctx, m.pipeline);
-    m.pipeline = create_march_pipeline(*m.ctx, spirv, bytes, true);
+    m.pipeline = create_march_pipeline(*m.ctx, spirv, bytes, m.traversal == Traversal::RayQuery);
     *ms = median_integrate_ms(m, scene, s, runs);
     return static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_ELEMENT_STEPS];
 }
@@ -44,11 +46,12 @@ uint64_t counted(GpuMarcher& m, const Scene& scene, const FrameSettings& s, cons
 
 int main(int argc, char** argv) {
     if (argc < 3) {
-        std::fprintf(stderr, "usage: bench_march_profile FILE FIELD [SIZE] [RUNS]\n");
+        std::fprintf(stderr, "usage: bench_march_profile FILE FIELD [SIZE] [RUNS] [ray-query|compute]\n");
         return 1;
     }
     const uint size = argc > 3 ? uint(std::stoul(argv[3])) : 512;
     const int runs = argc > 4 ? std::stoi(argv[4]) : 5;
+    const bool compute = argc > 5 && std::string(argv[5]) == "compute";
     Progress progress(false);
     LoadOptions load;
     load.values_field = argv[2];
@@ -63,16 +66,18 @@ int main(int argc, char** argv) {
     s.width = s.height = size;
 
     VulkanContext ctx = create_context(false);
-    GpuMarcher m = create_gpu_marcher(ctx, scene, Traversal::RayQuery);
+    GpuMarcher m = create_gpu_marcher(ctx, scene, compute ? Traversal::Compute : Traversal::RayQuery);
     double frame_ms = median_integrate_ms(m, scene, s, runs);
     FrameSettings coarse = s;
     coarse.dt *= 10.0f;
     double coarse_ms = median_integrate_ms(m, scene, coarse, runs);
     double counting_ms = 0, queries_ms = 0;
-    uint64_t steps = counted(m, scene, s, sm_march_counting_spv, sizeof sm_march_counting_spv, &counting_ms, 1);
-    uint64_t segments = counted(m, scene, s, sm_queries_spv, sizeof sm_queries_spv, &queries_ms, runs);
-    std::printf("%s (%llu cells), %ux%u, %s, median of %d frames:\n", argv[1], (unsigned long long)cells, size, size,
-                ctx.device_name.c_str(), runs);
+    uint64_t steps = compute ? counted(m, scene, s, sm_march_counting_compute_spv, sizeof sm_march_counting_compute_spv, &counting_ms, 1)
+                             : counted(m, scene, s, sm_march_counting_spv, sizeof sm_march_counting_spv, &counting_ms, 1);
+    uint64_t segments = compute ? counted(m, scene, s, sm_queries_compute_spv, sizeof sm_queries_compute_spv, &queries_ms, runs)
+                                : counted(m, scene, s, sm_queries_spv, sizeof sm_queries_spv, &queries_ms, runs);
+    std::printf("%s (%llu cells), %ux%u, %s, %s traversal, median of %d frames:\n", argv[1], (unsigned long long)cells, size,
+                size, ctx.device_name.c_str(), traversal_name(m.traversal), runs);
     std::printf("  frame (integrate)           %9.1f ms\n", frame_ms);
     std::printf("  dt x 10                     %9.1f ms\n", coarse_ms);
     std::printf("  shell queries alone (floor) %9.1f ms  (%llu segments)\n", queries_ms, (unsigned long long)segments);

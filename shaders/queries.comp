@@ -1,9 +1,12 @@
 #version 460
-// The ray-query floor, for benchmarks: the marcher's shell queries of this frame (the same TLAS,
-// rays, flags, Δ and cluster filter) and no marching. Stores no fragments; adds each pixel's
+// The traversal floor, for benchmarks: the marcher's shell queries of this frame (the same TLAS,
+// or with SM_TRAVERSAL_COMPUTE the same shell BVH, rays, flags, Δ and cluster filter) and no
+// marching. Stores no fragments; adds each pixel's
 // segments to march_stats[SM_STAT_ELEMENT_STEPS].
 #extension GL_GOOGLE_include_directive : require
+#ifndef SM_TRAVERSAL_COMPUTE
 #extension GL_EXT_ray_query : require
+#endif
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require
 

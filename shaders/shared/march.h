@@ -178,11 +178,6 @@ SM_INLINE float sm_edge_value(vec2 qa, vec2 qb) {
     return (qa.x * qb.y - qa.y * qb.x) / max(length(qb - qa), 1e-30f);
 }
 
-// Whether the ray leaves through triangle (a, b, c) of local vertices, given in outward order.
-SM_INLINE bool sm_triangle_exits(SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8), uint a, uint b, uint c) {
-    return sm_left(q[a], q[b], v[a], v[b]) && sm_left(q[b], q[c], v[b], v[c]) && sm_left(q[c], q[a], v[c], v[a]);
-}
-
 // t where the ray meets the plane of triangle (a, b, c); false when it runs parallel to it.
 SM_INLINE bool sm_plane_t(vec3 o, vec3 d, vec3 a, vec3 b, vec3 c, SM_OUT(float) t) {
     vec3 n = cross(b - a, c - a);
@@ -193,13 +188,69 @@ SM_INLINE bool sm_plane_t(vec3 o, vec3 d, vec3 a, vec3 b, vec3 c, SM_OUT(float) 
     return true;
 }
 
+// Whether the entry face K (n ids) holds id. K[3] is unused when n is 3.
+SM_INLINE bool sm_in_entry(SM_IN_ARRAY(uint, K, 4), uint n, uint id) {
+    return K[0] == id || K[1] == id || K[2] == id || (n == 4u && K[3] == id);
+}
+
 // Whether face f of the element is the one it was entered by (the same ids as K).
 SM_INLINE bool sm_is_entry(uint type, uint f, SM_IN_ARRAY(uint, v, 8), SM_IN_ARRAY(uint, K, 4), uint n) {
     if (sm_face_size(type, f) != n) return false;
-    for (uint k = 0u; k < n; ++k) {
-        if (sm_find(K, n, v[sm_face_vertex(type, f, k)]) == 4u) return false;
+    bool all = true;
+    for (uint k = 0u; k < sm_face_size(type, f); ++k) all = all && sm_in_entry(K, n, v[sm_face_vertex(type, f, k)]);
+    return all;
+}
+
+// The search for the face an element is left by: the face and where the ray meets its plane;
+// while no face has passed the left tests, the nearest miss. K and n: the face as the neighbour
+// behind it sees it, its entry face.
+struct ElementExit {
+    uint face;     // SM_NO_ELEMENT until a face passes or misses
+    float t;       // world units along the ray
+    float miss;    // how far left of its edges the nearest miss passed (negative)
+    bool crossed;  // face passed all three left tests of one of its triangles
+    uint K[4];
+    uint n;
+};
+
+// Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids.
+SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa, vec2 qb, vec2 qc, uint ia, uint ib, uint ic,
+                               uint f, SM_INOUT(ElementExit) x) {
+    if (sm_left(qa, qb, ia, ib) && sm_left(qb, qc, ib, ic) && sm_left(qc, qa, ic, ia)) {
+        x.face = f;
+        x.crossed = true;
+        sm_plane_t(ray.o, ray.d, pa, pb, pc, x.t);
+        return;
     }
-    return true;
+    float miss = min(sm_edge_value(qa, qb), min(sm_edge_value(qb, qc), sm_edge_value(qc, qa)));
+    if (miss > x.miss) {
+        x.miss = miss;
+        x.face = f;
+        sm_plane_t(ray.o, ray.d, pa, pb, pc, x.t);
+    }
+}
+
+// Tries face f of the element unless a face has passed already or f is the entry face. Called
+// with constant type and f, so that every array index below is a constant: private arrays
+// indexed at run time are spilled to memory (and gathered per lane on a SIMD CPU driver).
+SM_INLINE void sm_try_face(uint type, uint f, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
+                           SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_INOUT(ElementExit) x) {
+    if (x.crossed || sm_is_entry(type, f, v, K, n)) return;
+    uint a = sm_face_vertex(type, f, 0u), b = sm_face_vertex(type, f, 1u), c = sm_face_vertex(type, f, 2u);
+    if (sm_face_size(type, f) == 3u) {
+        sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, x);
+    } else {
+        uint d = sm_face_vertex(type, f, 3u);
+        // sm_quad_split's triangles: along the diagonal through the smallest id.
+        if (min(v[a], v[c]) < min(v[b], v[d])) {
+            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, x);
+            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, x);
+        } else {
+            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, x);
+            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, x);
+        }
+    }
+    if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
 }
 
 // The face the ray leaves the element by, other than its entry face, and where. When no face
@@ -207,49 +258,23 @@ SM_INLINE bool sm_is_entry(uint type, uint f, SM_IN_ARRAY(uint, v, 8), SM_IN_ARR
 // tests: the shell query that chose the entry triangle decided an edge-on or through-an-edge hit
 // the other way, or the march has lost its way in a broken mesh. Then the face the ray misses by
 // the least is taken, which leads into the element the tests agree with.
-// SM_NO_ELEMENT only for an element with no faces to leave by.
-SM_INLINE uint sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
-                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_OUT(float) t_out, SM_OUT(bool) crossed) {
-    t_out = 0.0f;
-    crossed = true;
-    uint best_face = SM_NO_ELEMENT, best_a = 0u, best_b = 0u, best_c = 0u;
-    float best = -3.0e38f;
-    for (uint f = 0u; f < SM_FACE_COUNT[type]; ++f) {
-        if (sm_is_entry(type, f, v, K, n)) continue;
-        uint l[4] = SM_ARRAY(uint, 4) sm_face_vertex(type, f, 0u), sm_face_vertex(type, f, 1u), sm_face_vertex(type, f, 2u),
-                    sm_face_vertex(type, f, 2u) SM_ARRAY_END;
-        uint r = 0u;
-        uint triangles = 1u;
-        if (sm_face_size(type, f) == 4u) {
-            l[3] = sm_face_vertex(type, f, 3u);
-            uint g[4] = SM_ARRAY(uint, 4) v[l[0]], v[l[1]], v[l[2]], v[l[3]] SM_ARRAY_END;
-            r = sm_quad_split(g);
-            triangles = 2u;
-        }
-        for (uint k = 0u; k < triangles; ++k) {
-            uint a = l[r], b = l[(r + 1u + k) % 4u], c = l[(r + 2u + k) % 4u];
-            if (triangles == 1u) {
-                a = l[0];
-                b = l[1];
-                c = l[2];
-            }
-            if (sm_triangle_exits(q, v, a, b, c)) {
-                sm_plane_t(ray.o, ray.d, p[a], p[b], p[c], t_out);
-                return f;
-            }
-            float miss = min(sm_edge_value(q[a], q[b]), min(sm_edge_value(q[b], q[c]), sm_edge_value(q[c], q[a])));
-            if (miss > best) {
-                best = miss;
-                best_face = f;
-                best_a = a;
-                best_b = b;
-                best_c = c;
-            }
-        }
-    }
-    crossed = false;
-    if (best_face != SM_NO_ELEMENT) sm_plane_t(ray.o, ray.d, p[best_a], p[best_b], p[best_c], t_out);
-    return best_face;
+// face is SM_NO_ELEMENT only for an element with no faces to leave by.
+SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
+                                   SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray) {
+    ElementExit x;
+    x.face = SM_NO_ELEMENT;
+    x.t = 0.0f;
+    x.miss = -3.0e38f;
+    x.crossed = false;
+    for (uint i = 0u; i < 4u; ++i) x.K[i] = SM_NO_ELEMENT;
+    x.n = 0u;
+    sm_try_face(type, 0u, p, q, v, K, n, ray, x);
+    sm_try_face(type, 1u, p, q, v, K, n, ray, x);
+    sm_try_face(type, 2u, p, q, v, K, n, ray, x);
+    sm_try_face(type, 3u, p, q, v, K, n, ray, x);
+    if (SM_FACE_COUNT[type] > 4u) sm_try_face(type, 4u, p, q, v, K, n, ray, x);
+    if (SM_FACE_COUNT[type] > 5u) sm_try_face(type, 5u, p, q, v, K, n, ray, x);
+    return x;
 }
 
 // ---- tetrahedra: one vertex per step -------------------------------------------------------------
@@ -341,9 +366,8 @@ SM_INLINE bool sm_tet_step(ClusterGpu c, RayFrame ray, uint e, SM_INOUT_ARRAY(ui
 
 // The element's ids in VTK order; false for an element or an id that does not exist, which only
 // a broken mesh produces.
-SM_INLINE bool sm_element_vertices(ClusterGpu c, uint code, SM_IN_ARRAY(uint, K, 4), uint n, SM_OUT_ARRAY(uint, v, 8)) {
-    uint type = sm_element_type(code), e = sm_element_index(code);
-    if (code == SM_NO_ELEMENT || e >= c.element_count[type]) return false;
+SM_INLINE bool sm_element_vertices(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, SM_OUT_ARRAY(uint, v, 8)) {
+    if (e >= c.element_count[type]) return false;
     bool ok = true;
     if (type == SM_TET) ok = sm_tet_vertices(sm_tet(c, e), K, n, v);
     else if (type == SM_PYR) ok = sm_pyr_vertices(sm_pyr(c, e), K, n, v);
@@ -359,6 +383,71 @@ SM_INLINE bool sm_element_vertices(ClusterGpu c, uint code, SM_IN_ARRAY(uint, K,
 // it has cells around it, and misses no exit after its first element.
 SM_CONST uint SM_MAX_MISSED_EXITS = 8u;
 SM_CONST uint SM_MAX_STALLED_STEPS = 32u;
+
+// One step through element e of a type the caller names as a constant (so that the arrays
+// below are indexed by constants only), entered by face K (n ids) at t_in: finds its exit face,
+// takes the samples k dt before min(exit, t_hi), and sets K and n to the face the next element is
+// entered by. False when the march cannot go on: a broken element, no face to leave by, or lost.
+SM_INLINE bool sm_element_step(FrameParams fp, ClusterGpu c, RayFrame ray, uint type, uint e, SM_INOUT_ARRAY(uint, K, 4),
+                               SM_INOUT(uint) n, float t_in, float t_hi, SM_INOUT(int) k, SM_INOUT(vec4) acc,
+                               SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT(uint) exit_face, SM_OUT(float) t_out) {
+    exit_face = SM_NO_ELEMENT;
+    t_out = t_in;
+    uint v[8];
+    if (!sm_element_vertices(c, type, e, K, n, v)) return false;
+    vec3 p[8];
+    vec2 q[8];
+    float f[8];
+    for (uint i = 0u; i < 8u; ++i) {
+        p[i] = vec3(0.0f);
+        q[i] = vec2(0.0f);
+        f[i] = 0.0f;
+    }
+    for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
+        p[i] = sm_point(c, v[i]);
+        f[i] = sm_scalar(c, v[i]);
+        q[i] = sm_project(ray, p[i]);
+    }
+    ElementExit x = sm_exit_face(type, p, q, v, K, n, ray);
+    if (x.face == SM_NO_ELEMENT) return false;
+    exit_face = x.face;
+    t_out = x.t;
+    missed = x.crossed ? 0u : missed + 1u;
+    stalled = t_out > t_in ? 0u : stalled + 1u;
+    if (missed > SM_MAX_MISSED_EXITS || stalled > SM_MAX_STALLED_STEPS) return false;
+    // No element is longer than its bounding box's diagonal: this bounds the samples even when a
+    // degenerate exit plane gives a far-off t.
+    vec3 lo = p[0], hi = p[0];
+    for (uint i = 1u; i < SM_VERTEX_COUNT[type]; ++i) {
+        lo = min(lo, p[i]);
+        hi = max(hi, p[i]);
+    }
+    t_out = clamp(t_out, t_in, t_in + length(hi - lo));
+
+    mat3 to_bary = mat3(1.0f);
+    if (type == SM_TET) {
+        mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+        if (determinant(m) != 0.0f) to_bary = inverse(m);
+    }
+    vec3 pc = sm_parametric_centre(type);
+    float t_end = min(t_out, t_hi);
+    for (; float(k) * fp.dt < t_end; ++k) {
+        vec3 xk = ray.o + (float(k) * fp.dt) * ray.d;
+        float value;
+        if (type == SM_TET) {
+            vec3 l = to_bary * (xk - p[0]);
+            value = f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
+        } else {
+            sm_newton(type, p, xk, pc);
+            value = sm_iso_value(type, f, pc);
+        }
+        acc = sm_shade(fp, acc, value);
+        if (acc.w >= fp.termination) break;
+    }
+    for (uint i = 0u; i < 4u; ++i) K[i] = x.K[i];
+    n = x.n;
+    return true;
+}
 
 // Integrates one segment from the element behind entry face K (n ids) at t_in until the shell
 // or t_hi, whichever comes first: samples t_k = k dt in [max(t_in, t_lo), t_hi), each in the
@@ -388,7 +477,6 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
         uint type = sm_element_type(code);
         uint index = sm_element_index(code);
         if (code == SM_NO_ELEMENT || index >= c.element_count[type]) break;
-        uint v[8];
         float t_out = t_in;
         uint exit_face = SM_NO_ELEMENT;
         bool fast = false;
@@ -417,62 +505,23 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
         }
         carried = fast;
         if (!fast) {
-            if (!sm_element_vertices(c, code, K, n, v)) break;
-            vec3 p[8];
-            vec2 q[8];
-            float f[8];
-            for (uint i = 0u; i < 8u; ++i) {
-                p[i] = vec3(0.0f);
-                q[i] = vec2(0.0f);
-                f[i] = 0.0f;
-            }
-            for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
-                p[i] = sm_point(c, v[i]);
-                f[i] = sm_scalar(c, v[i]);
-                q[i] = sm_project(ray, p[i]);
-            }
-            bool crossed;
-            exit_face = sm_exit_face(type, p, q, v, K, n, ray, t_out, crossed);
-            if (exit_face == SM_NO_ELEMENT) break;
-            missed = crossed ? 0u : missed + 1u;
-            stalled = t_out > t_in ? 0u : stalled + 1u;
-            if (missed > SM_MAX_MISSED_EXITS || stalled > SM_MAX_STALLED_STEPS) break;
-            // No element is longer than its bounding box's diagonal: this bounds the samples even
-            // when a degenerate exit plane gives a far-off t.
-            vec3 lo = p[0], hi = p[0];
-            for (uint i = 1u; i < SM_VERTEX_COUNT[type]; ++i) {
-                lo = min(lo, p[i]);
-                hi = max(hi, p[i]);
-            }
-            t_out = clamp(t_out, t_in, t_in + length(hi - lo));
-
-            mat3 to_bary = mat3(1.0f);
-            if (type == SM_TET) {
-                mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
-                if (determinant(m) != 0.0f) to_bary = inverse(m);
-            }
-            vec3 pc = sm_parametric_centre(type);
-            float t_end = min(t_out, t_hi);
-            for (; float(k) * fp.dt < t_end; ++k) {
-                vec3 x = ray.o + (float(k) * fp.dt) * ray.d;
-                float value;
-                if (type == SM_TET) {
-                    vec3 l = to_bary * (x - p[0]);
-                    value = f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
-                } else {
-                    sm_newton(type, p, x, pc);
-                    value = sm_iso_value(type, f, pc);
-                }
-                acc = sm_shade(fp, acc, value);
-                if (acc.w >= fp.termination) break;
-            }
+            // One call per type, each with a constant type (see sm_element_step).
+            bool ok;
+            if (type == SM_HEX)
+                ok = sm_element_step(fp, c, ray, SM_HEX, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+            else if (type == SM_WED)
+                ok = sm_element_step(fp, c, ray, SM_WED, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+            else if (type == SM_PYR)
+                ok = sm_element_step(fp, c, ray, SM_PYR, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+            else
+                ok = sm_element_step(fp, c, ray, SM_TET, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+            if (!ok) break;
         }
 
         uint next = sm_neighbor(c, type, index * SM_FACE_COUNT[type] + exit_face);
         if (acc.w >= fp.termination || next == SM_NO_ELEMENT || t_out >= t_hi) {
             lost = false;
         } else if (next != previous) {  // going back to the element it came from is going round
-            if (!fast) n = sm_entry_face(type, exit_face, v, K);
             previous = code;
             code = next;
             t_in = t_out;
