@@ -74,6 +74,13 @@ uint64_t FragmentLists::total() const {
     return n;
 }
 
+std::array<glm::vec4, SM_TF_SIZE> sample_table(const FrameSettings& s) {
+    std::array<glm::vec4, SM_TF_SIZE> table = s.tf.entries;
+    const double exponent = double(s.dt) / double(s.unit_distance);
+    for (glm::vec4& e : table) e.w = float(1.0 - std::pow(std::max(1.0 - double(e.w), 0.0), exponent));
+    return table;
+}
+
 FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     FrameParams f{};
     glm::vec3 forward = glm::normalize(s.view.look - s.view.eye);
@@ -87,7 +94,6 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     f.width = s.width;
     f.height = s.height;
     f.dt = s.dt;
-    f.unit_distance = s.unit_distance;
     f.tf_lo = s.tf.lo;
     f.tf_hi = s.tf.hi;
     f.termination = s.termination;

@@ -81,6 +81,11 @@ struct FragmentLists {
 // The frame's parameters for the shared marcher, without the buffer addresses.
 FrameParams frame_params(const Scene& scene, const FrameSettings& settings);
 
+// The table the marcher reads (FrameParams::tf): settings.tf with each opacity a (per unit
+// distance) made the opacity of one sample, 1 - (1 - a)^(dt / unit_distance), as the rendering
+// contract says. Once per frame here instead of a pow per sample.
+std::array<glm::vec4, SM_TF_SIZE> sample_table(const FrameSettings& settings);
+
 // Exclusive prefix sum of the counts: where each pixel's list starts, and the total.
 uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets);
 

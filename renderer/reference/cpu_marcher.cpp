@@ -74,7 +74,8 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, cons
     lists.counts.assign(pixels, 0);
     FrameParams fp = frame_params(scene, settings);
     fp.clusters = uint64_t(reinterpret_cast<uintptr_t>(table.data()));
-    fp.tf = uint64_t(reinterpret_cast<uintptr_t>(settings.tf.entries.data()));
+    const std::array<glm::vec4, SM_TF_SIZE> tf = sample_table(settings);
+    fp.tf = uint64_t(reinterpret_cast<uintptr_t>(tf.data()));
     fp.counts = uint64_t(reinterpret_cast<uintptr_t>(lists.counts.data()));
     uint stats[SM_STAT_COUNT] = {};
     fp.march_stats = uint64_t(reinterpret_cast<uintptr_t>(stats));

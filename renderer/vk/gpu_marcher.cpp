@@ -142,8 +142,9 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     const size_t pixels = size_t(settings.width) * settings.height;
     FrameParams fp = frame_params(scene, settings);
     reserve(ctx, t.frame, sizeof(FrameParams), storage);
-    reserve(ctx, t.tf, sizeof settings.tf.entries, storage);
-    std::memcpy(t.tf.mapped, settings.tf.entries.data(), sizeof settings.tf.entries);
+    const std::array<glm::vec4, SM_TF_SIZE> table = sample_table(settings);
+    reserve(ctx, t.tf, sizeof table, storage);
+    std::memcpy(t.tf.mapped, table.data(), sizeof table);
     reserve(ctx, t.counts, pixels * sizeof(uint), storage);
     reserve(ctx, t.offsets, pixels * sizeof(uint), storage);
     reserve(ctx, t.packed_offsets, pixels * sizeof(uint), storage);

@@ -89,9 +89,12 @@ struct HexRecord {
 // follow position (renderer/mesh/partition.h), so clusters that share a quad split it alike too. Returns r: the
 // triangles are (q[r], q[r+1], q[r+2]) and (q[r], q[r+2], q[r+3]), indices mod 4.
 SM_INLINE uint sm_quad_split(SM_IN_ARRAY(uint, q, 4)) {
-    uint r = 0u;
+    uint r = 0u, smallest = q[0];
     for (uint k = 1u; k < 4u; ++k) {
-        if (q[k] < q[r]) r = k;
+        if (q[k] < smallest) {
+            r = k;
+            smallest = q[k];
+        }
     }
     return r;
 }

@@ -94,7 +94,7 @@ struct FrameParams {
     uint width;           // pixels
     uint height;
     float dt;             // sample spacing, world units
-    float unit_distance;  // opacity correction: 1 - (1 - a)^(dt / unit_distance)
+    uint pad0;            // keeps the references 8-byte aligned, as C++ aligns them
     float tf_lo;          // scalar value of the first and last table entries
     float tf_hi;
     float termination;    // early ray termination above this opacity
@@ -104,7 +104,7 @@ struct FrameParams {
     uint max_steps;       // per segment; bounds the element march
     uint cluster_count;
     SM_REF(ClusterRef) clusters;    // ClusterGpu[cluster_count], by instance custom index
-    SM_REF(Vec4Ref) tf;             // SM_TF_SIZE entries: r, g, b, opacity per unit distance
+    SM_REF(Vec4Ref) tf;             // SM_TF_SIZE entries: r, g, b, opacity of one sample (sample_table)
     SM_REF(CountRef) counts;        // per pixel: fragments stored (or, counting, segments)
     SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted

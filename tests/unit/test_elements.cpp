@@ -1,10 +1,13 @@
 // The shared element tables against VTK, and the XOR records on single elements.
 #include "renderer/mesh/cells.h"
 #include "shaders/shared/elements.h"
+#include "shaders/shared/interpolate.h"
 #include "tests/unit/xor_check.h"
 
 #include <vtkHexahedron.h>
+#include <vtkIdList.h>
 #include <vtkNew.h>
+#include <vtkPoints.h>
 #include <vtkSmartPointer.h>
 #include <vtkPyramid.h>
 #include <vtkTetra.h>
@@ -15,6 +18,8 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <random>
 #include <set>
@@ -174,4 +179,55 @@ TEST(XorRecords, ForeignFaceIsRejected) {
     uint w[8] = {20, 21, 22, 23, 24, 25, 0, 0};
     uint L[4] = {21, 22, 25, 99};  // neither v0 nor v4: no face of this wedge
     EXPECT_FALSE(sm_wed_vertices(wed_record(w), L, 4u, out));
+}
+
+// The marcher's Newton iteration and shape functions against VTK's EvaluatePosition in distorted
+// cells: the same value at random points, from the parametric centre (the first sample in an
+// element) and from a nearby start (the samples after it).
+TEST(Interpolation, NewtonFindsVtksValueInDistortedCells) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    double worst = 0.0;
+    for (uint t : {SM_PYR, SM_WED, SM_HEX}) {
+        for (int trial = 0; trial < 50; ++trial) {
+            auto cell = vtk_cell(t);
+            const double* ref = cell->GetParametricCoords();
+            const uint n = SM_VERTEX_COUNT[t];
+            vec3 p[8] = {};
+            float f[8] = {};
+            for (uint k = 0; k < n; ++k) {
+                double x[3];
+                for (int a = 0; a < 3; ++a) x[a] = 3.0 * ref[3 * k + a] + 0.4 * (unit(rng) - 0.5) + 10.0;
+                cell->GetPoints()->SetPoint(k, x);
+                cell->GetPointIds()->SetId(k, k);
+                p[k] = vec3(float(x[0]), float(x[1]), float(x[2]));
+                f[k] = float(unit(rng));
+            }
+            for (int sample = 0; sample < 20; ++sample) {
+                double pc[3] = {0.05 + 0.9 * unit(rng), 0.05 + 0.9 * unit(rng), 0.05 + 0.85 * unit(rng)};
+                if (t == SM_WED && pc[0] + pc[1] > 0.95) {
+                    pc[0] *= 0.5;
+                    pc[1] *= 0.5;
+                }
+                double x[3], weights[8];
+                int sub = 0;
+                cell->EvaluateLocation(sub, pc, x, weights);
+                double closest[3], found[3], dist2;
+                ASSERT_EQ(cell->EvaluatePosition(x, closest, sub, found, dist2, weights), 1) << names[t];
+                double expected = 0.0;
+                for (uint k = 0; k < n; ++k) expected += weights[k] * f[k];
+                const vec3 xf{float(x[0]), float(x[1]), float(x[2])};
+                const vec3 near = vec3(float(pc[0]), float(pc[1]), float(pc[2])) + 0.05f * vec3(1.0f, -1.0f, 0.5f);
+                for (vec3 start : {sm_parametric_centre(t), near}) {
+                    vec3 q = start;
+                    sm_newton(t, p, xf, q);
+                    const double got = sm_iso_value(t, f, q);
+                    worst = std::max(worst, std::abs(got - expected));
+                    EXPECT_NEAR(got, expected, 2e-5) << names[t] << " trial " << trial << " at pc (" << pc[0] << ", " << pc[1] << ", "
+                                                     << pc[2] << "), start (" << start.x << ", " << start.y << ", " << start.z << ")";
+                }
+            }
+        }
+    }
+    std::printf("largest |shellmarch - VTK| over the samples: %.3g (values in [0, 1])\n", worst);
 }

@@ -1,0 +1,97 @@
+// Interpolation inside pyramids, wedges and hexahedra as VTK does it (the rendering contract):
+// VTK's shape functions, and the parametric coordinates of a point found by Newton's method as
+// vtkCell::EvaluatePosition finds them. Shared by the marcher, the point-query sampler and the
+// CPU reference; the tests hold it to VTK.
+#ifndef SM_INTERPOLATE_H
+#define SM_INTERPOLATE_H
+
+#include "elements.h"
+
+SM_BEGIN
+
+// Weights and their derivatives along r, s, t at parametric point r of a pyramid, wedge or hex.
+SM_INLINE void sm_shape(uint type, vec3 pc, SM_OUT_ARRAY(float, w, 8), SM_OUT_ARRAY(vec3, dw, 8)) {
+    float r = pc.x, s = pc.y, t = pc.z;
+    float rm = 1.0f - r, sm_ = 1.0f - s, tm = 1.0f - t;
+    if (type == SM_HEX) {
+        w[0] = rm * sm_ * tm; dw[0] = vec3(-sm_ * tm, -rm * tm, -rm * sm_);
+        w[1] = r * sm_ * tm;  dw[1] = vec3(sm_ * tm, -r * tm, -r * sm_);
+        w[2] = r * s * tm;    dw[2] = vec3(s * tm, r * tm, -r * s);
+        w[3] = rm * s * tm;   dw[3] = vec3(-s * tm, rm * tm, -rm * s);
+        w[4] = rm * sm_ * t;  dw[4] = vec3(-sm_ * t, -rm * t, rm * sm_);
+        w[5] = r * sm_ * t;   dw[5] = vec3(sm_ * t, -r * t, r * sm_);
+        w[6] = r * s * t;     dw[6] = vec3(s * t, r * t, r * s);
+        w[7] = rm * s * t;    dw[7] = vec3(-s * t, rm * t, rm * s);
+    } else if (type == SM_WED) {
+        float u = 1.0f - r - s;
+        w[0] = u * tm; dw[0] = vec3(-tm, -tm, -u);
+        w[1] = r * tm; dw[1] = vec3(tm, 0.0f, -r);
+        w[2] = s * tm; dw[2] = vec3(0.0f, tm, -s);
+        w[3] = u * t;  dw[3] = vec3(-t, -t, u);
+        w[4] = r * t;  dw[4] = vec3(t, 0.0f, r);
+        w[5] = s * t;  dw[5] = vec3(0.0f, t, s);
+        w[6] = 0.0f; dw[6] = vec3(0.0f);
+        w[7] = 0.0f; dw[7] = vec3(0.0f);
+    } else {
+        w[0] = rm * sm_ * tm; dw[0] = vec3(-sm_ * tm, -rm * tm, -rm * sm_);
+        w[1] = r * sm_ * tm;  dw[1] = vec3(sm_ * tm, -r * tm, -r * sm_);
+        w[2] = r * s * tm;    dw[2] = vec3(s * tm, r * tm, -r * s);
+        w[3] = rm * s * tm;   dw[3] = vec3(-s * tm, rm * tm, -rm * s);
+        w[4] = t;             dw[4] = vec3(0.0f, 0.0f, 1.0f);
+        w[5] = 0.0f; dw[5] = vec3(0.0f);
+        w[6] = 0.0f; dw[6] = vec3(0.0f);
+        w[7] = 0.0f; dw[7] = vec3(0.0f);
+    }
+}
+
+// VTK's parametric centres: where Newton starts.
+SM_INLINE vec3 sm_parametric_centre(uint type) {
+    if (type == SM_HEX) return vec3(0.5f, 0.5f, 0.5f);
+    if (type == SM_WED) return vec3(1.0f / 3.0f, 1.0f / 3.0f, 0.5f);
+    return vec3(0.4f, 0.4f, 0.2f);
+}
+
+SM_CONST uint SM_NEWTON_ITERATIONS = 16u;
+
+// Newton stops after a step shorter than this in every parametric coordinate, as VTK's
+// EvaluatePosition did before VTK 9 (VTK_HEX_CONVERGED). Convergence is quadratic, so what is left
+// is near the square of that step, 1e-6, which is float's precision at coordinates near 1; a
+// tighter bound costs one more iteration per sample for nothing that shows.
+SM_CONST float SM_NEWTON_CONVERGED = 1e-3f;
+
+// Parametric coordinates of x in a pyramid, wedge or hex by Newton's method, as
+// vtkCell::EvaluatePosition finds them; pc holds the starting point and the result.
+SM_INLINE void sm_newton(uint type, SM_IN_ARRAY(vec3, p, 8), vec3 x, SM_INOUT(vec3) pc) {
+    uint n = SM_VERTEX_COUNT[type];
+    for (uint it = 0u; it < SM_NEWTON_ITERATIONS; ++it) {
+        float w[8];
+        vec3 dw[8];
+        sm_shape(type, pc, w, dw);
+        vec3 xr = vec3(0.0f), jr = vec3(0.0f), js = vec3(0.0f), jt = vec3(0.0f);
+        for (uint k = 0u; k < n; ++k) {
+            xr += w[k] * p[k];
+            jr += dw[k].x * p[k];
+            js += dw[k].y * p[k];
+            jt += dw[k].z * p[k];
+        }
+        mat3 J = mat3(jr, js, jt);
+        float det = determinant(J);
+        if (det == 0.0f) return;
+        vec3 delta = inverse(J) * (x - xr);
+        pc += delta;
+        if (max(abs(delta.x), max(abs(delta.y), abs(delta.z))) < SM_NEWTON_CONVERGED) return;
+    }
+}
+
+SM_INLINE float sm_iso_value(uint type, SM_IN_ARRAY(float, f, 8), vec3 pc) {
+    float w[8];
+    vec3 dw[8];
+    sm_shape(type, pc, w, dw);
+    float value = 0.0f;
+    for (uint k = 0u; k < SM_VERTEX_COUNT[type]; ++k) value += w[k] * f[k];
+    return value;
+}
+
+SM_END
+
+#endif
