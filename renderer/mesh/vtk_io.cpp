@@ -427,6 +427,116 @@ void check_legacy_cells(const std::string& path, std::string_view file) {
     }
 }
 
+// Whether `word` (any case) starts at `at` in the file.
+bool word_at(std::string_view file, size_t at, std::string_view word) {
+    if (at + word.size() > file.size()) return false;
+    for (size_t k = 0; k < word.size(); ++k)
+        if (std::tolower(static_cast<unsigned char>(file[at + k])) != word[k]) return false;
+    return true;
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// Bytes per value of a legacy array type in a binary file; 0 for a type VTK does not know, -1 for
+// one whose values this check does not walk (strings, variants, bits).
+int legacy_value_bytes(std::string type) {
+    for (char& c : type) c = char(std::tolower(static_cast<unsigned char>(c)));
+    static const std::map<std::string, int> bytes = {
+        {"char", 1},         {"signed_char", 1}, {"unsigned_char", 1}, {"short", 2},        {"unsigned_short", 2},
+        {"int", 4},          {"unsigned_int", 4}, {"long", 4},         {"unsigned_long", 4}, {"vtktypeint64", 8},
+        {"vtktypeuint64", 8}, {"vtkidtype", 4},  {"float", 4},         {"double", 8},       {"bit", -1},
+        {"string", -1},      {"utf8_string", -1}, {"variant", -1}};
+    auto it = bytes.find(type);
+    return it == bytes.end() ? 0 : it->second;
+}
+
+// The FIELD block whose keyword word starts at `keyword` (see check_legacy_fields): returns where
+// it ends, or npos where the rest of the file cannot be walked (values this check does not read).
+size_t check_legacy_field_at(const std::string& path, std::string_view file, bool binary, size_t keyword) {
+    size_t pos = keyword;
+    auto word = [&]() {
+        while (pos < file.size() && is_space(file[pos])) ++pos;
+        size_t from = pos;
+        while (pos < file.size() && !is_space(file[pos])) ++pos;
+        return file.substr(from, pos - from);
+    };
+    auto refuse = [&](const std::string& why) {
+        size_t line = size_t(std::count(file.begin(), file.begin() + std::ptrdiff_t(keyword), '\n')) + 1;
+        throw InputError(path + ": the FIELD block on line " + std::to_string(line) + " " + why + ": a broken or edited file");
+    };
+    auto count = [&](const char* what) {
+        std::string_view w = word();
+        uint64_t n = 0;
+        auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), n);
+        if (w.empty()) refuse("ends where its number of " + std::string(what) + " should be");
+        if (ec != std::errc() || end != w.data() + w.size())
+            refuse("gives '" + std::string(w.substr(0, 40)) + "' as its number of " + what + ", not a count");
+        if (n > file.size()) refuse("claims " + std::to_string(n) + " " + what + ", more than the file's bytes can hold");
+        return n;
+    };
+    word();  // the keyword
+    if (word().empty()) refuse("has no name");
+    const uint64_t arrays = count("arrays");
+    for (uint64_t a = 0; a < arrays; ++a) {
+        std::string_view name = word();
+        if (name.empty()) refuse("ends before its array " + std::to_string(a));
+        if (name == "NULL_ARRAY") continue;
+        const uint64_t components = count("components");
+        const uint64_t tuples = count("tuples");
+        const std::string type(word());
+        const int bytes = legacy_value_bytes(type);
+        if (bytes == 0) refuse("gives array '" + std::string(name.substr(0, 40)) + "' the type '" + type.substr(0, 40) + "', which VTK does not read");
+        if (bytes < 0) return std::string_view::npos;
+        const uint64_t values = components * tuples;
+        if (components == 0 || values > file.size())
+            refuse("gives array '" + std::string(name.substr(0, 40)) + "' " + std::to_string(components) + " x " + std::to_string(tuples) +
+                   " values, which its file cannot hold");
+        if (binary) {
+            pos = file.find('\n', pos);
+            if (pos == std::string_view::npos || pos + 1 + values * uint64_t(bytes) > file.size())
+                refuse("ends inside the values of array '" + std::string(name.substr(0, 40)) + "'");
+            pos += 1 + values * uint64_t(bytes);
+        } else {
+            for (uint64_t v = 0; v < values; ++v) {
+                std::string_view w = word();
+                double x = 0.0;
+                auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
+                if (w.empty() || ec != std::errc() || end != w.data() + w.size() || w.find_first_not_of("0123456789+-.eE") != std::string_view::npos)
+                    refuse("has '" + std::string(w.substr(0, 40)) + "' as value " + std::to_string(v) + " of array '" + std::string(name.substr(0, 40)) +
+                           "', not a number");
+            }
+        }
+        size_t next = pos;
+        while (next < file.size() && is_space(file[next])) ++next;
+        if (word_at(file, next, "metadata")) {  // up to the blank line that ends it
+            size_t blank = file.find("\n\n", next);
+            pos = blank == std::string_view::npos ? file.size() : blank + 1;
+        }
+    }
+    return pos;
+}
+
+// FIELD blocks in a legacy .vtk's geometry (before POINT_DATA or CELL_DATA), walked before VTK
+// reads them: where VTK cannot read a block's header or an array's type there, its reader goes on
+// with no field data and dereferences it (found by tests/fuzz/fuzz_mesh: a SIGSEGV in
+// vtkUnstructuredGridReader::ReadMeshSimple). A word VTK could take for the keyword is "field" in
+// any case at the start of a word, or right after a number's digits ("0.field" is 0., then the
+// keyword). After POINT_DATA or CELL_DATA VTK checks what it read.
+void check_legacy_fields(const std::string& path, std::string_view file) {
+    const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
+    size_t title = file.find('\n');
+    size_t at = title == std::string_view::npos ? title : file.find('\n', title + 1);
+    for (; at != std::string_view::npos && at < file.size(); ++at) {
+        const char before = file[at - 1];
+        const bool word_start = is_space(before);
+        if (word_start && (word_at(file, at, "point_data") || word_at(file, at, "cell_data"))) return;
+        if ((word_start || std::isdigit(static_cast<unsigned char>(before)) || before == '.') && word_at(file, at, "field")) {
+            at = check_legacy_field_at(path, file, binary, at);
+            if (at == std::string_view::npos) return;
+        }
+    }
+}
+
 // The counts a .vtu (NumberOfPoints, NumberOfCells) or legacy .vtk (POINTS n, CELLS n size)
 // header claims, checked against the file before VTK allocates for them: a negative count
 // crashes VTK's XML reader, and a count far beyond what the file's bytes can hold makes the
@@ -472,6 +582,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
             if (keyword == "CELLS" || keyword == "POINT_DATA" || keyword == "CELL_DATA") break;
         }
         check_legacy_cells(path, file);
+        check_legacy_fields(path, file);
     }
 }
 

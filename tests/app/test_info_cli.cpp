@@ -11,6 +11,8 @@
 #include <vtkCellType.h>
 #include <vtkCompositeDataIterator.h>
 #include <vtkDataArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
 #include <vtkExodusIIReader.h>
 #include <vtkFloatArray.h>
 #include <vtkInformation.h>
@@ -984,6 +986,59 @@ TEST(info_cli_BadInput, ALegacyCellCountBeyondItsSectionIsRefusedBeforeReading) 
     // A file that ends after its title (found by the fuzzer: the search began past the end).
     write_text(dir / "title_only.vtk", "# vtk DataFile Version 3.0\ncells 2 3");
     EXPECT_TRUE(rejects(info_run(dir / "title_only.vtk"), "title_only.vtk"));
+}
+
+TEST(info_cli_BadInput, ALegacyFieldBlockVtkCannotReadIsRefusedBeforeReading) {
+    // Found by tests/fuzz/fuzz_mesh: where VTK cannot read a FIELD block's header or an array's
+    // type before the point data, vtkUnstructuredGridReader dereferences the field data it did
+    // not get (SIGSEGV).
+    TempDir dir;
+    // Field data as VTK writes it (a double and an int array, in the geometry) loads, ascii and
+    // binary, in the 4.2 and 5.1 layouts.
+    Grid g = hex_block(2, 1, 1);
+    auto time = vtkSmartPointer<vtkDoubleArray>::New();
+    time->SetName("TIME");
+    time->InsertNextValue(0.5);
+    auto cycle = vtkSmartPointer<vtkIntArray>::New();
+    cycle->SetName("fieldCycle");  // a name that starts like the keyword
+    cycle->SetNumberOfComponents(2);
+    cycle->InsertNextTuple2(3, 4);
+    g->GetFieldData()->AddArray(time);
+    g->GetFieldData()->AddArray(cycle);
+    auto writer = vtkSmartPointer<vtkUnstructuredGridWriter>::New();
+    writer->SetInputData(g);
+    for (int version : {vtkUnstructuredGridWriter::VTK_LEGACY_READER_VERSION_4_2, vtkUnstructuredGridWriter::VTK_LEGACY_READER_VERSION_5_1}) {
+        writer->SetFileVersion(version);
+        for (bool binary : {false, true}) {
+            const std::string file = dir / ("field_" + std::to_string(version) + (binary ? "_binary.vtk" : "_ascii.vtk"));
+            writer->SetFileName(file.c_str());
+            if (binary) writer->SetFileTypeToBinary(); else writer->SetFileTypeToASCII();
+            ASSERT_EQ(writer->Write(), 1);
+            ASSERT_NE(slurp(file).find("FIELD FieldData 2"), std::string::npos);
+            RunResult r = info_run(file);
+            EXPECT_EQ(r.code, 0) << file << r.describe();
+        }
+    }
+    const std::string head = "# vtk DataFile Version 3.0\nfield\nASCII\nDATASET UNSTRUCTURED_GRID\n";
+    const std::string tet = "POINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n";
+    const std::pair<std::string, std::vector<std::string>> cases[] = {
+        {head + "FIELD FieldData\n", {"FIELD block on line 5", "ends where its number of arrays should be"}},
+        {head + "FIELD FieldData 1\nTIME 1 1 quux\n0.5\n" + tet, {"FIELD block on line 5", "TIME", "'quux'"}},
+        {head + "FIELD FieldData 1\nTIME 1 1 double\n" + tet, {"FIELD block on line 5", "'POINTS' as value 0"}},
+        // The fuzzer's: the keyword glued to the last coordinate, with nothing after it.
+        {head + "POINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 0.field59045500\n", {"FIELD block on line 6", "has no name"}},
+    };
+    for (const auto& [text, words] : cases) {
+        write_text(dir / "bad.vtk", text);
+        RunResult r = info_run(dir / "bad.vtk");
+        EXPECT_TRUE(rejects(r, "bad.vtk")) << text;
+        for (const std::string& w : words) EXPECT_TRUE(err_has_all(r, {w})) << text;
+    }
+    // A FIELD block after POINT_DATA is VTK's to check: a name that starts like the keyword is
+    // not one there.
+    write_text(dir / "named.vtk", head + tet + "POINT_DATA 4\nSCALARS field_T float\nLOOKUP_TABLE default\n0 1 2 3\n");
+    RunResult named = info_run(dir / "named.vtk");
+    EXPECT_EQ(named.code, 0) << named.describe();
 }
 
 TEST(info_cli_BadInput, RandomBytesAreNotEchoedToTheTerminal) {
