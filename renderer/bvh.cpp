@@ -14,9 +14,77 @@ struct Item {
 
 using MakeLeaf = std::function<void(BvhNode& leaf, const Item* items, size_t count)>;
 
-// Fills nodes[at] for items[begin, end), appending the nodes below it; returns the depth below.
+float half_area(glm::vec3 lo, glm::vec3 hi) {
+    glm::vec3 d = glm::max(hi - lo, glm::vec3(0.0f));
+    return d.x * d.y + d.y * d.z + d.z * d.x;
+}
+
+// Where items[begin, end) split: the binned surface area heuristic (Wald 2007), 16 planes per
+// axis across the centres' extent [clo, chi], the one that minimises the sum over both sides of
+// their box's area times their count, which is what a ray's expected visits cost. A median split
+// where the centres coincide, and from depth MEDIAN_DEPTH on, so that the tree fits the search's stack.
+constexpr int SAH_BINS = 16;
+constexpr uint MEDIAN_DEPTH = 40;
+
+size_t split(std::vector<Item>& items, size_t begin, size_t end, glm::vec3 clo, glm::vec3 chi, uint depth) {
+    struct Bin {
+        glm::vec3 lo{3.0e38f}, hi{-3.0e38f};
+        size_t count = 0;
+    };
+    auto bin_of = [&](const Item& it, int axis) {
+        float u = (it.centre[axis] - clo[axis]) / (chi[axis] - clo[axis]);
+        return std::min(int(u * float(SAH_BINS)), SAH_BINS - 1);
+    };
+    float best = 3.0e38f;
+    int best_axis = -1, best_bin = 0;
+    for (int axis = 0; axis < 3 && depth < MEDIAN_DEPTH; ++axis) {
+        if (!(chi[axis] > clo[axis])) continue;
+        Bin bins[SAH_BINS];
+        for (size_t i = begin; i < end; ++i) {
+            Bin& b = bins[bin_of(items[i], axis)];
+            b.lo = glm::min(b.lo, items[i].lo);
+            b.hi = glm::max(b.hi, items[i].hi);
+            ++b.count;
+        }
+        float right_cost[SAH_BINS] = {};
+        Bin right;
+        for (int k = SAH_BINS - 1; k > 0; --k) {
+            right.lo = glm::min(right.lo, bins[k].lo);
+            right.hi = glm::max(right.hi, bins[k].hi);
+            right.count += bins[k].count;
+            right_cost[k] = right.count ? half_area(right.lo, right.hi) * float(right.count) : 0.0f;
+        }
+        Bin left;
+        for (int k = 1; k < SAH_BINS; ++k) {
+            left.lo = glm::min(left.lo, bins[k - 1].lo);
+            left.hi = glm::max(left.hi, bins[k - 1].hi);
+            left.count += bins[k - 1].count;
+            if (left.count == 0 || left.count == end - begin) continue;
+            float cost = half_area(left.lo, left.hi) * float(left.count) + right_cost[k];
+            if (cost < best) {
+                best = cost;
+                best_axis = axis;
+                best_bin = k;
+            }
+        }
+    }
+    if (best_axis >= 0) {
+        auto mid = std::partition(items.begin() + long(begin), items.begin() + long(end),
+                                  [&](const Item& it) { return bin_of(it, best_axis) < best_bin; });
+        return size_t(mid - items.begin());
+    }
+    glm::vec3 extent = chi - clo;
+    int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
+    size_t mid = begin + (end - begin) / 2;
+    std::nth_element(items.begin() + long(begin), items.begin() + long(mid), items.begin() + long(end),
+                     [axis](const Item& a, const Item& b) { return a.centre[axis] < b.centre[axis]; });
+    return mid;
+}
+
+// Fills nodes[at] for items[begin, end), at `depth`, appending the nodes below it; returns the
+// depth below.
 uint build(std::vector<BvhNode>& nodes, uint at, std::vector<Item>& items, size_t begin, size_t end, size_t leaf_size,
-           const MakeLeaf& make_leaf) {
+           const MakeLeaf& make_leaf, uint depth = 0) {
     glm::vec3 lo(3.0e38f), hi(-3.0e38f), clo(3.0e38f), chi(-3.0e38f);
     for (size_t i = begin; i < end; ++i) {
         lo = glm::min(lo, items[i].lo);
@@ -31,17 +99,13 @@ uint build(std::vector<BvhNode>& nodes, uint at, std::vector<Item>& items, size_
         make_leaf(nodes[at], items.data() + begin, end - begin);
         return 0;
     }
-    glm::vec3 extent = chi - clo;
-    int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
-    size_t mid = begin + (end - begin) / 2;
-    std::nth_element(items.begin() + long(begin), items.begin() + long(mid), items.begin() + long(end),
-                     [axis](const Item& a, const Item& b) { return a.centre[axis] < b.centre[axis]; });
+    size_t mid = split(items, begin, end, clo, chi, depth);
     uint first = uint(nodes.size());
     nodes.resize(nodes.size() + 2);
     nodes[at].first = first;
     nodes[at].count = SM_BVH_INNER;
-    uint left = build(nodes, first, items, begin, mid, leaf_size, make_leaf);
-    uint right = build(nodes, first + 1, items, mid, end, leaf_size, make_leaf);
+    uint left = build(nodes, first, items, begin, mid, leaf_size, make_leaf, depth + 1);
+    uint right = build(nodes, first + 1, items, mid, end, leaf_size, make_leaf, depth + 1);
     return 1 + std::max(left, right);
 }
 
