@@ -25,4 +25,4 @@ cmake --build build-asan -j "$jobs"
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHELLMARCH_FUZZ=ON
 cmake --build build-fuzz -j "$jobs" --target fuzz_mesh fuzz_transfer_function fuzz_session
-bash tests/fuzz/run.sh build-fuzz 30 transfer_function session
+bash tests/fuzz/run.sh build-fuzz 30 mesh transfer_function session

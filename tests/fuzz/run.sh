@@ -32,7 +32,7 @@ status=0
 export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
 for target in "${targets[@]}"; do
   log=$work/$target.log
-  if "$build/fuzz_$target" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
+  if "$build/fuzz_$target" -seed=1 -max_total_time="$seconds" -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
       -artifact_prefix="$work/findings/$target-" "$work/corpus/$target" >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
     echo "fuzz_$target: no finding in ${seconds} s, $runs runs, $((runs / seconds)) per second"
