@@ -46,12 +46,14 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
         g.points = upload(ctx, c.points, input);
         g.scalars[0] = upload(ctx, scene.scalars[i]);
         g.scalars[1] = upload(ctx, scene.scalars[i]);
-        g.tets = upload(ctx, t.tets);
-        g.pyramids = upload(ctx, t.pyramids);
-        g.wedges = upload(ctx, t.wedges);
-        g.hexes = upload(ctx, t.hexes);
-        for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.neighbors[k] = upload(ctx, t.neighbors[k]);
-        g.shell = upload(ctx, t.shell);
+        if (sampler == Sampler::March) {  // the point-query sampler reads only points, scalars and its BVH
+            g.tets = upload(ctx, t.tets);
+            g.pyramids = upload(ctx, t.pyramids);
+            g.wedges = upload(ctx, t.wedges);
+            g.hexes = upload(ctx, t.hexes);
+            for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.neighbors[k] = upload(ctx, t.neighbors[k]);
+            g.shell = upload(ctx, t.shell);
+        }
         if (rq) {
             std::vector<uint> indices;
             indices.reserve(t.shell.size() * 3);
