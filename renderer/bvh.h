@@ -15,9 +15,9 @@ struct ShellBvh {
     uint64_t bytes() const { return nodes.size() * sizeof(BvhNode) + triangles.size() * sizeof(BvhTriangle); }
 };
 
-// Median splits on the longest axis of the centres, SM_BVH_LEAF triangles a leaf: every path is
-// log2 long, so a search's stack of SM_BVH_STACK never overflows (a scene that would is refused
-// with std::length_error).
+// Binned SAH splits (bvh.cpp), median splits from depth 40 on, at most SM_BVH_LEAF triangles a
+// leaf, so a search's stack of SM_BVH_STACK never overflows (a scene that would is refused with
+// std::length_error).
 ShellBvh build_shell_bvh(const Scene& scene);
 
 // The point-query sampler's: one box per element, SM_BVH_LEAF elements a leaf, the elements' full
