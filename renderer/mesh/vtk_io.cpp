@@ -350,6 +350,27 @@ void check_counts_match_arrays(const std::string& path, std::string_view file) {
     }
 }
 
+// Whether `word` (any case) starts at `at` in the file.
+bool word_at(std::string_view file, size_t at, std::string_view word) {
+    if (at + word.size() > file.size()) return false;
+    for (size_t k = 0; k < word.size(); ++k)
+        if (std::tolower(static_cast<unsigned char>(file[at + k])) != word[k]) return false;
+    return true;
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
+
+// A legacy .vtk's data layout, as VTK's reader finds it in the header.
+bool legacy_binary(std::string_view file) {
+    return file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
+}
+
+// Where VTK starts reading words: the end of the title line (the second); npos without one.
+size_t legacy_after_title(std::string_view file) {
+    size_t title = file.find('\n');
+    return title == std::string_view::npos ? title : file.find('\n', title + 1);
+}
+
 // The cells after a CELLS keyword at `keyword` (see check_legacy_cells).
 void check_legacy_cells_at(const std::string& path, std::string_view file, bool binary, size_t keyword) {
     size_t pos = file.find_first_of(" \t\r\n", keyword);
@@ -415,27 +436,12 @@ void check_legacy_cells_at(const std::string& path, std::string_view file, bool 
 // before it stops where its digits do ("234CELLS1" is 234, then the keyword). The title line is
 // not read that way. The 5.x layout (OFFSETS, CONNECTIVITY) is left to VTK.
 void check_legacy_cells(const std::string& path, std::string_view file) {
-    const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
-    size_t title = file.find('\n');
-    size_t from = title == std::string_view::npos ? title : file.find('\n', title + 1);
+    const bool binary = legacy_binary(file);
+    const size_t from = legacy_after_title(file);
     if (from == std::string_view::npos) return;  // no line after the title: VTK finds no cells
-    for (size_t at = from; at + 5 <= file.size(); ++at) {
-        if ((file[at] | 0x20) != 'c' || (file[at + 1] | 0x20) != 'e' || (file[at + 2] | 0x20) != 'l' || (file[at + 3] | 0x20) != 'l' ||
-            (file[at + 4] | 0x20) != 's')
-            continue;
-        check_legacy_cells_at(path, file, binary, at);
-    }
+    for (size_t at = from; at + 5 <= file.size(); ++at)
+        if (word_at(file, at, "cells")) check_legacy_cells_at(path, file, binary, at);
 }
-
-// Whether `word` (any case) starts at `at` in the file.
-bool word_at(std::string_view file, size_t at, std::string_view word) {
-    if (at + word.size() > file.size()) return false;
-    for (size_t k = 0; k < word.size(); ++k)
-        if (std::tolower(static_cast<unsigned char>(file[at + k])) != word[k]) return false;
-    return true;
-}
-
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; }
 
 // Bytes per value of a legacy array type in a binary file; 0 for a type VTK does not know, -1 for
 // one whose values this check does not walk (strings, variants, bits).
@@ -523,10 +529,8 @@ size_t check_legacy_field_at(const std::string& path, std::string_view file, boo
 // any case at the start of a word, or right after a number's digits ("0.field" is 0., then the
 // keyword). After POINT_DATA or CELL_DATA VTK checks what it read.
 void check_legacy_fields(const std::string& path, std::string_view file) {
-    const bool binary = file.substr(0, std::min(file.size(), size_t(512))).find("\nBINARY") != std::string_view::npos;
-    size_t title = file.find('\n');
-    size_t at = title == std::string_view::npos ? title : file.find('\n', title + 1);
-    for (; at != std::string_view::npos && at < file.size(); ++at) {
+    const bool binary = legacy_binary(file);
+    for (size_t at = legacy_after_title(file); at != std::string_view::npos && at < file.size(); ++at) {
         const char before = file[at - 1];
         const bool word_start = is_space(before);
         if (word_start && (word_at(file, at, "point_data") || word_at(file, at, "cell_data"))) return;
