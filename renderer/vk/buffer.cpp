@@ -13,21 +13,29 @@ uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& mem, const std::str
 
 namespace {
 
-// What to say when a buffer does not fit: most often a frame's fragment lists.
-[[noreturn]] void out_of_memory(VkDeviceSize bytes, const std::string& why) {
-    throw VulkanError("a device buffer of " + std::to_string(bytes >> 20) + " MiB: " + why +
-                      "; a smaller --size, or --fragments two-pass (which stores only the fragments a frame has), needs less");
+std::string mib(VkDeviceSize bytes) { return std::to_string((bytes + (1u << 20) - 1) >> 20) + " MiB"; }
+
+// Most often it is a frame's fragment lists that do not fit.
+[[noreturn]] void out_of_memory(const std::string& why) {
+    throw VulkanError(why + "; a smaller --size, or --fragments two-pass (which stores only the fragments a frame has), needs less");
 }
 
 }  // namespace
+
+void check_device_fits(const VulkanContext& ctx, VkDeviceSize largest, VkDeviceSize total, const std::string& what) {
+    if (largest > ctx.max_allocation)
+        out_of_memory(what + " needs a buffer of " + mib(largest) + ", more than " + ctx.device_name + " allocates at once (" +
+              mib(ctx.max_allocation) + ")");
+    if (total > ctx.largest_heap)
+        out_of_memory(what + " needs " + mib(total) + " of device memory, more than " + ctx.device_name + "'s largest memory heap (" +
+              mib(ctx.largest_heap) + ")");
+}
 
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data) {
     Buffer b;
     b.size = std::max<VkDeviceSize>(size, 4);
     const VkPhysicalDeviceMemoryProperties& mp = ctx.memory_properties;
-    VkDeviceSize largest = 0;
-    for (uint32_t i = 0; i < mp.memoryHeapCount; ++i) largest = std::max(largest, mp.memoryHeaps[i].size);
-    if (b.size > largest) out_of_memory(b.size, "more than the device's largest memory heap (" + std::to_string(largest >> 20) + " MiB)");
+    check_device_fits(ctx, b.size, b.size, "a device buffer");
     VkBufferCreateInfo bci{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
     bci.size = b.size;
     bci.usage = usage | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT;
@@ -45,7 +53,7 @@ Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageF
     VkResult allocated = vkAllocateMemory(ctx.device, &mai, nullptr, &b.memory);
     if (allocated == VK_ERROR_OUT_OF_DEVICE_MEMORY || allocated == VK_ERROR_OUT_OF_HOST_MEMORY) {
         vkDestroyBuffer(ctx.device, b.buffer, nullptr);
-        out_of_memory(req.size, "the device is out of memory");
+        out_of_memory("a device buffer of " + mib(req.size) + ": " + ctx.device_name + " is out of memory");
     }
     VK_CHECK(allocated);
     VK_CHECK(vkBindBufferMemory(ctx.device, b.buffer, b.memory, 0));

@@ -19,6 +19,10 @@ struct Buffer {
 uint32_t memory_type(const VkPhysicalDeviceMemoryProperties& mem, const std::string& device, uint32_t allowed,
                      VkMemoryPropertyFlags want);
 
+// Throws VulkanError, with what to do about it, when `what` needs a buffer of `largest` bytes
+// that the device cannot allocate at once, or `total` bytes in all that exceed its largest heap.
+void check_device_fits(const VulkanContext& ctx, VkDeviceSize largest, VkDeviceSize total, const std::string& what);
+
 // A buffer of size bytes (at least 4), filled with data when given, else zeroed.
 Buffer create_buffer(const VulkanContext& ctx, VkDeviceSize size, VkBufferUsageFlags usage, const void* data = nullptr);
 void destroy_buffer(const VulkanContext& ctx, Buffer& b);

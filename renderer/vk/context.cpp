@@ -2,6 +2,7 @@
 
 #include <vulkan/vulkan.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -184,6 +185,12 @@ VulkanContext create_context(bool validation) {
         throw VulkanError("no Vulkan device with buffer device addresses and scalar block layout: " + what);
     }
     vkGetPhysicalDeviceMemoryProperties(ctx.physical, &ctx.memory_properties);
+    for (uint32_t i = 0; i < ctx.memory_properties.memoryHeapCount; ++i)
+        ctx.largest_heap = std::max(ctx.largest_heap, ctx.memory_properties.memoryHeaps[i].size);
+    VkPhysicalDeviceMaintenance3Properties m3{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MAINTENANCE_3_PROPERTIES};
+    VkPhysicalDeviceProperties2 limits2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &m3};
+    vkGetPhysicalDeviceProperties2(ctx.physical, &limits2);
+    ctx.max_allocation = m3.maxMemoryAllocationSize;
     const bool accel = ctx.ray_query || ctx.ray_tracing_pipeline;
     if (accel) {
         ctx.as_properties.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;

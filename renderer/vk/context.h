@@ -54,7 +54,11 @@ struct VulkanContext {
     VkPhysicalDeviceAccelerationStructurePropertiesKHR as_properties{};
     VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt_properties{};
     VkPhysicalDeviceLimits limits{};
-    VkPhysicalDeviceMemoryProperties memory_properties{};  // queried once: every buffer's memory type and heap check
+    VkPhysicalDeviceMemoryProperties memory_properties{};  // queried once: every buffer's memory type
+    // What one buffer and all of them may take, bytes: the device's largest single allocation
+    // (maintenance3) and its largest memory heap. Checked before a frame allocates anything.
+    VkDeviceSize max_allocation = 0;
+    VkDeviceSize largest_heap = 0;
     VulkanFunctions fn;
     bool validation = false;
     // Errors the validation layer reported; owned here so the callback can count them.

@@ -14,9 +14,26 @@ namespace {
 constexpr VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
 constexpr VkBufferUsageFlags as_input = VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
 
+// Counted in `resident` (bytes).
 template <class T>
-Buffer upload(const VulkanContext& ctx, const std::vector<T>& v, VkBufferUsageFlags usage = storage) {
+Buffer upload(const VulkanContext& ctx, uint64_t& resident, const std::vector<T>& v, VkBufferUsageFlags usage = storage) {
+    resident += v.size() * sizeof(T);
     return create_buffer(ctx, v.size() * sizeof(T), usage, v.empty() ? nullptr : v.data());
+}
+
+// Before a frame allocates anything: its per-pixel buffers and, in a fixed mode, its lists (whose
+// size the settings give) must fit beside the mesh. A two-pass frame's lists are checked when
+// their count is known.
+void check_frame_fits(const GpuMarcher& m, const FrameSettings& s) {
+    const VkDeviceSize pixels = VkDeviceSize(s.width) * s.height;
+    const bool fixed = s.list_mode == SM_LISTS_FIXED_DROP || s.list_mode == SM_LISTS_FIXED_MERGE;
+    const VkDeviceSize lists = fixed ? pixels * s.capacity * sizeof(Fragment) : 0;
+    const VkDeviceSize image = pixels * sizeof(glm::vec4);  // the composited frame
+    const VkDeviceSize total = m.resident_bytes + 3 * pixels * sizeof(uint) + lists + image;
+    std::string what = "a " + std::to_string(s.width) + "x" + std::to_string(s.height) + " frame";
+    if (fixed)
+        what += " with --fragments fixed:" + std::to_string(s.capacity) + (s.list_mode == SM_LISTS_FIXED_DROP ? ":drop" : ":merge");
+    check_device_fits(*m.ctx, std::max(lists, image), total, what);
 }
 
 }  // namespace
@@ -43,25 +60,26 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
         const Cluster& c = scene.clusters[i];
         const ClusterTopology& t = scene.topology[i];
         GpuCluster g;
-        g.points = upload(ctx, c.points, input);
-        g.scalars[0] = upload(ctx, scene.scalars[i]);
-        g.scalars[1] = upload(ctx, scene.scalars[i]);
+        g.points = upload(ctx, m.resident_bytes, c.points, input);
+        g.scalars[0] = upload(ctx, m.resident_bytes, scene.scalars[i]);
+        g.scalars[1] = upload(ctx, m.resident_bytes, scene.scalars[i]);
         if (sampler == Sampler::March) {  // the point-query sampler reads only points, scalars and its BVH
-            g.tets = upload(ctx, t.tets);
-            g.pyramids = upload(ctx, t.pyramids);
-            g.wedges = upload(ctx, t.wedges);
-            g.hexes = upload(ctx, t.hexes);
-            for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.neighbors[k] = upload(ctx, t.neighbors[k]);
-            g.shell = upload(ctx, t.shell);
+            g.tets = upload(ctx, m.resident_bytes, t.tets);
+            g.pyramids = upload(ctx, m.resident_bytes, t.pyramids);
+            g.wedges = upload(ctx, m.resident_bytes, t.wedges);
+            g.hexes = upload(ctx, m.resident_bytes, t.hexes);
+            for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.neighbors[k] = upload(ctx, m.resident_bytes, t.neighbors[k]);
+            g.shell = upload(ctx, m.resident_bytes, t.shell);
         }
         if (rq) {
             std::vector<uint> indices;
             indices.reserve(t.shell.size() * 3);
             for (const ShellTriangle& s : t.shell) indices.insert(indices.end(), s.v, s.v + 3);
-            g.indices = upload(ctx, indices, input);
+            g.indices = upload(ctx, m.resident_bytes, indices, input);
             g.blas = build_blas(ctx, g.points, uint32_t(c.points.size()), g.indices, uint32_t(t.shell.size()));
             blas.push_back(g.blas);
             m.traversal_bytes += g.blas.storage.size + g.indices.size;
+            m.resident_bytes += g.blas.storage.size;
         }
 
         ClusterGpu cg = cluster_gpu(c, t);
@@ -79,26 +97,27 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
     if (rq) {
         m.tlas = build_tlas(ctx, blas);
         m.traversal_bytes += m.tlas.storage.size;
+        m.resident_bytes += m.tlas.storage.size;
         m.pipeline = traversal == Traversal::Pipeline ? create_trace_pipeline(ctx)
                                                       : create_march_pipeline(ctx, sm_march_spv, sizeof(sm_march_spv), true);
     } else if (sampler == Sampler::PointQuery) {
         ElementBvh bvh = build_element_bvh(scene);
-        m.bvh_nodes = upload(ctx, bvh.nodes);
-        m.bvh_elements = upload(ctx, bvh.elements);
-        m.element_ids = upload(ctx, bvh.ids);
+        m.bvh_nodes = upload(ctx, m.resident_bytes, bvh.nodes);
+        m.bvh_elements = upload(ctx, m.resident_bytes, bvh.elements);
+        m.element_ids = upload(ctx, m.resident_bytes, bvh.ids);
         m.bvh_node_count = uint(bvh.nodes.size());
         m.traversal_bytes = bvh.bytes();
         m.pipeline = create_march_pipeline(ctx, sm_point_query_spv, sizeof(sm_point_query_spv), false);
     } else {
         ShellBvh bvh = build_shell_bvh(scene);
         for (size_t i = 0; i < table.size(); ++i) table[i].bvh_root = bvh.cluster_roots[i];
-        m.bvh_nodes = upload(ctx, bvh.nodes);
-        m.bvh_triangles = upload(ctx, bvh.triangles);
+        m.bvh_nodes = upload(ctx, m.resident_bytes, bvh.nodes);
+        m.bvh_triangles = upload(ctx, m.resident_bytes, bvh.triangles);
         m.bvh_node_count = uint(bvh.nodes.size());
         m.traversal_bytes = bvh.bytes();
         m.pipeline = create_march_pipeline(ctx, sm_march_compute_spv, sizeof(sm_march_compute_spv), false);
     }
-    m.cluster_table = upload(ctx, table);
+    m.cluster_table = upload(ctx, m.resident_bytes, table);
     m.march_stats = create_buffer(ctx, SM_STAT_COUNT * sizeof(uint), storage);
     m.lists = create_list_passes(ctx);
     return m;
@@ -142,6 +161,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     const VulkanContext& ctx = *m.ctx;
     FrameTargets& t = m.targets;
     const size_t pixels = size_t(settings.width) * settings.height;
+    check_frame_fits(m, settings);
     FrameParams fp = frame_params(scene, settings);
     reserve(ctx, t.frame, sizeof(FrameParams), storage);
     const std::array<glm::vec4, SM_TF_SIZE> table = sample_table(settings);

@@ -28,6 +28,7 @@ struct GpuMarcher {
     const VulkanContext* ctx = nullptr;  // not owned
     Traversal traversal = Traversal::RayQuery;  // never Auto once made
     uint64_t traversal_bytes = 0;        // the BLAS, their index buffers and the TLAS, or the BVH's nodes and triangles
+    uint64_t resident_bytes = 0;         // every buffer made with the marcher, the traversal's among them
     std::vector<GpuCluster> clusters;
     Buffer cluster_table;                // ClusterGpu[], host-visible: a timestep swap rewrites its scalars
     Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible

@@ -597,6 +597,17 @@ TEST(render_cli_BadInput, AFrameTooLargeForTheDeviceSaysWhatToDo) {
     EXPECT_FALSE(fs::exists(dir / "x.raw"));
 }
 
+TEST(render_cli_BadInput, AFrameWhoseListsTheDeviceCannotAllocateIsRefusedBeforeAllocating) {
+    // 8192^2 with the default fixed:8:merge lists: 10 GiB in one buffer, which vkCreateBuffer
+    // refused with a bare ErrorOutOfDeviceMemory. The estimate comes first and names the frame.
+    TempDir dir;
+    RunResult r = run({"render", flange, "--size", "8192x8192", "--out-raw", dir / "x.raw", "-q"}, 120);
+    EXPECT_TRUE(exits_with(r, 2));
+    EXPECT_TRUE(err_has(r, "a 8192x8192 frame with --fragments fixed:8:merge needs a buffer of 10240 MiB"));
+    EXPECT_TRUE(err_has(r, "a smaller --size, or --fragments two-pass"));
+    EXPECT_FALSE(fs::exists(dir / "x.raw"));
+}
+
 TEST(render_cli_Traversal, TheAutomaticChoiceFallsBackToWhatTheDeviceHas) {
     // SHELLMARCH_NO_RAY_QUERY=1 makes lavapipe look like a GPU with ray-tracing pipelines but no
     // ray queries (an A100's, say); SHELLMARCH_NO_RAY_TRACING=1 like one without ray tracing.

@@ -114,3 +114,30 @@ TEST(DeviceComposite, OneListEqualsTheLocalComposite) {
     EXPECT_LE(d.max, 1e-6) << describe(d, expected, got, s.width);
     expect_no_validation_errors();
 }
+
+TEST(DeviceMemory, AFrameThatFitsNoLimitIsRefusedWithWhatToDo) {
+    // The device's own limits: lavapipe allocates 2 GiB at once and has one heap of the host's
+    // memory, so only the first check can be reached through a real frame (test_render_cli).
+    const VulkanContext& real = device().ctx;
+    ASSERT_GT(real.max_allocation, 0u);
+    ASSERT_GE(real.largest_heap, real.max_allocation);
+    EXPECT_NO_THROW(check_device_fits(real, real.max_allocation, real.largest_heap, "a frame"));
+    VulkanContext small;
+    small.device_name = "a small device";
+    small.max_allocation = 1 << 20;
+    small.largest_heap = 4 << 20;
+    auto refusal = [&](VkDeviceSize largest, VkDeviceSize total) {
+        try {
+            check_device_fits(small, largest, total, "a 9x9 frame");
+        } catch (const VulkanError& e) {
+            return std::string(e.what());
+        }
+        return std::string();
+    };
+    EXPECT_EQ(refusal(1 << 20, 4 << 20), "");
+    std::string one = refusal((1 << 20) + 1, 2 << 20), all = refusal(1 << 20, (4 << 20) + 1);
+    EXPECT_NE(one.find("a 9x9 frame needs a buffer of 2 MiB, more than a small device allocates at once (1 MiB)"), std::string::npos) << one;
+    EXPECT_NE(all.find("a 9x9 frame needs 5 MiB of device memory, more than a small device's largest memory heap (4 MiB)"), std::string::npos)
+        << all;
+    for (const std::string& m : {one, all}) EXPECT_NE(m.find("--fragments two-pass"), std::string::npos) << m;
+}
