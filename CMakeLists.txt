@@ -52,6 +52,9 @@ function(shellmarch_shader name source)
 endfunction()
 shellmarch_shader(march march.comp)
 shellmarch_shader(march_compute march.comp -DSM_TRAVERSAL_COMPUTE)
+# Lit frames (--shading): the marcher with the gradient probes, with ray queries or the compute traversal.
+shellmarch_shader(march_lit march.comp -DSM_LIGHTING=1)
+shellmarch_shader(march_compute_lit march.comp -DSM_TRAVERSAL_COMPUTE -DSM_LIGHTING=1)
 shellmarch_shader(point_query point_query.comp)
 # The pipeline traversal: the marcher as a ray-generation shader, and its hit and miss shaders.
 shellmarch_shader(march_rgen march.rgen)

@@ -135,6 +135,14 @@ int main(int argc, char** argv) {
                            "opacity unit distance in world units (default: the average cell size)");
     render_cmd->add_option("--background", render.background, "r,g,b for --out, 0 to 1")->capture_default_str();
     render_cmd->add_option("--fragments", render.fragments, "two-pass, or fixed:K:drop|merge")->capture_default_str();
+    render_cmd->add_option("--shading", render.shading,
+                           "none (emission and absorption), or phong: each sample lit with the field's gradient as its normal, "
+                           "by central differences marched through the mesh (thesis 3.4.1); one rank only")
+        ->capture_default_str();
+    render_cmd->add_option("--phong", render.phong, "ambient,diffuse,specular,shininess for --shading phong; weights 0 to 1")
+        ->capture_default_str();
+    render_cmd->add_option("--light", render.light, "headlight, or x,y,z: the world direction toward a directional light")
+        ->capture_default_str();
     render_cmd->add_option("--out", render.out, "PNG, RGB over the background");
     render_cmd->add_option("--out-raw", render.out_raw, "float32 RGBA premultiplied, row-major from the top row, no background");
     render_cmd->add_option("--stats", render.stats,
@@ -155,7 +163,7 @@ int main(int argc, char** argv) {
         "--session", render.session,
         "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
     for (const char* o : {"--field", "--timestep", "--size", "--camera", "--tf", "--tf-range", "--dt", "--unit-distance",
-                          "--background", "--fragments", "--compositor"})
+                          "--background", "--fragments", "--compositor", "--shading", "--phong", "--light"})
         session->excludes(render_cmd->get_option(o));
     add_traversal(render_cmd, render.traversal);
     add_sampler(render_cmd, render.sampler);

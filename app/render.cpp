@@ -139,6 +139,24 @@ CheckedOptions check_options(const RenderOptions& o) {
             throw InputError(std::string(option) + ": must be a positive number of world units that a float holds, got " + shortest(*value));
     }
     parse_fragments(o.fragments, s);
+    if (o.shading != "none" && o.shading != "phong") throw InputError("--shading: expected none or phong, got '" + o.shading + "'");
+    s.shading.model = o.shading == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
+    auto phong = numbers("--phong", o.phong, ',', 4);
+    s.shading.ambient = phong[0];
+    s.shading.diffuse = phong[1];
+    s.shading.specular = phong[2];
+    s.shading.shininess = phong[3];
+    check_shading(s.shading, "--phong");
+    if (o.light != "headlight") {
+        auto l = numbers("--light", o.light, ',', 3);
+        s.shading.light = {l[0], l[1], l[2]};
+        if (s.shading.light == glm::vec3(0.0f)) throw InputError("--light: expected headlight or x,y,z toward the light, not 0,0,0");
+    }
+    const Shading defaults;
+    if (s.shading.model == SM_SHADING_NONE &&
+        (s.shading.ambient != defaults.ambient || s.shading.diffuse != defaults.diffuse || s.shading.specular != defaults.specular ||
+         s.shading.shininess != defaults.shininess || s.shading.light != defaults.light))
+        throw InputError("--phong and --light light samples only with --shading phong");
     if (!o.tf_range.empty()) {
         c.tf_range = numbers("--tf-range", o.tf_range, ',', 2);
         if (!(c.tf_range[1] > c.tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
@@ -197,6 +215,15 @@ RenderOptions with_session(const RenderOptions& given, std::optional<TransferFun
     char background[128];
     std::snprintf(background, sizeof background, "%.9g,%.9g,%.9g", v.background.x, v.background.y, v.background.z);
     o.background = background;
+    if (v.shading.model == SM_SHADING_PHONG) {  // an unlit session's Phong settings light nothing
+        o.shading = "phong";
+        char phong[128], light[128];
+        std::snprintf(phong, sizeof phong, "%.9g,%.9g,%.9g,%.9g", v.shading.ambient, v.shading.diffuse, v.shading.specular,
+                      v.shading.shininess);
+        std::snprintf(light, sizeof light, "%.9g,%.9g,%.9g", v.shading.light.x, v.shading.light.y, v.shading.light.z);
+        o.phong = phong;
+        o.light = v.shading.light == glm::vec3(0.0f) ? "headlight" : light;
+    }
     tf = shown_transfer_function(v);
     return o;
 }
@@ -413,6 +440,9 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
         o = with_session(given, session_tf);
         checked = check_options(o);
         if (session_tf) checked.tf = session_tf;
+        // Thesis 3.4: the effects march rays that leave a rank's clusters.
+        if (checked.settings.shading.model != SM_SHADING_NONE && job.size > 1)
+            throw InputError("--shading phong: lighting needs the whole mesh on one rank (thesis 3.4); run without mpirun, or with -np 1");
     } catch (const InputError& e) {
         throw OptionError(e.what());
     }

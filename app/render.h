@@ -24,6 +24,9 @@ struct RenderOptions {
     std::optional<double> unit_distance;  // default: the average cell size
     std::string background = "0,0,0";
     std::string fragments = "fixed:8:merge";
+    std::string shading = "none";             // or phong: lit by the field's gradient (one rank)
+    std::string phong = "0.3,0.7,0.2,10";     // ambient,diffuse,specular,shininess
+    std::string light = "headlight";          // or x,y,z: toward a directional light
     std::string out, out_raw, stats;
     std::string session;            // a viewer's session file: camera, field, timestep, TF, settings
     std::string compositor = "deep";  // or "single": one fragment per rank and pixel, as IceT

@@ -42,6 +42,14 @@ T number(const nlohmann::json& j, const char* key, const std::string& path) {
 
 }  // namespace
 
+void check_shading(const Shading& s, const std::string& where) {
+    for (float w : {s.ambient, s.diffuse, s.specular})
+        if (!(w >= 0.0f && w <= 1.0f)) throw InputError(where + ": ambient, diffuse and specular must each be between 0 and 1");
+    if (!(s.shininess >= 0.0f && s.shininess <= 1000.0f)) throw InputError(where + ": shininess must be between 0 and 1000");
+    if (!std::isfinite(s.light.x) || !std::isfinite(s.light.y) || !std::isfinite(s.light.z))
+        throw InputError(where + ": the light's direction must be finite");
+}
+
 void parse_fragments(const std::string& text, FrameSettings& s) {
     if (text == "two-pass") {
         s.list_mode = SM_LISTS_STORE;
@@ -86,6 +94,19 @@ ViewState read_view_state(const std::string& path) {
         s.compositor = j.at("compositor").get<std::string>();
         s.background = vec(j.at("background"), path + ": background");
         s.opacity_scale = number<float>(j, "opacity_scale", path);
+        if (j.contains("shading")) {
+            const nlohmann::json& sh = j.at("shading");
+            const std::string where = path + ": shading";
+            std::string model = sh.at("model").get<std::string>();
+            if (model != "none" && model != "phong") throw InputError(where + ": model must be none or phong, not '" + model + "'");
+            s.shading.model = model == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
+            s.shading.ambient = number<float>(sh, "ambient", where);
+            s.shading.diffuse = number<float>(sh, "diffuse", where);
+            s.shading.specular = number<float>(sh, "specular", where);
+            s.shading.shininess = number<float>(sh, "shininess", where);
+            s.shading.light = vec(sh.at("light"), where + ".light");
+            check_shading(s.shading, where);
+        }
         for (const auto& [field, tf] : j.at("transfer_functions").items())
             s.tfs[field] = parse_transfer_function(tf, path + ": transfer_functions." + field);
     } catch (const nlohmann::json::exception& e) {
@@ -122,6 +143,13 @@ void write_view_state(const ViewState& s, const std::string& path) {
                         {"compositor", s.compositor},
                         {"background", vec(s.background)},
                         {"opacity_scale", s.opacity_scale},
+                        {"shading",
+                         {{"model", s.shading.model == SM_SHADING_PHONG ? "phong" : "none"},
+                          {"ambient", s.shading.ambient},
+                          {"diffuse", s.shading.diffuse},
+                          {"specular", s.shading.specular},
+                          {"shininess", s.shading.shininess},
+                          {"light", vec(s.shading.light)}}},
                         {"transfer_functions", tfs}};
     std::ofstream out(path);
     out << j.dump(2) << "\n";

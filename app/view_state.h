@@ -23,7 +23,12 @@ struct ViewState {
     glm::vec3 background{0.0f};
     std::map<std::string, TransferFunction> tfs;  // per field name, in data units
     float opacity_scale = 1.0f;          // multiplies every opacity of the shown field's function
+    Shading shading;                     // optional in the file: none when absent
 };
+
+// Throws InputError, naming `where`, unless Phong's weights are 0 to 1, its shininess 0 to 1000
+// and the light finite.
+void check_shading(const Shading& s, const std::string& where);
 
 // two-pass, or fixed:K:drop|merge, into the settings' list mode and capacity. Throws InputError.
 void parse_fragments(const std::string& text, FrameSettings& s);

@@ -105,6 +105,11 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     for (const Cluster& c : scene.clusters) most_cells = std::max(most_cells, c.cell_count());
     f.max_steps = uint(std::min<uint64_t>(most_cells + 16, UINT32_MAX));
     f.cluster_count = uint(scene.clusters.size());
+    f.shading = s.shading.model;
+    f.phong = {s.shading.ambient, s.shading.diffuse, s.shading.specular, s.shading.shininess};
+    f.light_dir = s.shading.light == glm::vec3(0.0f) ? s.shading.light : glm::normalize(s.shading.light);
+    // Central differences over a sample spacing: the finest detail the samples resolve.
+    f.gradient_step = s.dt;
     return f;
 }
 

@@ -30,6 +30,7 @@ const std::map<std::string, std::vector<Arg>>& grammar() {
         {"opacity-scale", {Arg::Number}},
         {"range", {Arg::Number, Arg::Number}},
         {"compositor", {Arg::Word}},
+        {"shading", {Arg::Word}},
         {"heatmap", {Arg::OnOff}},
         {"reduce", {Arg::OnOff}},
         {"screenshot", {Arg::Rest}},

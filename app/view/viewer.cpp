@@ -153,6 +153,32 @@ void post_values(Viewer& v, RenderThread& t, bool prefetch) {
     touch(v);
 }
 
+// Phong's settings; with more than one rank they stay as they are, and the frame is unlit.
+void edit_shading(Viewer& v) {
+    Shading& s = v.state.shading;
+    if (v.session->job->size > 1) {
+        ImGui::TextDisabled("gradient shading: one rank only");
+        return;
+    }
+    bool phong = s.model == SM_SHADING_PHONG;
+    bool changed = ImGui::Checkbox("gradient shading (Phong)", &phong);
+    s.model = phong ? SM_SHADING_PHONG : SM_SHADING_NONE;
+    if (phong) {
+        changed |= ImGui::SliderFloat("ambient", &s.ambient, 0.0f, 1.0f);
+        changed |= ImGui::SliderFloat("diffuse", &s.diffuse, 0.0f, 1.0f);
+        changed |= ImGui::SliderFloat("specular", &s.specular, 0.0f, 1.0f);
+        changed |= ImGui::SliderFloat("shininess", &s.shininess, 1.0f, 200.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
+        bool headlight = s.light == glm::vec3(0.0f);
+        if (ImGui::Checkbox("headlight", &headlight)) {
+            s.light = headlight ? glm::vec3(0.0f) : -glm::normalize(v.state.view.look - v.state.view.eye);
+            changed = true;
+        }
+        if (!headlight) changed |= ImGui::SliderFloat3("toward the light", &s.light.x, -1.0f, 1.0f);
+        if (s.light == glm::vec3(0.0f) && !headlight) s.light = glm::vec3(0.0f, 0.0f, 1.0f);
+    }
+    if (changed) touch(v);
+}
+
 FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t level) {
     FrameRequest r;
     FrameSettings& s = r.settings;
@@ -163,6 +189,10 @@ FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t lev
     s.dt = std::max(v.state.dt * float(1u << level), smallest_dt(v.session->data.lo, v.session->data.hi, s.view.eye));
     s.unit_distance = v.state.unit_distance;
     parse_fragments(v.state.fragments, s);
+    // Lighting multiplies a frame's work: it is left out of the coarse frames shown while moving,
+    // and out altogether where the mesh is spread over ranks (thesis 3.4).
+    s.shading = v.state.shading;
+    if (level > 0 || v.session->job->size > 1) s.shading.model = SM_SHADING_NONE;
     s.tf = tabulate(shown_transfer_function(v.state));
     r.level = level;
     r.compositor = v.state.compositor == "single" ? Compositor::Single : Compositor::Deep;
@@ -339,6 +369,11 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
     } else if (verb == "compositor") {
         v.state.compositor = a.words[0];
         touch(v);
+    } else if (verb == "shading") {
+        if (a.words[0] != "none" && a.words[0] != "phong") throw InputError(where() + "shading: expected none or phong");
+        if (a.words[0] == "phong" && v.session->job->size > 1) throw InputError(where() + "shading phong: lighting needs one rank");
+        v.state.shading.model = a.words[0] == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
+        touch(v);
     } else if (verb == "heatmap") {
         v.heatmap = a.words[0] == "on";
         touch(v);
@@ -474,6 +509,7 @@ void draw_panel(Viewer& v, RenderThread& t, ViewerWindow& w, bool prefetch) {
             touch(v);
         }
         if (ImGui::Checkbox("fragment heatmap", &v.heatmap)) touch(v);
+        edit_shading(v);
         ImGui::Checkbox("reduce resolution while moving", &v.reduce);
         if (ImGui::ColorEdit3("background", &v.state.background.x)) touch(v);
         if (ImGui::Button("reset view (R)")) {

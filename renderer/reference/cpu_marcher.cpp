@@ -2,7 +2,9 @@
 
 #include "renderer/reference/bvh_search_cpu.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <thread>
 
 namespace sm {
@@ -50,7 +52,10 @@ namespace sm {
 
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings) { return render_cpu(scene, settings, build_shell_bvh(scene)); }
 
-FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh) {
+namespace {
+
+// Every cluster's ClusterGpu, its references host pointers into the scene.
+std::vector<ClusterGpu> host_clusters(const Scene& scene) {
     std::vector<ClusterGpu> table;
     for (size_t i = 0; i < scene.clusters.size(); ++i) {
         const Cluster& c = scene.clusters[i];
@@ -67,6 +72,23 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, cons
         g.shell = addr(t.shell);
         table.push_back(g);
     }
+    return table;
+}
+
+}  // namespace
+
+glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, glm::vec3 x, float step) {
+    const Cluster& c = scene.clusters.at(cluster);
+    if (type >= SM_ELEMENT_TYPES || index >= c.cell_count(type)) throw std::out_of_range("gradient_cpu: no such element");
+    uint v[8] = {};
+    std::copy_n(c.cells[type].begin() + size_t(index) * SM_VERTEX_COUNT[type], SM_VERTEX_COUNT[type], v);
+    FrameParams fp{};
+    fp.gradient_step = step;
+    return sm_gradient(fp, host_clusters(scene)[cluster], type, index, v, x);
+}
+
+FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh) {
+    std::vector<ClusterGpu> table = host_clusters(scene);
     const size_t pixels = size_t(settings.width) * settings.height;
     FragmentLists lists;
     lists.width = settings.width;

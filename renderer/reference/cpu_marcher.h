@@ -13,4 +13,8 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, cons
 // Builds the scene's BVH for this one frame.
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings);
 
+// The field's gradient at x (world units) inside element `index` of `type` in cluster `cluster`,
+// as a lit sample finds it (sm_gradient): central differences over `step` world units.
+glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, glm::vec3 x, float step);
+
 }  // namespace sm

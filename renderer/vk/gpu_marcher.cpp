@@ -3,6 +3,8 @@
 #include "renderer/bvh.h"
 #include "shaders/march.spv.h"
 #include "shaders/march_compute.spv.h"
+#include "shaders/march_compute_lit.spv.h"
+#include "shaders/march_lit.spv.h"
 #include "shaders/point_query.spv.h"
 
 #include <chrono>
@@ -120,12 +122,42 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
     m.cluster_table = upload(ctx, m.resident_bytes, table);
     m.march_stats = create_buffer(ctx, SM_STAT_COUNT * sizeof(uint), storage);
     m.lists = create_list_passes(ctx);
+    m.sampler = sampler;
     return m;
 }
+
+namespace {
+
+// The marcher with the gradient probes, made on the first lit frame: it takes long to compile,
+// and most sessions never light a frame. The pipeline traversal lights its frames with the
+// compute traversal, whose BVH is built then: lavapipe took more than ten minutes to compile the
+// lit marcher as a ray-generation shader.
+MarchPipeline& lit_pipeline(GpuMarcher& m, const Scene& scene) {
+    if (m.sampler == Sampler::PointQuery) throw VulkanError("--shading: the point-query sampler does not light samples; leave out --sampler point-query");
+    if (m.lit_pipeline.pipeline) return m.lit_pipeline;
+    const VulkanContext& ctx = *m.ctx;
+    if (m.traversal == Traversal::RayQuery) {
+        m.lit_pipeline = create_march_pipeline(ctx, sm_march_lit_spv, sizeof sm_march_lit_spv, true);
+        return m.lit_pipeline;
+    }
+    if (m.traversal == Traversal::Pipeline) {
+        ShellBvh bvh = build_shell_bvh(scene);
+        auto* table = static_cast<ClusterGpu*>(m.cluster_table.mapped);
+        for (size_t i = 0; i < m.clusters.size(); ++i) table[i].bvh_root = bvh.cluster_roots[i];
+        m.bvh_nodes = upload(ctx, m.resident_bytes, bvh.nodes);
+        m.bvh_triangles = upload(ctx, m.resident_bytes, bvh.triangles);
+        m.bvh_node_count = uint(bvh.nodes.size());
+    }
+    m.lit_pipeline = create_march_pipeline(ctx, sm_march_compute_lit_spv, sizeof sm_march_compute_lit_spv, false);
+    return m.lit_pipeline;
+}
+
+}  // namespace
 
 void destroy_gpu_marcher(GpuMarcher& m) {
     const VulkanContext& ctx = *m.ctx;
     destroy_pipeline(ctx, m.pipeline);
+    if (m.lit_pipeline.pipeline) destroy_pipeline(ctx, m.lit_pipeline);
     destroy_list_passes(ctx, m.lists);
     FrameTargets& t = m.targets;
     for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed}) destroy_buffer(ctx, *b);
@@ -163,6 +195,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     const size_t pixels = size_t(settings.width) * settings.height;
     check_frame_fits(m, settings);
     FrameParams fp = frame_params(scene, settings);
+    MarchPipeline& pipeline = fp.shading == SM_SHADING_NONE ? m.pipeline : lit_pipeline(m, scene);  // before the BVH's addresses
     reserve(ctx, t.frame, sizeof(FrameParams), storage);
     const std::array<glm::vec4, SM_TF_SIZE> table = sample_table(settings);
     reserve(ctx, t.tf, sizeof table, storage);
@@ -188,9 +221,9 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     auto run = [&](uint mode) {
         fp.list_mode = mode;
         std::memcpy(t.frame.mapped, &fp, sizeof fp);
-        bind_march_resources(ctx, m.pipeline, m.tlas, t.frame);
+        bind_march_resources(ctx, pipeline, m.tlas, t.frame);
         auto t0 = std::chrono::steady_clock::now();
-        submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_pixels(ctx, cmd, m.pipeline, fp.width, fp.height, SM_LOCAL_SIZE); });
+        submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_pixels(ctx, cmd, pipeline, fp.width, fp.height, SM_LOCAL_SIZE); });
         double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         if (times) {
             times->integrate_ms += ms;

@@ -38,6 +38,8 @@ struct GpuMarcher {
     Buffer bvh_elements, element_ids;    // point-query sampler
     uint bvh_node_count = 0;
     MarchPipeline pipeline;
+    MarchPipeline lit_pipeline;          // lit frames' variant (SM_LIGHTING), made on the first
+    Sampler sampler = Sampler::March;
     ListPasses lists;
     FrameTargets targets;
 };

@@ -116,8 +116,17 @@ struct FrameParams {
     SM_REF(ElementRef) bvh_elements;
     SM_REF(UintRef) element_ids;
     uint bvh_node_count;
-    uint pad;
+    // Shading (thesis 3.4.1): SM_SHADING_*; Phong's ambient, diffuse and specular weights and
+    // shininess; the unit direction toward a directional light, world space, or zero for a
+    // headlight; the gradient's central-difference step, world units.
+    uint shading;
+    vec4 phong;
+    vec3 light_dir;
+    float gradient_step;
 };
+
+SM_CONST uint SM_SHADING_NONE = 0u;   // emission and absorption only
+SM_CONST uint SM_SHADING_PHONG = 1u;  // each sample lit, its gradient the normal
 
 SM_CONST uint SM_RAY_SAMPLES = 100000u;  // samples a ray may take through the bounds (renderer/frame.h)
 

@@ -14,6 +14,18 @@
 #include "frame.h"
 #include "interpolate.h"
 
+// Which frames the marcher is compiled for: 0 unlit only, 1 lit only (fp.shading, thesis 3.4.1),
+// 2 both, as fp.shading says. The GPU has a shader variant of each of the first two (march,
+// march_lit, ...), so that unlit frames run, and compile, the marcher without the gradient probes
+// in it; the CPU reference has both.
+#ifndef SM_LIGHTING
+#ifdef __cplusplus
+#define SM_LIGHTING 2
+#else
+#define SM_LIGHTING 0
+#endif
+#endif
+
 SM_BEGIN
 
 // ---- camera ------------------------------------------------------------------------------------
@@ -38,14 +50,41 @@ SM_INLINE vec4 sm_blend(vec4 acc, vec3 c, float a) {
     return acc + vec4(w * c.x, w * c.y, w * c.z, w);
 }
 
+// The table's colour and opacity for a finite value.
+SM_INLINE vec4 sm_tf_sample(FrameParams f, float value) {
+    float u = sm_tf_position(f, value);
+    uint i0 = min(uint(u), SM_TF_SIZE - 2u);
+    return mix(sm_tf_entry(f, i0), sm_tf_entry(f, i0 + 1u), u - float(i0));
+}
+
 // One sample of value blended in behind acc. A NaN or infinite value (the data's, or one
 // interpolated from it) is transparent.
 SM_INLINE vec4 sm_shade(FrameParams f, vec4 acc, float value) {
     if (isnan(value) || isinf(value)) return acc;
-    float u = sm_tf_position(f, value);
-    uint i0 = min(uint(u), SM_TF_SIZE - 2u);
-    vec4 s = mix(sm_tf_entry(f, i0), sm_tf_entry(f, i0 + 1u), u - float(i0));
+    vec4 s = sm_tf_sample(f, value);
     return sm_blend(acc, vec3(s.x, s.y, s.z), s.w);
+}
+
+// Phong with the field's gradient g as the normal, two-sided (a gradient's sign says nothing
+// about which side is lit), for a sample seen along the unit ray direction d. Where the field is
+// flat there is no normal, and the colour is left as it is. Clamped to 1: a sample's colour is a
+// reflectance, as the table's colours are.
+SM_INLINE vec3 sm_phong(FrameParams f, vec3 colour, vec3 g, vec3 d) {
+    float len = length(g);
+    if (!(len > 0.0f) || isinf(len)) return colour;
+    vec3 n = g / len;
+    vec3 l = f.light_dir == vec3(0.0f) ? -d : f.light_dir;
+    vec3 h = normalize(l - d);
+    float diffuse = abs(dot(n, l));
+    float specular = pow(abs(dot(n, h)), f.phong.w);
+    return min(colour * (f.phong.x + f.phong.y * diffuse) + vec3(f.phong.z * specular), vec3(1.0f));
+}
+
+// sm_shade with Phong from gradient g.
+SM_INLINE vec4 sm_shade_lit(FrameParams f, vec4 acc, float value, vec3 g, vec3 d) {
+    if (isnan(value) || isinf(value)) return acc;
+    vec4 s = sm_tf_sample(f, value);
+    return sm_blend(acc, sm_phong(f, vec3(s.x, s.y, s.z), g, d), s.w);
 }
 
 // ---- exit faces: ray-centric 2D left tests ------------------------------------------------------
@@ -295,6 +334,151 @@ SM_INLINE bool sm_element_vertices(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(
     return ok;
 }
 
+// The field at x inside an element of the type given (p, f: its points and values in VTK order):
+// linear in a tet, from its inverse edge matrix to_bary (sm_tet_inverse); else VTK's shape
+// functions at the parametric point Newton finds from pc, which is left there for the next call.
+SM_INLINE float sm_element_value(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(float, f, 8), mat3 to_bary, vec3 x,
+                                 SM_INOUT(vec3) pc) {
+    if (type == SM_TET) {
+        vec3 l = to_bary * (x - p[0]);
+        return f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
+    }
+    sm_newton(type, p, x, pc);
+    return sm_iso_value(type, f, pc);
+}
+
+// The tet's barycentric map for sm_element_value (identity for a flat tet, or another type).
+SM_INLINE mat3 sm_tet_inverse(uint type, SM_IN_ARRAY(vec3, p, 8)) {
+    if (type != SM_TET) return mat3(1.0f);
+    mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
+    return determinant(m) != 0.0f ? inverse(m) : mat3(1.0f);
+}
+
+// ---- gradients (thesis 3.4.1) -------------------------------------------------------------------
+
+// The element's interpolated field at x and its derivative there: (value, d/dx, d/dy, d/dz).
+SM_INLINE vec4 sm_element_gradient(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(float, f, 8), vec3 x) {
+    if (type == SM_TET) {
+        mat3 to_bary = sm_tet_inverse(type, p);
+        vec3 df = vec3(f[1] - f[0], f[2] - f[0], f[3] - f[0]);
+        return vec4(f[0] + dot(to_bary * (x - p[0]), df), transpose(to_bary) * df);
+    }
+    vec3 pc = sm_parametric_centre(type);
+    sm_newton(type, p, x, pc);
+    float w[8];
+    vec3 dw[8];
+    sm_shape(type, pc, w, dw);
+    float value = 0.0f;
+    vec3 dpc = vec3(0.0f), jr = vec3(0.0f), js = vec3(0.0f), jt = vec3(0.0f);
+    for (uint k = 0u; k < SM_VERTEX_COUNT[type]; ++k) {
+        value += w[k] * f[k];
+        dpc += f[k] * dw[k];
+        jr += dw[k].x * p[k];
+        js += dw[k].y * p[k];
+        jt += dw[k].z * p[k];
+    }
+    mat3 J = mat3(jr, js, jt);  // columns: the point's derivatives along r, s, t
+    vec3 g = determinant(J) != 0.0f ? inverse(transpose(J)) * dpc : vec3(0.0f);
+    return vec4(value, g);
+}
+
+// A probe crosses at most this many elements: a gradient step is a sample spacing, which few
+// elements are shorter than.
+SM_CONST uint SM_MAX_PROBE_STEPS = 16u;
+
+// The field at x + h dir (dir a unit vector), less the value at v0[0], found by marching from element (type, e), whose ids
+// in VTK order are v0 and which holds x, through the cluster's elements as a ray does; where the
+// march leaves the cluster first, the field where it left. reached: how far the value is from x,
+// h or less. A probe that loses its way (along an edge or through a vertex, where no exit face
+// passes the left tests or the steps run out) extends the start element's own field at x by h
+// along its derivative instead (sm_element_gradient): exact for a linear field, where a value
+// extrapolated from an element that does not hold the point would not be. Values
+// are taken relative to one of x's own so that the taps' difference does not cancel away the
+// precision of a field far from zero (CPU and GPU then agree on the normal).
+SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 8), vec3 x, vec3 dir, float h,
+                         SM_OUT(float) reached) {
+    RayFrame ray = sm_ray_frame(x, dir);
+    uint start_type = type;
+    float offset = sm_scalar(c, v0[0]);
+    uint v[8];
+    for (uint i = 0u; i < 8u; ++i) v[i] = i < SM_VERTEX_COUNT[type] ? v0[i] : 0u;
+    uint K[4] = SM_ARRAY(uint, 4) SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT SM_ARRAY_END;
+    uint n = 0u;  // from inside the first element, no face is behind the probe
+    vec3 p[8];
+    vec2 q[8];
+    float f[8];
+    for (uint i = 0u; i < 8u; ++i) {
+        bool used = i < SM_VERTEX_COUNT[type];
+        p[i] = used ? sm_point(c, v[i]) : vec3(0.0f);
+        f[i] = used ? sm_scalar(c, v[i]) - offset : 0.0f;
+    }
+    // Most taps lie in the sample's own element: then its field there, with no march.
+    float here;
+    if (sm_inside_value(type, p, f, x + h * dir, here)) {
+        reached = h;
+        return here;
+    }
+    float t = 0.0f;
+    bool lost = false;
+    for (uint step = 0u; step < SM_MAX_PROBE_STEPS && !lost; ++step) {
+        for (uint i = 0u; i < 8u; ++i) {
+            bool used = i < SM_VERTEX_COUNT[type];
+            p[i] = used ? sm_point(c, v[i]) : vec3(0.0f);
+            f[i] = used ? sm_scalar(c, v[i]) - offset : 0.0f;
+            q[i] = sm_project(ray, p[i]);
+        }
+        ElementExit leave = sm_exit_face(type, p, q, v, K, n, ray);
+        lost = leave.face == SM_NO_ELEMENT || !leave.crossed;
+        uint next = SM_NO_ELEMENT;
+        if (!lost) {
+            t = clamp(leave.t, 0.0f, h);
+            if (leave.t < h) next = sm_neighbor(c, type, e * SM_FACE_COUNT[type] + leave.face);
+            if (leave.t >= h || next == SM_NO_ELEMENT) break;  // the tap, or the shell before it
+        }
+        uint next_type = sm_element_type(next), next_e = sm_element_index(next);
+        uint w[8];
+        for (uint i = 0u; i < 8u; ++i) w[i] = 0u;
+        lost = lost || next_e >= c.element_count[next_type] || !sm_element_vertices(c, next_type, next_e, leave.K, leave.n, w) ||
+               step + 1u == SM_MAX_PROBE_STEPS;
+        type = next_type;
+        e = next_e;
+        for (uint i = 0u; i < 8u; ++i) v[i] = w[i];
+        for (uint i = 0u; i < 4u; ++i) K[i] = leave.K[i];
+        n = leave.n;
+    }
+    if (lost) {
+        for (uint i = 0u; i < 8u; ++i) {
+            bool used = i < SM_VERTEX_COUNT[start_type];
+            p[i] = used ? sm_point(c, v0[i]) : vec3(0.0f);
+            f[i] = used ? sm_scalar(c, v0[i]) - offset : 0.0f;
+        }
+        vec4 at_x = sm_element_gradient(start_type, p, f, x);
+        reached = h;
+        return at_x.x + h * dot(vec3(at_x.y, at_x.z, at_x.w), dir);
+    }
+    reached = t;
+    vec3 pc = sm_parametric_centre(type);
+    return sm_element_value(type, p, f, sm_tet_inverse(type, p), x + t * dir, pc);
+}
+
+// The gradient at x, in element (type, e) with ids v: central differences over fp.gradient_step
+// along each axis, each tap marched to (sm_probe), so that taps in other elements are still
+// right. At the shell the difference is one-sided.
+SM_INLINE vec3 sm_gradient(FrameParams fp, ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v, 8), vec3 x) {
+    // One probe call in a loop over the six taps, not six calls: each call is a copy of the march.
+    vec3 rise = vec3(0.0f), run = vec3(0.0f);
+    for (uint k = 0u; k < 6u; ++k) {
+        uint a = k >> 1u;
+        float sign = (k & 1u) == 0u ? 1.0f : -1.0f;
+        vec3 axis = vec3(a == 0u ? 1.0f : 0.0f, a == 1u ? 1.0f : 0.0f, a == 2u ? 1.0f : 0.0f);
+        float reached;
+        float value = sm_probe(c, type, e, v, x, sign * axis, fp.gradient_step, reached);
+        rise += (sign * value) * axis;
+        run += reached * axis;
+    }
+    return vec3(run.x > 0.0f ? rise.x / run.x : 0.0f, run.y > 0.0f ? rise.y / run.y : 0.0f, run.z > 0.0f ? rise.z / run.z : 0.0f);
+}
+
 // A march has lost its way (a broken mesh: neighbours that do not share the face, records that
 // do not fit) when, for this many steps in a row, no exit face passes the left tests or t does
 // not advance. A ray through a vertex or along an edge of a sound mesh stalls for as many steps as
@@ -342,24 +526,17 @@ SM_INLINE bool sm_element_step(FrameParams fp, ClusterGpu c, RayFrame ray, uint 
     }
     t_out = clamp(t_out, t_in, t_in + length(hi - lo));
 
-    mat3 to_bary = mat3(1.0f);
-    if (type == SM_TET) {
-        mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
-        if (determinant(m) != 0.0f) to_bary = inverse(m);
-    }
+    mat3 to_bary = sm_tet_inverse(type, p);
     vec3 pc = sm_parametric_centre(type);
     float t_end = min(t_out, t_hi);
     for (; float(k) * fp.dt < t_end; ++k) {
         vec3 xk = ray.o + (float(k) * fp.dt) * ray.d;
-        float value;
-        if (type == SM_TET) {
-            vec3 l = to_bary * (xk - p[0]);
-            value = f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
-        } else {
-            sm_newton(type, p, xk, pc);
-            value = sm_iso_value(type, f, pc);
-        }
-        acc = sm_shade(fp, acc, value);
+        float value = sm_element_value(type, p, f, to_bary, xk, pc);
+#if SM_LIGHTING != 0
+        if (fp.shading == SM_SHADING_PHONG) acc = sm_shade_lit(fp, acc, value, sm_gradient(fp, c, type, e, v, xk), ray.d);
+        else
+#endif
+            acc = sm_shade(fp, acc, value);
         if (acc.w >= fp.termination) break;
     }
     for (uint i = 0u; i < 4u; ++i) K[i] = x.K[i];
@@ -391,6 +568,7 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
     }
     bool carried = false;
     float f_in = 0.0f;
+    bool lit = SM_LIGHTING == 1 || (SM_LIGHTING == 2 && fp.shading != SM_SHADING_NONE);
     for (; step < fp.max_steps && lost; ++step) {
         uint type = sm_element_type(code);
         uint index = sm_element_index(code);
@@ -398,7 +576,8 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
         float t_out = t_in;
         uint exit_face = SM_NO_ELEMENT;
         bool fast = false;
-        if (type == SM_TET && n == 3u) {
+        // Lit samples need the tet's vertices for their gradient probes: the general step.
+        if (type == SM_TET && n == 3u && !lit) {
             if (!carried) {
                 if (max(K[0], max(K[1], K[2])) >= c.point_count) break;
                 for (uint i = 0u; i < 3u; ++i) rv[i] = sm_ray_vertex(c, ray, K[i]);
@@ -423,9 +602,12 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
         }
         carried = fast;
         if (!fast) {
-            // One call per type, each with a constant type (see sm_element_step).
+            // One call per type, each with a constant type (see sm_element_step); lit, one call
+            // for all types, since the gradient probes it holds would be compiled four times.
             bool ok;
-            if (type == SM_HEX)
+            if (lit)
+                ok = sm_element_step(fp, c, ray, type, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+            else if (type == SM_HEX)
                 ok = sm_element_step(fp, c, ray, SM_HEX, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
             else if (type == SM_WED)
                 ok = sm_element_step(fp, c, ray, SM_WED, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);

@@ -12,11 +12,7 @@
 
 SM_BEGIN
 
-SM_CONST float SM_INSIDE_SLACK = 1e-4f;  // parametric: a sample this close outside still counts
-
-// The field at x where element el contains it, as vtkCell::EvaluatePosition decides: barycentric
-// weights in a tet, Newton's parametric coordinates in the others, within SM_INSIDE_SLACK of the
-// element's parametric domain (the unit cube; for a wedge its triangle times [0, 1]).
+// The field at x where element el contains it (sm_inside_value).
 SM_INLINE bool sm_element_value(SM_SCENE scene, FrameParams fp, BvhElement el, vec3 x, SM_OUT(float) value) {
     value = 0.0f;
     if (el.cluster >= fp.cluster_count || el.type > SM_HEX) return false;
@@ -34,31 +30,7 @@ SM_INLINE bool sm_element_value(SM_SCENE scene, FrameParams fp, BvhElement el, v
         p[i] = sm_point(c, id);
         f[i] = sm_scalar(c, id);
     }
-    const float e = SM_INSIDE_SLACK;
-    if (el.type == SM_TET) {
-        mat3 m = mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0]);
-        if (determinant(m) == 0.0f) return false;
-        vec3 l = inverse(m) * (x - p[0]);
-        value = f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
-        return min(l.x, min(l.y, l.z)) >= -e && l.x + l.y + l.z <= 1.0f + e;
-    }
-    vec3 pc = sm_parametric_centre(el.type);
-    sm_newton(el.type, p, x, pc);
-    // Newton may stop short of x (no convergence, a singular Jacobian): the shape functions at pc
-    // must land on x, to a small part of the element's size.
-    float w[8];
-    vec3 dw[8];
-    sm_shape(el.type, pc, w, dw);
-    vec3 at = vec3(0.0f), lo = p[0], hi = p[0];
-    for (uint k = 0u; k < n; ++k) {
-        at += w[k] * p[k];
-        lo = min(lo, p[k]);
-        hi = max(hi, p[k]);
-    }
-    if (!(length(at - x) <= 1e-3f * length(hi - lo))) return false;
-    value = sm_iso_value(el.type, f, pc);
-    bool inside = min(pc.x, min(pc.y, pc.z)) >= -e && max(pc.x, max(pc.y, pc.z)) <= 1.0f + e;
-    return inside && (el.type != SM_WED || pc.x + pc.y <= 1.0f + e);
+    return sm_inside_value(el.type, p, f, x, value);
 }
 
 // The element that contains x, its cluster and the field there; false outside every element.

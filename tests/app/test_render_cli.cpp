@@ -512,7 +512,7 @@ TEST(render_cli_BadInput, BadOptionsNameTheOption) {
         {"--size", "0x10"},           {"--size", "abc"},          {"--size", "100000x10"},      {"--size", "10x"},
         {"--fragments", "fixed:0:drop"}, {"--fragments", "fixed:4:keep"}, {"--fragments", "whatever"},
         {"--fragments", "fixed:2000:drop"}, {"--background", "1,2"}, {"--tf-range", "400,300"}, {"--tf-range", "1"},
-        {"--timestep", "-1"},         {"--partition", "0"}};
+        {"--timestep", "-1"},         {"--partition", "0"},       {"--shading", "gouraud"}};
     for (const auto& [option, value] : bad) {
         SCOPED_TRACE(option + " " + value);
         RunResult r = run({"render", flange, option, value, "--out-raw", dir / "x.raw", "-q"});
@@ -539,6 +539,45 @@ TEST(render_cli_BadInput, NonPositiveSpacingAndOutOfRangeBackground) {
         SCOPED_TRACE(option + " " + value);
         EXPECT_TRUE(refuses(run({"render", flange, "--size", "16x16", option, value, "--out-raw", dir / "x.raw", "-q"}), option));
     }
+}
+
+TEST(render_cli_Shading, PhongLightsTheFrameAndItsSettingsAreChecked) {
+    TempDir dir;
+    auto render = [&](const std::string& name, const std::vector<std::string>& more) {
+        std::vector<std::string> args{"render", flange, "--size", "32x32", "--out-raw", dir / (name + ".raw"), "-q"};
+        args.insert(args.end(), more.begin(), more.end());
+        return run(args);
+    };
+    ASSERT_TRUE(exits_with(render("plain", {}), 0));
+    ASSERT_TRUE(exits_with(render("lit", {"--shading", "phong"}), 0));
+    ASSERT_TRUE(exits_with(render("dim", {"--shading", "phong", "--phong", "0.1,0.3,0,1", "--light", "0,1,0"}), 0));
+    Image plain, lit, dim;
+    ASSERT_TRUE(load_raw(dir / "plain.raw", 32, 32, plain));
+    ASSERT_TRUE(load_raw(dir / "lit.raw", 32, 32, lit));  // lit colours stay premultiplied, at most alpha
+    ASSERT_TRUE(load_raw(dir / "dim.raw", 32, 32, dim));
+    double plain_sum = 0, lit_sum = 0, dim_sum = 0;
+    for (size_t i = 0; i < plain.rgba.size(); ++i) {
+        if (i % 4 == 3) {
+            EXPECT_NEAR(plain.rgba[i], lit.rgba[i], 1e-5) << "lighting changes colours, not opacity: float " << i;
+            continue;
+        }
+        plain_sum += plain.rgba[i];
+        lit_sum += lit.rgba[i];
+        dim_sum += dim.rgba[i];
+    }
+    EXPECT_GT(std::abs(lit_sum - plain_sum), 0.01 * plain_sum) << "--shading phong changed nothing";
+    EXPECT_LT(dim_sum, 0.5 * plain_sum) << "weights of at most 0.4 in all must darken the frame";
+    for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
+             {"--shading", "phong", "--phong", "2,0,0,1"},
+             {"--shading", "phong", "--phong", "0.3,0.7,0.2,5000"},
+             {"--shading", "phong", "--phong", "0.3,0.7"},
+             {"--shading", "phong", "--light", "0,0,0"},
+             {"--shading", "phong", "--light", "up"}}) {
+        SCOPED_TRACE(bad[2] + " " + bad[3]);
+        EXPECT_TRUE(refuses(render("bad", bad), bad[2]));
+    }
+    EXPECT_TRUE(refuses(render("bad", {"--phong", "0.1,0.3,0,1"}), "only with --shading phong"));
+    EXPECT_FALSE(fs::exists(dir / "bad.raw"));
 }
 
 TEST(render_cli_BadInput, ADtTooFineForTheMeshNamesTheSmallest) {

@@ -18,6 +18,14 @@ namespace {
 const std::string flange = SHELLMARCH_DATA "/flange/flange.pvd";
 
 // An X server of the test's own, on a display number nobody holds.
+// The pid in display n's lock file, as the X server writes it; -1 without one.
+pid_t lock_pid(int n) {
+    std::ifstream in("/tmp/.X" + std::to_string(n) + "-lock");
+    long pid = -1;
+    in >> pid;
+    return in ? pid_t(pid) : -1;
+}
+
 struct Xvfb {
     pid_t pid = -1;
     std::string display;
@@ -34,7 +42,9 @@ struct Xvfb {
                 _exit(127);
             }
             for (int i = 0; i < 200; ++i) {
-                if (fs::exists("/tmp/.X11-unix/X" + std::to_string(n))) {
+                // The display is ours only when its lock names our Xvfb: another test's that took
+                // the number first has a socket too, and ours then exits.
+                if (fs::exists("/tmp/.X11-unix/X" + std::to_string(n)) && lock_pid(n) == pid) {
                     display = name;
                     return;
                 }
@@ -187,6 +197,29 @@ void drive_viewer(int ranks) {
 
 TEST(Viewer, OneRank) { drive_viewer(1); }
 TEST(Viewer, ThreeRanks) { drive_viewer(3); }
+
+TEST(Viewer, ShadingIsToggledSavedAndRenderedHeadlessAlike) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    std::ofstream(dir / "script.txt") << "wait-frame\n"
+                                         "screenshot " << dir / "plain.png" << "\n"
+                                         "shading phong\n"
+                                         "wait-frame\n"
+                                         "screenshot " << dir / "lit.png" << "\n"
+                                         "save-session " << dir / "session.json" << "\n"
+                                         "quit\n";
+    RunResult r = run({"view", flange, "--size", "480x320", "--script", dir / "script.txt"}, 600);
+    ASSERT_TRUE(exits_with(r, 0));
+    Image plain = read_png(dir / "plain.png"), lit = read_png(dir / "lit.png");
+    EXPECT_GT(difference(plain, lit).mean, 1.0) << "shading phong should show";
+    nlohmann::json session = nlohmann::json::parse(slurp(dir / "session.json"));
+    EXPECT_EQ(session["shading"]["model"], "phong") << session.dump(2);
+    RunResult headless = run({"render", flange, "--session", dir / "session.json", "--out", dir / "again.png", "-q"}, 600);
+    ASSERT_TRUE(exits_with(headless, 0));
+    Difference same = difference(read_png(dir / "again.png"), lit);
+    EXPECT_LE(same.most, 1) << "render --session differs from the viewer's lit frame (mean " << same.mean << ")";
+}
 
 TEST(Viewer, NoDisplayIsAClearError) {
     unsetenv("DISPLAY");

@@ -174,10 +174,14 @@ inline void insert_kuhn_tets(vtkUnstructuredGrid* grid, vtkPoints* points, const
     }
 }
 
+// The slope of write_mixed_mesh's linear field.
+constexpr glm::vec3 MIXED_SLOPE{0.4f, -0.25f, 0.6f};
+
 // Hexahedra, cubes split into six pyramids around their centre, cubes split into two wedges,
 // conforming, and one column of cubes split into Kuhn tets (their faces toward the hexahedra do
-// not conform), with a smooth field: a mesh of all four cell types.
-inline std::string write_mixed_mesh(const std::string& dir) {
+// not conform), with a smooth field, or with linear, 0.3 + MIXED_SLOPE . x: a mesh of all four
+// cell types.
+inline std::string write_mixed_mesh(const std::string& dir, bool linear = false) {
     auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
     auto points = vtkSmartPointer<vtkPoints>::New();
     const int n = 4;
@@ -216,7 +220,8 @@ inline std::string write_mixed_mesh(const std::string& dir) {
     for (vtkIdType p = 0; p < points->GetNumberOfPoints(); ++p) {
         double x[3];
         points->GetPoint(p, x);
-        f->InsertNextValue(float(std::sin(1.3 * x[0]) + 0.5 * x[1] * x[2] + 0.2 * x[0] * x[1]));
+        f->InsertNextValue(linear ? float(0.3 + MIXED_SLOPE.x * x[0] + MIXED_SLOPE.y * x[1] + MIXED_SLOPE.z * x[2])
+                                  : float(std::sin(1.3 * x[0]) + 0.5 * x[1] * x[2] + 0.2 * x[0] * x[1]));
     }
     grid->GetPointData()->AddArray(f);
     return write_vtu(grid, dir + "/mixed.vtu");
@@ -227,8 +232,9 @@ inline std::string temp_dir() {
     return mkdtemp(pattern);
 }
 
-// A 2 x 2 x 1 box of Kuhn tets (cell size 0.5), all positive, with f = 1 everywhere.
-inline std::string write_tet_box(const std::string& dir) {
+// A 2 x 2 x 1 box of Kuhn tets (cell size 0.5), all positive, with f = 1 everywhere, or with
+// f = 1 + z (ramp).
+inline std::string write_tet_box(const std::string& dir, bool ramp = false) {
     auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
     auto points = vtkSmartPointer<vtkPoints>::New();
     const int nx = 4, nz = 2;
@@ -246,7 +252,7 @@ inline std::string write_tet_box(const std::string& dir) {
             }
     auto f = vtkSmartPointer<vtkFloatArray>::New();
     f->SetName("f");
-    for (vtkIdType p = 0; p < points->GetNumberOfPoints(); ++p) f->InsertNextValue(1.0f);
+    for (vtkIdType p = 0; p < points->GetNumberOfPoints(); ++p) f->InsertNextValue(ramp ? 1.0f + float(points->GetPoint(p)[2]) : 1.0f);
     grid->GetPointData()->AddArray(f);
     return write_vtu(grid, dir + "/box.vtu");
 

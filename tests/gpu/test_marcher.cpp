@@ -87,6 +87,61 @@ TEST(Marcher, ConstantFieldInATetBoxGivesBeerLambert) {
     fs::remove_all(dir);
 }
 
+TEST(Marcher, PhongOnALinearRampIsAnalyticAndTheReferenceAgrees) {
+    // f = 1 + z through the tet box, so every sample's normal is +z, with a constant colour c and
+    // opacity: each pixel is c' times its opacity, c' = min(c (ka + kd |n.l|) + ks |n.h|^shininess, 1),
+    // h halfway between l and the way back along the pixel's ray (the contract's primary ray).
+    std::string dir = temp_dir();
+    Loaded l = load(write_tet_box(dir, true), "f");
+    const glm::vec3 c(1.0f, 0.5f, 0.25f);
+    for (glm::vec3 light : {glm::vec3(0.0f), glm::vec3(std::sin(1.0f), 0.0f, std::cos(1.0f))}) {
+        FrameSettings s = tet_box_view(15);
+        s.shading.model = SM_SHADING_PHONG;
+        s.shading.light = light;
+        std::vector<glm::vec4> image = gpu_image(l.scene, s);
+        std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s));
+        const float h = std::tan(glm::radians(s.view.fovy_deg) / 2);
+        for (uint y = 0; y < s.height; ++y)
+            for (uint x = 0; x < s.width; ++x) {
+                glm::vec3 d = glm::normalize(glm::vec3((2 * (x + 0.5f) / s.width - 1) * h, (1 - 2 * (y + 0.5f) / s.height) * h, -1.0f));
+                glm::vec3 to_light = light == glm::vec3(0.0f) ? -d : light;
+                float diffuse = std::abs(to_light.z), specular = std::pow(std::abs(glm::normalize(to_light - d).z), s.shading.shininess);
+                glm::vec3 lit = glm::min(c * (s.shading.ambient + s.shading.diffuse * diffuse) + s.shading.specular * specular, glm::vec3(1.0f));
+                const glm::vec4& p = image[y * s.width + x];
+                std::string where = "pixel " + std::to_string(x) + ", " + std::to_string(y) + (light == glm::vec3(0.0f) ? ", headlight" : ", directional");
+                ASSERT_GT(p.w, 0.5f) << where;
+                EXPECT_NEAR(p.x, lit.x * p.w, 1e-4) << where;
+                EXPECT_NEAR(p.y, lit.y * p.w, 1e-4) << where;
+                EXPECT_NEAR(p.z, lit.z * p.w, 1e-4) << where;
+                for (int k = 0; k < 4; ++k) EXPECT_NEAR(reference[y * s.width + x][k], p[k], 1.0 / 255) << where << " against the reference";
+            }
+    }
+    fs::remove_all(dir);
+}
+
+TEST(Marcher, PhongOnRealMeshesMatchesTheReference) {
+    // The lit marcher's CPU twin: the same shared source, within one level, on hexes and on mixed cells.
+    static std::string mixed = write_mixed_mesh(temp_dir());
+    for (const Case& c : {Case{"flange", shared + "/flange/flange_010.vtu", "T"}, Case{"mixed_with_pyramids", mixed, "f"}}) {
+        Loaded l = load(c.path, c.field);
+        FrameSettings s = settings_for(l.scene, l.field, 40);
+        s.shading.model = SM_SHADING_PHONG;
+        std::vector<glm::vec4> plain = gpu_image(l.scene, settings_for(l.scene, l.field, 40));
+        std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s)), gpu = gpu_image(l.scene, s);
+        Difference g = compare(reference, gpu);
+        EXPECT_GT(g.covered, 0.2) << c.name;
+        EXPECT_LE(g.max, 1.0 / 255) << c.name << " lit GPU vs reference: " << describe(g, reference, gpu, s.width);
+        EXPECT_GT(compare(plain, gpu).max, 10.0 / 255) << c.name << ": lighting changed nothing";
+        if (std::string(c.name) != "flange") continue;
+        // Each traversal has its own lit variant of the marcher.
+        for (Traversal t : {Traversal::Compute, Traversal::Pipeline}) {
+            std::vector<glm::vec4> other = composite(gpu_lists(l.scene, s, t));
+            Difference d = compare(reference, other);
+            EXPECT_LE(d.max, 1.0 / 255) << c.name << " lit " << traversal_name(t) << " vs reference: " << describe(d, reference, other, s.width);
+        }
+    }
+}
+
 TEST(Marcher, ShellFacingConventionOnOneTet) {
     // Outward shell triangles: the ray query culling front faces must find the face the ray
     // leaves by, and the backward query the face it entered by (DESIGN.md, "Facing"). One tet,

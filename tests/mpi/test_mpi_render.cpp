@@ -325,6 +325,14 @@ TEST(MpiFailure, NoVulkanDeviceOnTheWorkersEndsTheJob) {
     EXPECT_TRUE(std::regex_search(r.err, std::regex("shellmarch: rank [12] of 3: Vulkan error: "))) << r.describe();
 }
 
+TEST(MpiFailure, LightingOverSeveralRanksIsRefusedOnce) {
+    // Thesis 3.4: the effects need the whole mesh on one rank.
+    RunResult r = run_mpi(2, {"render", shared + "/bluntfin_tet.vtu", "--shading", "phong", "--size", "16x16"}, 60);
+    EXPECT_TRUE(rejects(r, "--shading phong: lighting needs the whole mesh on one rank"));
+    size_t first = r.err.find("shellmarch: error:");
+    EXPECT_EQ(r.err.find("shellmarch: error:", first + 1), std::string::npos) << "reported more than once" << r.describe();
+}
+
 TEST(MpiFailure, ABadOptionIsReportedOnceAndEveryRankExits) {
     RunResult r = run_mpi(3, {"render", shared + "/bluntfin_tet.vtu", "--size", "0x0"}, 60);
     EXPECT_TRUE(rejects(r, "--size"));

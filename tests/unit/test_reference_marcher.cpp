@@ -1,6 +1,8 @@
 // The CPU reference marcher alone, so that the shared marcher source also runs under ASan and
-// UBSan: against the VTK oracle on a mixed mesh, and the analytic slab on a box of tets.
+// UBSan: against the VTK oracle on a mixed mesh, the analytic slab on a box of tets, and the
+// lit samples' gradients against analytic ones.
 #include "tests/gpu/render_check.h"
+#include "tests/unit/mesh_builder.h"
 
 #include <gtest/gtest.h>
 
@@ -37,4 +39,83 @@ TEST(ReferenceMarcher, TetBoxGivesBeerLambert) {
             EXPECT_NEAR(image[y * s.width + x].w, expected, one_sample + 1e-5) << "pixel " << x << ", " << y;
         }
     std::filesystem::remove_all(dir);
+}
+
+TEST(Gradient, OfALinearFieldIsItsSlopeInEveryCellTypeAndAtTheShell) {
+    // Taps of 0.3 from the centre and from near each corner of every cell (1 x 1 x 0.7 cubes,
+    // pyramids 0.35 high): they cross into neighbours, and near the shell, or the tets' faces that
+    // do not conform, the difference is one-sided. A linear field's is exact in every case.
+    std::string dir = temp_dir();
+    Loaded l = load(write_mixed_mesh(dir, true), "f");
+    const Cluster& c = l.scene.clusters.at(0);
+    uint64_t taps = 0;
+    for (uint type = 0; type < SM_ELEMENT_TYPES; ++type) {
+        ASSERT_GT(c.cell_count(type), 0u) << "the mesh has every cell type";
+        for (uint e = 0; e < c.cell_count(type); ++e) {
+            const uint n = SM_VERTEX_COUNT[type];
+            glm::vec3 centre(0.0f);
+            for (uint k = 0; k < n; ++k) centre += c.points[c.cells[type][e * n + k]] / float(n);
+            for (uint k = 0; k <= n; ++k) {
+                glm::vec3 x = k == n ? centre : 0.85f * c.points[c.cells[type][e * n + k]] + 0.15f * centre;
+                glm::vec3 g = gradient_cpu(l.scene, 0, type, e, x, 0.3f);
+                ++taps;
+                ASSERT_LE(glm::length(g - MIXED_SLOPE), 2e-4f)
+                    << "type " << type << " element " << e << " at (" << x.x << ", " << x.y << ", " << x.z << "): gradient ("
+                    << g.x << ", " << g.y << ", " << g.z << ")";
+            }
+        }
+    }
+    EXPECT_GT(taps, 1000u);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(Gradient, TapsInOtherElementsReadTheirValues) {
+    // f = |x - 1| on unit cubes split into tets: linear in each tet, with a kink on the plane x = 1.
+    // At x = 0.9 the taps at 0.6 and 1.2 lie on either side, so the marched difference is
+    // (0.2 - 0.4) / 0.6 = -1/3; one taken from the sample's own tet alone would be its slope, -1.
+    Cluster c = tet_grid(3, 2, 2);
+    std::vector<float> f;
+    for (const glm::vec3& p : c.points) f.push_back(std::abs(p.x - 1.0f));
+    Scene scene = make_scene({c}, {f});
+    const Cluster& cluster = scene.clusters[0];
+    const glm::vec3 x(0.9f, 0.55f, 1.3f);
+    uint found = 0;
+    for (uint e = 0; e < cluster.cell_count(SM_TET); ++e) {
+        glm::vec3 p[4];
+        for (uint k = 0; k < 4; ++k) p[k] = cluster.points[cluster.cells[SM_TET][e * 4 + k]];
+        glm::vec3 l = glm::inverse(glm::mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0])) * (x - p[0]);
+        if (glm::min(l.x, glm::min(l.y, l.z)) < 0.0f || l.x + l.y + l.z > 1.0f) continue;
+        ++found;
+        glm::vec3 g = gradient_cpu(scene, 0, SM_TET, e, x, 0.3f);
+        EXPECT_NEAR(g.x, -1.0f / 3.0f, 1e-5f) << "tet " << e;
+        EXPECT_NEAR(g.y, 0.0f, 1e-5f) << "tet " << e;
+        EXPECT_NEAR(g.z, 0.0f, 1e-5f) << "tet " << e;
+    }
+    EXPECT_EQ(found, 1u) << "the point lies inside one tet";
+}
+
+TEST(Gradient, ProbesAlongEdgesAndThroughVerticesStillGiveTheSlope) {
+    // Taps from points on the grid's edges and at its vertices run along edges and through
+    // vertices, where the probes' left tests tie; in every tet that holds the point (touching it
+    // counts) the gradient of a linear field must still be its slope.
+    Cluster c = tet_grid(2, 2, 2);
+    std::vector<float> f;
+    for (const glm::vec3& p : c.points) f.push_back(0.3f + glm::dot(MIXED_SLOPE, p));
+    Scene scene = make_scene({c}, {f});
+    const Cluster& cluster = scene.clusters[0];
+    uint checked = 0;
+    for (glm::vec3 x : {glm::vec3(1.0f, 1.0f, 0.5f), glm::vec3(1.0f, 0.5f, 1.0f), glm::vec3(0.5f, 1.0f, 1.0f), glm::vec3(1.0f, 1.0f, 1.0f),
+                        glm::vec3(0.5f, 0.5f, 0.5f), glm::vec3(1.0f, 0.25f, 0.25f)}) {
+        for (uint e = 0; e < cluster.cell_count(SM_TET); ++e) {
+            glm::vec3 p[4];
+            for (uint k = 0; k < 4; ++k) p[k] = cluster.points[cluster.cells[SM_TET][e * 4 + k]];
+            glm::vec3 l = glm::inverse(glm::mat3(p[1] - p[0], p[2] - p[0], p[3] - p[0])) * (x - p[0]);
+            if (glm::min(l.x, glm::min(l.y, l.z)) < -1e-6f || l.x + l.y + l.z > 1.0f + 1e-6f) continue;
+            ++checked;
+            glm::vec3 g = gradient_cpu(scene, 0, SM_TET, e, x, 0.3f);
+            EXPECT_LE(glm::length(g - MIXED_SLOPE), 1e-4f) << "tet " << e << " at (" << x.x << ", " << x.y << ", " << x.z << "): ("
+                                                           << g.x << ", " << g.y << ", " << g.z << ")";
+        }
+    }
+    EXPECT_GT(checked, 20u);
 }

@@ -113,6 +113,7 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     s.compositor = "single";
     s.background = {0.1f, 0.2f, 0.3f};
     s.opacity_scale = 2.5f;
+    s.shading = {SM_SHADING_PHONG, 0.25f, 0.5f, 0.125f, 32.0f, {0.0f, 1.0f, 2.0f}};
     s.tfs["T"] = preset("Inferno (matplotlib)", 250.0, 600.0);
     s.tfs["p"] = default_transfer_function(-1.0, 1.0);
     std::string path = temp_path("shellmarch_session_roundtrip.json");
@@ -129,6 +130,12 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     EXPECT_EQ(r.fragments, "two-pass");
     EXPECT_EQ(r.compositor, "single");
     EXPECT_EQ(r.background, s.background);
+    EXPECT_EQ(r.shading.model, SM_SHADING_PHONG);
+    EXPECT_EQ(r.shading.ambient, 0.25f);
+    EXPECT_EQ(r.shading.diffuse, 0.5f);
+    EXPECT_EQ(r.shading.specular, 0.125f);
+    EXPECT_EQ(r.shading.shininess, 32.0f);
+    EXPECT_EQ(r.shading.light, s.shading.light);
     ASSERT_EQ(r.tfs.size(), 2u);
     EXPECT_EQ(r.tfs["T"].name, "Inferno (matplotlib)");
     EXPECT_EQ(r.tfs["T"].rgb.size(), s.tfs["T"].rgb.size());

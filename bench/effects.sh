@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# What each secondary effect (thesis 3.4) costs a frame: the same orbit rendered plain and with
+# each effect, on one rank, in one run, against the thesis' own slowdowns.
+#
+#   bench/effects.sh
+#
+# Environment: SHELLMARCH (default build/shellmarch), OUT (default bench/results/effects), SIZE
+# (default 512x512), FRAMES (default 5: the orbit; the first frame is a warm-up and is left out),
+# TRAVERSAL (default compute), DATASETS (default "flange bluntfin"). Writes OUT/table.md, and
+# OUT/NAME_EFFECT.png, each orbit's first frame.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+shellmarch=${SHELLMARCH:-$root/build/shellmarch}
+out=${OUT:-$root/bench/results/effects}
+size=${SIZE:-512x512}
+frames=${FRAMES:-5}
+traversal=${TRAVERSAL:-compute}
+datasets=${DATASETS:-flange bluntfin}
+mkdir -p "$out"
+
+declare -A file=([flange]=$root/data/flange/flange.pvd [bluntfin]=$root/../shared/data/bluntfin_tet.vtu)
+declare -A field=([flange]=T [bluntfin]=Density)
+declare -A effect=([plain]="" [phong]="--shading phong")
+
+for name in $datasets; do
+  for e in plain phong; do
+    # shellcheck disable=SC2086
+    "$shellmarch" render "${file[$name]}" --field "${field[$name]}" --size "$size" --orbit "$frames" \
+      --traversal "$traversal" ${effect[$e]} --out "$out/${name}_${e}_%d.png" --stats "$out/${name}_${e}.json" -q
+    mv "$out/${name}_${e}_0.png" "$out/${name}_${e}.png"
+    rm -f "$out/${name}_${e}"_[0-9]*.png
+  done
+done
+
+# shellcheck disable=SC2086
+/usr/bin/python3 - "$out" "$size" "$traversal" $datasets <<'PY' | tee "$out/table.md"
+import json, os, statistics, subprocess, sys
+out, size, traversal, names = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
+device = json.load(open(f"{out}/{names[0]}_plain.json"))["device"]
+def median_ms(name, effect):
+    frames = json.load(open(f"{out}/{name}_{effect}.json"))["frames"]
+    return statistics.median(f["frame_ms"] for f in frames[1:] or frames)
+date = subprocess.run(["date", "-u", "+%F %H:%M UTC"], capture_output=True, text=True).stdout.strip()
+print(f"`bench/effects.sh`, {date}, {os.cpu_count()} cores, {device}, {size}, --traversal {traversal}, "
+      "median frame over an orbit after a warm-up frame.\n")
+print("| mesh | plain | gradient shading (`--shading phong`) | slowdown |")
+print("|---|---|---|---|")
+for n in names:
+    plain, phong = median_ms(n, "plain"), median_ms(n, "phong")
+    print(f"| {n} | {plain:.0f} ms | {phong:.0f} ms | {phong / plain:.2f}x |")
+print("\nThe thesis (section 3.4.1, an RTX 8000): gradient shading 113.3 against 70.45 fps on Jets (1.61x), "
+      "87.3 against 12.2 fps on Fusion (7.16x).")
+PY
