@@ -50,6 +50,9 @@ SM_INLINE vec4 sm_blend(vec4 acc, vec3 c, float a) {
     return acc + vec4(w * c.x, w * c.y, w * c.z, w);
 }
 
+// Whether this frame's samples are lit.
+SM_INLINE bool sm_lit(FrameParams fp) { return SM_LIGHTING == 1 || (SM_LIGHTING == 2 && fp.shading != SM_SHADING_NONE); }
+
 // The table's colour and opacity for a finite value.
 SM_INLINE vec4 sm_tf_sample(FrameParams f, float value) {
     float u = sm_tf_position(f, value);
@@ -382,6 +385,17 @@ SM_INLINE vec4 sm_element_gradient(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
     return vec4(value, g);
 }
 
+// The points and values (less offset) of an element of this type with ids v, zero past its
+// vertex count.
+SM_INLINE void sm_load_element(ClusterGpu c, uint type, SM_IN_ARRAY(uint, v, 8), float offset, SM_OUT_ARRAY(vec3, p, 8),
+                               SM_OUT_ARRAY(float, f, 8)) {
+    for (uint i = 0u; i < 8u; ++i) {
+        bool used = i < SM_VERTEX_COUNT[type];
+        p[i] = used ? sm_point(c, v[i]) : vec3(0.0f);
+        f[i] = used ? sm_scalar(c, v[i]) - offset : 0.0f;
+    }
+}
+
 // A probe crosses at most this many elements: a gradient step is a sample spacing, which few
 // elements are shorter than.
 SM_CONST uint SM_MAX_PROBE_STEPS = 16u;
@@ -407,11 +421,7 @@ SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 
     vec3 p[8];
     vec2 q[8];
     float f[8];
-    for (uint i = 0u; i < 8u; ++i) {
-        bool used = i < SM_VERTEX_COUNT[type];
-        p[i] = used ? sm_point(c, v[i]) : vec3(0.0f);
-        f[i] = used ? sm_scalar(c, v[i]) - offset : 0.0f;
-    }
+    sm_load_element(c, type, v, offset, p, f);
     // Most taps lie in the sample's own element: then its field there, with no march.
     float here;
     if (sm_inside_value(type, p, f, x + h * dir, here)) {
@@ -421,12 +431,7 @@ SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 
     float t = 0.0f;
     bool lost = false;
     for (uint step = 0u; step < SM_MAX_PROBE_STEPS && !lost; ++step) {
-        for (uint i = 0u; i < 8u; ++i) {
-            bool used = i < SM_VERTEX_COUNT[type];
-            p[i] = used ? sm_point(c, v[i]) : vec3(0.0f);
-            f[i] = used ? sm_scalar(c, v[i]) - offset : 0.0f;
-            q[i] = sm_project(ray, p[i]);
-        }
+        for (uint i = 0u; i < 8u; ++i) q[i] = sm_project(ray, p[i]);
         ElementExit leave = sm_exit_face(type, p, q, v, K, n, ray);
         lost = leave.face == SM_NO_ELEMENT || !leave.crossed;
         uint next = SM_NO_ELEMENT;
@@ -445,13 +450,10 @@ SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 
         for (uint i = 0u; i < 8u; ++i) v[i] = w[i];
         for (uint i = 0u; i < 4u; ++i) K[i] = leave.K[i];
         n = leave.n;
+        if (!lost) sm_load_element(c, type, v, offset, p, f);
     }
     if (lost) {
-        for (uint i = 0u; i < 8u; ++i) {
-            bool used = i < SM_VERTEX_COUNT[start_type];
-            p[i] = used ? sm_point(c, v0[i]) : vec3(0.0f);
-            f[i] = used ? sm_scalar(c, v0[i]) - offset : 0.0f;
-        }
+        sm_load_element(c, start_type, v0, offset, p, f);
         vec4 at_x = sm_element_gradient(start_type, p, f, x);
         reached = h;
         return at_x.x + h * dot(vec3(at_x.y, at_x.z, at_x.w), dir);
@@ -533,7 +535,7 @@ SM_INLINE bool sm_element_step(FrameParams fp, ClusterGpu c, RayFrame ray, uint 
         vec3 xk = ray.o + (float(k) * fp.dt) * ray.d;
         float value = sm_element_value(type, p, f, to_bary, xk, pc);
 #if SM_LIGHTING != 0
-        if (fp.shading == SM_SHADING_PHONG) acc = sm_shade_lit(fp, acc, value, sm_gradient(fp, c, type, e, v, xk), ray.d);
+        if (sm_lit(fp)) acc = sm_shade_lit(fp, acc, value, sm_gradient(fp, c, type, e, v, xk), ray.d);
         else
 #endif
             acc = sm_shade(fp, acc, value);
@@ -568,7 +570,7 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
     }
     bool carried = false;
     float f_in = 0.0f;
-    bool lit = SM_LIGHTING == 1 || (SM_LIGHTING == 2 && fp.shading != SM_SHADING_NONE);
+    bool lit = sm_lit(fp);
     for (; step < fp.max_steps && lost; ++step) {
         uint type = sm_element_type(code);
         uint index = sm_element_index(code);
