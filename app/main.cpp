@@ -141,8 +141,13 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     render_cmd->add_option("--phong", render.phong, "ambient,diffuse,specular,shininess for --shading phong; weights 0 to 1")
         ->capture_default_str();
-    render_cmd->add_option("--light", render.light, "headlight, or x,y,z: the world direction toward a directional light")
+    render_cmd->add_option("--light", render.light,
+                           "headlight, x,y,z: the world direction toward a directional light, or point:x,y,z: a point "
+                           "light's position, world units; for --shading phong and --shadows")
         ->capture_default_str();
+    render_cmd->add_flag("--shadows", render.shadows,
+                         "volumetric shadows: each sample gets only the light that the volume lets through to it, "
+                         "marched from the light through the mesh (thesis 3.4.2); one rank only");
     render_cmd->add_option("--out", render.out, "PNG, RGB over the background");
     render_cmd->add_option("--out-raw", render.out_raw, "float32 RGBA premultiplied, row-major from the top row, no background");
     render_cmd->add_option("--stats", render.stats,
@@ -163,7 +168,7 @@ int main(int argc, char** argv) {
         "--session", render.session,
         "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
     for (const char* o : {"--field", "--timestep", "--size", "--camera", "--tf", "--tf-range", "--dt", "--unit-distance",
-                          "--background", "--fragments", "--compositor", "--shading", "--phong", "--light"})
+                          "--background", "--fragments", "--compositor", "--shading", "--phong", "--light", "--shadows"})
         session->excludes(render_cmd->get_option(o));
     add_traversal(render_cmd, render.traversal);
     add_sampler(render_cmd, render.sampler);

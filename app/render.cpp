@@ -147,16 +147,16 @@ CheckedOptions check_options(const RenderOptions& o) {
     s.shading.specular = phong[2];
     s.shading.shininess = phong[3];
     check_shading(s.shading, "--phong");
-    if (o.light != "headlight") {
-        auto l = numbers("--light", o.light, ',', 3);
-        s.shading.light = {l[0], l[1], l[2]};
-        if (s.shading.light == glm::vec3(0.0f)) throw InputError("--light: expected headlight or x,y,z toward the light, not 0,0,0");
-    }
+    s.shading.shadows = o.shadows;
+    parse_light(o.light, s.shading, "--light");
     const Shading defaults;
-    if (s.shading.model == SM_SHADING_NONE &&
-        (s.shading.ambient != defaults.ambient || s.shading.diffuse != defaults.diffuse || s.shading.specular != defaults.specular ||
-         s.shading.shininess != defaults.shininess || s.shading.light != defaults.light))
-        throw InputError("--phong and --light light samples only with --shading phong");
+    if (s.shading.model == SM_SHADING_NONE && (s.shading.ambient != defaults.ambient || s.shading.diffuse != defaults.diffuse ||
+                                               s.shading.specular != defaults.specular || s.shading.shininess != defaults.shininess))
+        throw InputError("--phong: Phong's weights light samples only with --shading phong");
+    if (!lit(s.shading) && (s.shading.light != defaults.light || s.shading.point_light))
+        throw InputError("--light lights samples only with --shading phong or --shadows");
+    if (lit(s.shading) && o.sampler == Sampler::PointQuery)
+        throw InputError("--shading phong, --shadows: the point-query sampler does not light samples; leave out --sampler point-query");
     if (!o.tf_range.empty()) {
         c.tf_range = numbers("--tf-range", o.tf_range, ',', 2);
         if (!(c.tf_range[1] > c.tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
@@ -217,12 +217,17 @@ RenderOptions with_session(const RenderOptions& given, std::optional<TransferFun
     o.background = background;
     if (v.shading.model == SM_SHADING_PHONG) {  // an unlit session's Phong settings light nothing
         o.shading = "phong";
-        char phong[128], light[128];
+        char phong[128];
         std::snprintf(phong, sizeof phong, "%.9g,%.9g,%.9g,%.9g", v.shading.ambient, v.shading.diffuse, v.shading.specular,
                       v.shading.shininess);
-        std::snprintf(light, sizeof light, "%.9g,%.9g,%.9g", v.shading.light.x, v.shading.light.y, v.shading.light.z);
         o.phong = phong;
-        o.light = v.shading.light == glm::vec3(0.0f) ? "headlight" : light;
+    }
+    o.shadows = v.shading.shadows;
+    if (lit(v.shading)) {  // nor does an unlit session's light
+        char light[128];
+        std::snprintf(light, sizeof light, "%s%.9g,%.9g,%.9g", v.shading.point_light ? "point:" : "", v.shading.light.x,
+                      v.shading.light.y, v.shading.light.z);
+        o.light = !v.shading.point_light && v.shading.light == glm::vec3(0.0f) ? "headlight" : light;
     }
     tf = shown_transfer_function(v);
     return o;
@@ -432,6 +437,18 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
 
 }  // namespace
 
+void parse_light(const std::string& text, Shading& s, const std::string& what) {
+    s.point_light = false;
+    s.light = glm::vec3(0.0f);
+    if (text == "headlight") return;
+    const bool point = text.rfind("point:", 0) == 0;
+    auto l = numbers(what, point ? text.substr(6) : text, ',', 3);
+    s.light = {l[0], l[1], l[2]};
+    s.point_light = point;
+    if (!point && s.light == glm::vec3(0.0f)) throw InputError(what + ": expected headlight, x,y,z toward the light or point:x,y,z, not 0,0,0");
+}
+
+
 int run_render(const RenderOptions& given, const MpiJob& job) {
     CheckedOptions checked;
     RenderOptions o;
@@ -441,8 +458,9 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
         checked = check_options(o);
         if (session_tf) checked.tf = session_tf;
         // Thesis 3.4: the effects march rays that leave a rank's clusters.
-        if (checked.settings.shading.model != SM_SHADING_NONE && job.size > 1)
-            throw InputError("--shading phong: lighting needs the whole mesh on one rank (thesis 3.4); run without mpirun, or with -np 1");
+        if (lit(checked.settings.shading) && job.size > 1)
+            throw InputError(std::string(checked.settings.shading.shadows ? "--shadows" : "--shading phong") +
+                             ": lighting needs the whole mesh on one rank (thesis 3.4); run without mpirun, or with -np 1");
     } catch (const InputError& e) {
         throw OptionError(e.what());
     }

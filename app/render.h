@@ -1,6 +1,7 @@
 // `shellmarch render`: one headless frame, on one rank or, under mpirun, on N.
 #pragma once
 
+#include "renderer/frame.h"
 #include "renderer/mesh/dataset.h"
 #include "renderer/traversal.h"
 
@@ -26,7 +27,8 @@ struct RenderOptions {
     std::string fragments = "fixed:8:merge";
     std::string shading = "none";             // or phong: lit by the field's gradient (one rank)
     std::string phong = "0.3,0.7,0.2,10";     // ambient,diffuse,specular,shininess
-    std::string light = "headlight";          // or x,y,z: toward a directional light
+    std::string light = "headlight";          // or x,y,z toward a directional light, or point:x,y,z
+    bool shadows = false;                     // volumetric shadows from the light (one rank)
     std::string out, out_raw, stats;
     std::string session;            // a viewer's session file: camera, field, timestep, TF, settings
     std::string compositor = "deep";  // or "single": one fragment per rank and pixel, as IceT
@@ -43,6 +45,10 @@ struct RenderOptions {
 struct OptionError : InputError {
     using InputError::InputError;
 };
+
+// headlight, x,y,z toward a directional light, or point:x,y,z, a point light's position (world
+// units), into s's light; throws InputError naming `what`.
+void parse_light(const std::string& text, Shading& s, const std::string& what);
 
 class MpiJob;
 

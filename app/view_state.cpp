@@ -47,7 +47,7 @@ void check_shading(const Shading& s, const std::string& where) {
         if (!(w >= 0.0f && w <= 1.0f)) throw InputError(where + ": ambient, diffuse and specular must each be between 0 and 1");
     if (!(s.shininess >= 0.0f && s.shininess <= 1000.0f)) throw InputError(where + ": shininess must be between 0 and 1000");
     if (!std::isfinite(s.light.x) || !std::isfinite(s.light.y) || !std::isfinite(s.light.z))
-        throw InputError(where + ": the light's direction must be finite");
+        throw InputError(where + ": the light's " + (s.point_light ? "position" : "direction") + " must be finite");
 }
 
 void parse_fragments(const std::string& text, FrameSettings& s) {
@@ -105,6 +105,9 @@ ViewState read_view_state(const std::string& path) {
             s.shading.specular = number<float>(sh, "specular", where);
             s.shading.shininess = number<float>(sh, "shininess", where);
             s.shading.light = vec(sh.at("light"), where + ".light");
+            // Optional: sessions saved before shadows and point lights have neither.
+            s.shading.point_light = sh.value("point_light", false);
+            s.shading.shadows = sh.value("shadows", false);
             check_shading(s.shading, where);
         }
         for (const auto& [field, tf] : j.at("transfer_functions").items())
@@ -149,7 +152,9 @@ void write_view_state(const ViewState& s, const std::string& path) {
                           {"diffuse", s.shading.diffuse},
                           {"specular", s.shading.specular},
                           {"shininess", s.shading.shininess},
-                          {"light", vec(s.shading.light)}}},
+                          {"light", vec(s.shading.light)},
+                          {"point_light", s.shading.point_light},
+                          {"shadows", s.shading.shadows}}},
                         {"transfer_functions", tfs}};
     std::ofstream out(path);
     out << j.dump(2) << "\n";

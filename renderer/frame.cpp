@@ -107,11 +107,18 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     f.cluster_count = uint(scene.clusters.size());
     f.shading = s.shading.model;
     f.phong = {s.shading.ambient, s.shading.diffuse, s.shading.specular, s.shading.shininess};
-    f.light_dir = s.shading.light == glm::vec3(0.0f) ? s.shading.light : glm::normalize(s.shading.light);
+    const Shading& sh = s.shading;
+    f.light_kind = sh.point_light ? SM_LIGHT_POINT : sh.light == glm::vec3(0.0f) ? SM_LIGHT_HEADLIGHT : SM_LIGHT_DIRECTIONAL;
+    f.light = f.light_kind == SM_LIGHT_DIRECTIONAL ? glm::normalize(sh.light) : sh.light;
+    f.shadows = sh.shadows ? 1u : 0u;
+    // From any point in the bounds, this far toward the light is outside them.
+    f.light_reach = 1.01f * glm::length(scene.hi - scene.lo) + 1e-6f;
     // Central differences over a sample spacing: the finest detail the samples resolve.
     f.gradient_step = s.dt;
     return f;
 }
+
+bool lit(const Shading& s) { return s.model != SM_SHADING_NONE || s.shadows; }
 
 uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets) {
     offsets.resize(counts.size());

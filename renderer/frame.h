@@ -14,7 +14,7 @@ namespace sm {
 static_assert(sizeof(Camera) == 64, "Camera");
 static_assert(sizeof(ClusterGpu) == 128, "ClusterGpu: 11 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
-static_assert(sizeof(FrameParams) == 232, "FrameParams");
+static_assert(sizeof(FrameParams) == 248, "FrameParams");
 static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
@@ -42,12 +42,19 @@ struct View {
 // Looks at the centre of the bounds (world units) from far enough away that they fill most of the height.
 View default_view(glm::vec3 lo, glm::vec3 hi);
 
-// How samples are lit (thesis 3.4.1); none: emission and absorption only.
+// How samples are lit (thesis 3.4); none and no shadows: emission and absorption only.
 struct Shading {
     uint model = SM_SHADING_NONE;  // SM_SHADING_*
     float ambient = 0.3f, diffuse = 0.7f, specular = 0.2f, shininess = 10.0f;  // Phong's weights and exponent
-    glm::vec3 light{0.0f};         // toward a directional light, world space (any length); zero: a headlight
+    // point_light: a point light at light (world units); else a directional light toward light
+    // (world space, any length), zero for a headlight.
+    glm::vec3 light{0.0f};
+    bool point_light = false;
+    bool shadows = false;  // each sample gets only the light the volume lets through to it (thesis 3.4.2)
 };
+
+// Whether a frame with these settings lights its samples, and so needs the whole mesh on one rank.
+bool lit(const Shading& s);
 
 struct FrameSettings {
     View view;

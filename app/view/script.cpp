@@ -31,6 +31,8 @@ const std::map<std::string, std::vector<Arg>>& grammar() {
         {"range", {Arg::Number, Arg::Number}},
         {"compositor", {Arg::Word}},
         {"shading", {Arg::Word}},
+        {"shadows", {Arg::OnOff}},
+        {"light", {Arg::Word}},
         {"heatmap", {Arg::OnOff}},
         {"reduce", {Arg::OnOff}},
         {"screenshot", {Arg::Rest}},

@@ -153,11 +153,12 @@ void post_values(Viewer& v, RenderThread& t, bool prefetch) {
     touch(v);
 }
 
-// Phong's settings; with more than one rank they stay as they are, and the frame is unlit.
+// Phong's settings, shadows and the light; with more than one rank they stay as they are, and
+// the frame is unlit.
 void edit_shading(Viewer& v) {
     Shading& s = v.state.shading;
     if (v.session->job->size > 1) {
-        ImGui::TextDisabled("gradient shading: one rank only");
+        ImGui::TextDisabled("gradient shading and shadows: one rank only");
         return;
     }
     bool phong = s.model == SM_SHADING_PHONG;
@@ -168,6 +169,17 @@ void edit_shading(Viewer& v) {
         changed |= ImGui::SliderFloat("diffuse", &s.diffuse, 0.0f, 1.0f);
         changed |= ImGui::SliderFloat("specular", &s.specular, 0.0f, 1.0f);
         changed |= ImGui::SliderFloat("shininess", &s.shininess, 1.0f, 200.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
+    }
+    changed |= ImGui::Checkbox("volumetric shadows", &s.shadows);
+    if (lit(s) && s.point_light) {
+        // A point light comes from the command line or a session; here it can be swapped for a headlight.
+        ImGui::Text("point light at %.4g, %.4g, %.4g", s.light.x, s.light.y, s.light.z);
+        if (ImGui::Button("use a headlight")) {
+            s.point_light = false;
+            s.light = glm::vec3(0.0f);
+            changed = true;
+        }
+    } else if (lit(s)) {
         bool headlight = s.light == glm::vec3(0.0f);
         if (ImGui::Checkbox("headlight", &headlight)) {
             s.light = headlight ? glm::vec3(0.0f) : -glm::normalize(v.state.view.look - v.state.view.eye);
@@ -192,7 +204,10 @@ FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t lev
     // Lighting multiplies a frame's work: it is left out of the coarse frames shown while moving,
     // and out altogether where the mesh is spread over ranks (thesis 3.4).
     s.shading = v.state.shading;
-    if (level > 0 || v.session->job->size > 1) s.shading.model = SM_SHADING_NONE;
+    if (level > 0 || v.session->job->size > 1) {
+        s.shading.model = SM_SHADING_NONE;
+        s.shading.shadows = false;
+    }
     s.tf = tabulate(shown_transfer_function(v.state));
     r.level = level;
     r.compositor = v.state.compositor == "single" ? Compositor::Single : Compositor::Deep;
@@ -373,6 +388,13 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         if (a.words[0] != "none" && a.words[0] != "phong") throw InputError(where() + "shading: expected none or phong");
         if (a.words[0] == "phong" && v.session->job->size > 1) throw InputError(where() + "shading phong: lighting needs one rank");
         v.state.shading.model = a.words[0] == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
+        touch(v);
+    } else if (verb == "light") {
+        parse_light(a.words[0], v.state.shading, where() + "light");
+        touch(v);
+    } else if (verb == "shadows") {
+        if (a.words[0] == "on" && v.session->job->size > 1) throw InputError(where() + "shadows on: shadows need one rank");
+        v.state.shading.shadows = a.words[0] == "on";
         touch(v);
     } else if (verb == "heatmap") {
         v.heatmap = a.words[0] == "on";

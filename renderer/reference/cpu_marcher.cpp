@@ -87,6 +87,16 @@ glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, 
     return sm_gradient(fp, host_clusters(scene)[cluster], type, index, v, x);
 }
 
+float shadow_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x) {
+    std::vector<ClusterGpu> table = host_clusters(scene);
+    const ShellBvh bvh = build_shell_bvh(scene);
+    FrameParams fp = frame_params(scene, settings);
+    fp.clusters = uint64_t(reinterpret_cast<uintptr_t>(table.data()));
+    const std::array<glm::vec4, SM_TF_SIZE> tf = sample_table(settings);
+    fp.tf = uint64_t(reinterpret_cast<uintptr_t>(tf.data()));
+    return sm_shadow(&bvh, fp, x);
+}
+
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh) {
     std::vector<ClusterGpu> table = host_clusters(scene);
     const size_t pixels = size_t(settings.width) * settings.height;

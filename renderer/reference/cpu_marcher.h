@@ -17,4 +17,8 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings);
 // as a lit sample finds it (sm_gradient): central differences over `step` world units.
 glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, glm::vec3 x, float step);
 
+// The fraction of the settings' light that reaches x (world units) through the volume, as a lit
+// sample with --shadows finds it (sm_shadow).
+float shadow_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x);
+
 }  // namespace sm

@@ -128,12 +128,12 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
 
 namespace {
 
-// The marcher with the gradient probes, made on the first lit frame: it takes long to compile,
-// and most sessions never light a frame. The pipeline traversal lights its frames with the
+// The marcher with the effects (gradient probes, shadow rays), made on the first lit frame: it
+// takes long to compile, and most sessions never light a frame. The pipeline traversal lights its frames with the
 // compute traversal, whose BVH is built then: lavapipe took more than ten minutes to compile the
 // lit marcher as a ray-generation shader.
 MarchPipeline& lit_pipeline(GpuMarcher& m, const Scene& scene) {
-    if (m.sampler == Sampler::PointQuery) throw VulkanError("--shading: the point-query sampler does not light samples; leave out --sampler point-query");
+    if (m.sampler == Sampler::PointQuery) throw VulkanError("--shading phong, --shadows: the point-query sampler does not light samples; leave out --sampler point-query");
     if (m.lit_pipeline.pipeline) return m.lit_pipeline;
     const VulkanContext& ctx = *m.ctx;
     if (m.traversal == Traversal::RayQuery) {
@@ -195,7 +195,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     const size_t pixels = size_t(settings.width) * settings.height;
     check_frame_fits(m, settings);
     FrameParams fp = frame_params(scene, settings);
-    MarchPipeline& pipeline = fp.shading == SM_SHADING_NONE ? m.pipeline : lit_pipeline(m, scene);  // before the BVH's addresses
+    MarchPipeline& pipeline = lit(settings.shading) ? lit_pipeline(m, scene) : m.pipeline;  // before the BVH's addresses
     reserve(ctx, t.frame, sizeof(FrameParams), storage);
     const std::array<glm::vec4, SM_TF_SIZE> table = sample_table(settings);
     reserve(ctx, t.tf, sizeof table, storage);

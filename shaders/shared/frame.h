@@ -117,16 +117,28 @@ struct FrameParams {
     SM_REF(UintRef) element_ids;
     uint bvh_node_count;
     // Shading (thesis 3.4.1): SM_SHADING_*; Phong's ambient, diffuse and specular weights and
-    // shininess; the unit direction toward a directional light, world space, or zero for a
-    // headlight; the gradient's central-difference step, world units.
+    // shininess; the gradient's central-difference step, world units.
     uint shading;
     vec4 phong;
-    vec3 light_dir;
+    // The light, SM_LIGHT_*: for a directional light the unit direction toward it, for a point
+    // light its position, world space (a headlight is a point light at the eye).
+    vec3 light;
     float gradient_step;
+    uint light_kind;
+    // Volumetric shadows (thesis 3.4.2): 1 where each lit sample gets only the light that the
+    // volume lets through on its way from the light; light_reach, world units, is how far back
+    // toward a directional light its shadow rays start, beyond the bounds.
+    uint shadows;
+    float light_reach;
+    uint pad1;
 };
 
 SM_CONST uint SM_SHADING_NONE = 0u;   // emission and absorption only
 SM_CONST uint SM_SHADING_PHONG = 1u;  // each sample lit, its gradient the normal
+
+SM_CONST uint SM_LIGHT_HEADLIGHT = 0u;
+SM_CONST uint SM_LIGHT_DIRECTIONAL = 1u;
+SM_CONST uint SM_LIGHT_POINT = 2u;
 
 SM_CONST uint SM_RAY_SAMPLES = 100000u;  // samples a ray may take through the bounds (renderer/frame.h)
 

@@ -51,7 +51,9 @@ SM_INLINE vec4 sm_blend(vec4 acc, vec3 c, float a) {
 }
 
 // Whether this frame's samples are lit.
-SM_INLINE bool sm_lit(FrameParams fp) { return SM_LIGHTING == 1 || (SM_LIGHTING == 2 && fp.shading != SM_SHADING_NONE); }
+SM_INLINE bool sm_lit(FrameParams fp) {
+    return SM_LIGHTING == 1 || (SM_LIGHTING == 2 && (fp.shading != SM_SHADING_NONE || fp.shadows != 0u));
+}
 
 // The table's colour and opacity for a finite value.
 SM_INLINE vec4 sm_tf_sample(FrameParams f, float value) {
@@ -68,26 +70,26 @@ SM_INLINE vec4 sm_shade(FrameParams f, vec4 acc, float value) {
     return sm_blend(acc, vec3(s.x, s.y, s.z), s.w);
 }
 
+// The unit direction from x toward the light, for a sample seen along the unit ray direction d.
+SM_INLINE vec3 sm_toward_light(FrameParams f, vec3 x, vec3 d) {
+    if (f.light_kind == SM_LIGHT_DIRECTIONAL) return f.light;
+    vec3 to = (f.light_kind == SM_LIGHT_POINT ? f.light : f.camera.eye) - x;
+    return length(to) > 0.0f ? normalize(to) : -d;
+}
+
 // Phong with the field's gradient g as the normal, two-sided (a gradient's sign says nothing
-// about which side is lit), for a sample seen along the unit ray direction d. Where the field is
-// flat there is no normal, and the colour is left as it is. Clamped to 1: a sample's colour is a
-// reflectance, as the table's colours are.
-SM_INLINE vec3 sm_phong(FrameParams f, vec3 colour, vec3 g, vec3 d) {
+// about which side is lit), lit from the unit direction l through transmittance shadow (1: no
+// shadow), for a sample seen along the unit ray direction d. Where the field is flat there is
+// no normal: the colour is left as it is, less the light the shadow takes from all but the
+// ambient part. Clamped to 1: a sample's colour is a reflectance, as the table's colours are.
+SM_INLINE vec3 sm_phong(FrameParams f, vec3 colour, vec3 g, vec3 l, vec3 d, float shadow) {
     float len = length(g);
-    if (!(len > 0.0f) || isinf(len)) return colour;
+    if (!(len > 0.0f) || isinf(len)) return colour * (f.phong.x + (1.0f - f.phong.x) * shadow);
     vec3 n = g / len;
-    vec3 l = f.light_dir == vec3(0.0f) ? -d : f.light_dir;
     vec3 h = normalize(l - d);
     float diffuse = abs(dot(n, l));
     float specular = pow(abs(dot(n, h)), f.phong.w);
-    return min(colour * (f.phong.x + f.phong.y * diffuse) + vec3(f.phong.z * specular), vec3(1.0f));
-}
-
-// sm_shade with Phong from gradient g.
-SM_INLINE vec4 sm_shade_lit(FrameParams f, vec4 acc, float value, vec3 g, vec3 d) {
-    if (isnan(value) || isinf(value)) return acc;
-    vec4 s = sm_tf_sample(f, value);
-    return sm_blend(acc, sm_phong(f, vec3(s.x, s.y, s.z), g, d), s.w);
+    return min(colour * (f.phong.x + shadow * f.phong.y * diffuse) + vec3(shadow * f.phong.z * specular), vec3(1.0f));
 }
 
 // ---- exit faces: ray-centric 2D left tests ------------------------------------------------------
@@ -488,33 +490,31 @@ SM_INLINE vec3 sm_gradient(FrameParams fp, ClusterGpu c, uint type, uint e, SM_I
 SM_CONST uint SM_MAX_MISSED_EXITS = 8u;
 SM_CONST uint SM_MAX_STALLED_STEPS = 32u;
 
-// One step through element e of a type the caller names as a constant (so that the arrays
-// below are indexed by constants only), entered by face K (n ids) at t_in: finds its exit face,
-// takes the samples k dt before min(exit, t_hi), and sets K and n to the face the next element is
-// entered by. False when the march cannot go on: a broken element, no face to leave by, or lost.
-SM_INLINE bool sm_element_step(FrameParams fp, ClusterGpu c, RayFrame ray, uint type, uint e, SM_INOUT_ARRAY(uint, K, 4),
-                               SM_INOUT(uint) n, float t_in, float t_hi, SM_INOUT(int) k, SM_INOUT(vec4) acc,
-                               SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT(uint) exit_face, SM_OUT(float) t_out) {
-    exit_face = SM_NO_ELEMENT;
+// Where the ray leaves element e of this type, entered by face K (n ids) at t_in: its ids v,
+// points p and values f in VTK order (zero past its vertex count), the exit x, and t_out, at
+// least t_in and no further on than the element's bounding box allows. False when the march
+// cannot go on: a broken element, no face to leave by, or lost (missed, stalled: the counts of
+// the steps in a row that found no crossing exit or did not advance).
+SM_INLINE bool sm_element_exit(ClusterGpu c, RayFrame ray, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, float t_in,
+                               SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT_ARRAY(uint, v, 8), SM_OUT_ARRAY(vec3, p, 8),
+                               SM_OUT_ARRAY(float, f, 8), SM_OUT(ElementExit) x, SM_OUT(float) t_out) {
     t_out = t_in;
-    uint v[8];
-    if (!sm_element_vertices(c, type, e, K, n, v)) return false;
-    vec3 p[8];
     vec2 q[8];
-    float f[8];
     for (uint i = 0u; i < 8u; ++i) {
+        v[i] = 0u;
         p[i] = vec3(0.0f);
         q[i] = vec2(0.0f);
         f[i] = 0.0f;
     }
+    x.face = SM_NO_ELEMENT;
+    if (!sm_element_vertices(c, type, e, K, n, v)) return false;
     for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
         p[i] = sm_point(c, v[i]);
         f[i] = sm_scalar(c, v[i]);
         q[i] = sm_project(ray, p[i]);
     }
-    ElementExit x = sm_exit_face(type, p, q, v, K, n, ray);
+    x = sm_exit_face(type, p, q, v, K, n, ray);
     if (x.face == SM_NO_ELEMENT) return false;
-    exit_face = x.face;
     t_out = x.t;
     missed = x.crossed ? 0u : missed + 1u;
     stalled = t_out > t_in ? 0u : stalled + 1u;
@@ -527,7 +527,152 @@ SM_INLINE bool sm_element_step(FrameParams fp, ClusterGpu c, RayFrame ray, uint 
         hi = max(hi, p[i]);
     }
     t_out = clamp(t_out, t_in, t_in + length(hi - lo));
+    return true;
+}
 
+// The next segment along the ray o + t d after t_from (thesis 3.2): the exit after t_from, then,
+// backward from it, the entry face of the same cluster, K (n ids), with the element behind it,
+// code, and its t. SM_SEGMENT_SKIP: an exit without a usable entry (none, or a broken shell).
+SM_CONST uint SM_SEGMENT_NONE = 0u;
+SM_CONST uint SM_SEGMENT_SKIP = 1u;
+SM_CONST uint SM_SEGMENT_FOUND = 2u;
+
+SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, float t_from, SM_OUT(float) t_exit,
+                               SM_OUT(uint) cluster, SM_OUT_ARRAY(uint, K, 4), SM_OUT(uint) n, SM_OUT(uint) code,
+                               SM_OUT(float) t_entry) {
+    for (uint i = 0u; i < 4u; ++i) K[i] = SM_NO_ELEMENT;
+    n = 3u;
+    code = SM_NO_ELEMENT;
+    t_entry = 0.0f;
+    uint prim;
+    if (!sm_find_exit(scene, o, d, t_from, t_exit, cluster, prim) || cluster >= fp.cluster_count) return SM_SEGMENT_NONE;
+    ClusterGpu c = sm_cluster(fp, cluster);
+    uint entry_prim;
+    if (!sm_find_entry(scene, o + t_exit * d, -d, c.min_segment, cluster, entry_prim) || entry_prim >= c.shell_count)
+        return SM_SEGMENT_SKIP;
+    ShellTriangle tri = sm_shell(c, entry_prim);
+    for (uint i = 0u; i < 3u; ++i) K[i] = tri.v[i];
+    if (entry_prim < c.shell_quad_triangles) {
+        uint first = entry_prim - entry_prim % 2u;
+        sm_shell_quad(sm_shell(c, first), sm_shell(c, first + 1u), K);
+        n = 4u;
+    }
+    if (max(max(K[0], K[1]), max(K[2], n == 4u ? K[3] : 0u)) >= c.point_count) return SM_SEGMENT_SKIP;  // a broken shell
+    if (!sm_plane_t(o, d, sm_point(c, tri.v[0]), sm_point(c, tri.v[1]), sm_point(c, tri.v[2]), t_entry)) return SM_SEGMENT_SKIP;
+    code = tri.element;
+    return SM_SEGMENT_FOUND;
+}
+
+#if SM_LIGHTING != 0
+// ---- volumetric shadows (thesis 3.4.2) ----------------------------------------------------------
+
+// The fraction of light that one segment lets through on [max(t_in, t_lo), t_hi): the product of
+// 1 - opacity over its samples t_k = k dt, marched as sm_march_segment marches (every type
+// through the general step, since this runs inside a lit sample).
+SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4),
+                                         uint n, float t_in, float t_lo, float t_hi) {
+    float through = 1.0f;
+    uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
+    int k = max(int(ceil(max(t_in, t_lo) / fp.dt)), 0);
+    uint previous = SM_NO_ELEMENT;
+    uint missed = 0u;
+    uint stalled = 0u;
+    for (uint step = 0u; step < fp.max_steps; ++step) {
+        uint type = sm_element_type(code);
+        uint index = sm_element_index(code);
+        if (code == SM_NO_ELEMENT || index >= c.element_count[type]) break;
+        uint v[8];
+        vec3 p[8];
+        float f[8];
+        ElementExit x;
+        float t_out;
+        if (!sm_element_exit(c, ray, type, index, K, n, t_in, missed, stalled, v, p, f, x, t_out)) break;
+        mat3 to_bary = sm_tet_inverse(type, p);
+        vec3 pc = sm_parametric_centre(type);
+        for (; float(k) * fp.dt < min(t_out, t_hi); ++k) {
+            float value = sm_element_value(type, p, f, to_bary, ray.o + (float(k) * fp.dt) * ray.d, pc);
+            if (!isnan(value) && !isinf(value)) through *= 1.0f - sm_tf_sample(fp, value).w;
+            if (1.0f - through >= fp.termination) return through;
+        }
+        for (uint i = 0u; i < 4u; ++i) K[i] = x.K[i];
+        n = x.n;
+        uint next = sm_neighbor(c, type, index * SM_FACE_COUNT[type] + x.face);
+        if (next == SM_NO_ELEMENT || t_out >= t_hi || next == previous) break;
+        previous = code;
+        code = next;
+        t_in = t_out;
+    }
+    return through;
+}
+
+// The fraction of light that reaches o + reach d along the ray o + t d, t in [0, reach), over
+// every segment of every cluster it crosses: from a shell face toward the point, as the light
+// travels, so that the march starts where marching can (thesis 3.4.2). Samples before t = 0
+// are not taken: a light inside the volume is dimmed only by what lies beyond it.
+SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, float reach) {
+    RayFrame ray = sm_ray_frame(o, d);
+    float through = 1.0f;
+    float t_from = 0.0f;
+    float t_floor = 0.0f;
+    for (uint s = 0u; s < fp.max_segments && 1.0f - through < fp.termination; ++s) {
+        float t_exit, t_entry;
+        uint cluster, code, n;
+        uint K[4];
+        uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, cluster, K, n, code, t_entry);
+        if (found == SM_SEGMENT_NONE) break;
+        t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
+        float t_lo = t_floor;
+        t_floor = t_exit;
+        if (found == SM_SEGMENT_SKIP) continue;
+        if (t_entry >= reach) break;
+        through *= sm_segment_transmittance(fp, sm_cluster(fp, cluster), ray, code, K, n, t_entry, t_lo, min(t_exit, reach));
+        if (t_exit >= reach) break;
+    }
+    return through;
+}
+
+// The light's transmittance to x: from the light's position (the eye for a headlight), or from
+// light_reach back toward a directional light.
+SM_INLINE float sm_shadow(SM_SCENE scene, FrameParams fp, vec3 x) {
+    if (fp.light_kind == SM_LIGHT_DIRECTIONAL) return sm_transmittance(scene, fp, x + fp.light_reach * fp.light, -fp.light, fp.light_reach);
+    vec3 from = fp.light_kind == SM_LIGHT_POINT ? fp.light : fp.camera.eye;
+    float reach = length(x - from);
+    return reach > 0.0f ? sm_transmittance(scene, fp, from, (x - from) / reach, reach) : 1.0f;
+}
+
+// sm_shade for a lit frame: Phong with the gradient at x as the normal, and the light that the
+// volume lets through to x, each where the frame asks for it. A sample that shows nothing is
+// left unlit, since it adds nothing: no gradient and no shadow ray.
+SM_INLINE vec4 sm_shade_lit(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v, 8), vec4 acc,
+                            float value, vec3 x, vec3 d) {
+    if (isnan(value) || isinf(value)) return acc;
+    vec4 s = sm_tf_sample(fp, value);
+    if (!(s.w > 0.0f)) return acc;
+    vec3 colour = vec3(s.x, s.y, s.z);
+    float shadow = fp.shadows != 0u ? sm_shadow(scene, fp, x) : 1.0f;
+    if (fp.shading == SM_SHADING_PHONG)
+        colour = sm_phong(fp, colour, sm_gradient(fp, c, type, e, v, x), sm_toward_light(fp, x, d), d, shadow);
+    else
+        colour *= shadow;
+    return sm_blend(acc, colour, s.w);
+}
+#endif
+
+// One step through element e of a type the caller names as a constant (so that the arrays
+// below are indexed by constants only), entered by face K (n ids) at t_in: finds its exit face,
+// takes the samples k dt before min(exit, t_hi), and sets K and n to the face the next element is
+// entered by. False when the march cannot go on (sm_element_exit).
+SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterGpu c, RayFrame ray, uint type, uint e,
+                               SM_INOUT_ARRAY(uint, K, 4), SM_INOUT(uint) n, float t_in, float t_hi, SM_INOUT(int) k,
+                               SM_INOUT(vec4) acc, SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT(uint) exit_face,
+                               SM_OUT(float) t_out) {
+    uint v[8];
+    vec3 p[8];
+    float f[8];
+    ElementExit x;
+    bool ok = sm_element_exit(c, ray, type, e, K, n, t_in, missed, stalled, v, p, f, x, t_out);
+    exit_face = x.face;
+    if (!ok) return false;
     mat3 to_bary = sm_tet_inverse(type, p);
     vec3 pc = sm_parametric_centre(type);
     float t_end = min(t_out, t_hi);
@@ -535,7 +680,7 @@ SM_INLINE bool sm_element_step(FrameParams fp, ClusterGpu c, RayFrame ray, uint 
         vec3 xk = ray.o + (float(k) * fp.dt) * ray.d;
         float value = sm_element_value(type, p, f, to_bary, xk, pc);
 #if SM_LIGHTING != 0
-        if (sm_lit(fp)) acc = sm_shade_lit(fp, acc, value, sm_gradient(fp, c, type, e, v, xk), ray.d);
+        if (sm_lit(fp)) acc = sm_shade_lit(scene, fp, c, type, e, v, acc, value, xk, ray.d);
         else
 #endif
             acc = sm_shade(fp, acc, value);
@@ -551,8 +696,8 @@ SM_INLINE bool sm_element_step(FrameParams fp, ClusterGpu c, RayFrame ray, uint 
 // element that contains it. t_lo (the previous segment's exit) and t_hi (this segment's exit)
 // keep segments from overlapping where folded or overlapping cells leave internal shell faces.
 // A march that loses its way ends the segment there, and sm_note_segment hears of it.
-SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4), uint n,
-                                float t_in, float t_lo, float t_hi) {
+SM_INLINE vec4 sm_march_segment(SM_SCENE scene, FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4),
+                                uint n, float t_in, float t_lo, float t_hi) {
     vec4 acc = vec4(0.0f);
     uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
     int k = max(int(ceil(max(t_in, t_lo) / fp.dt)), 0);
@@ -608,15 +753,15 @@ SM_INLINE vec4 sm_march_segment(FrameParams fp, ClusterGpu c, RayFrame ray, uint
             // for all types, since the gradient probes it holds would be compiled four times.
             bool ok;
             if (lit)
-                ok = sm_element_step(fp, c, ray, type, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, type, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
             else if (type == SM_HEX)
-                ok = sm_element_step(fp, c, ray, SM_HEX, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_HEX, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
             else if (type == SM_WED)
-                ok = sm_element_step(fp, c, ray, SM_WED, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_WED, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
             else if (type == SM_PYR)
-                ok = sm_element_step(fp, c, ray, SM_PYR, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_PYR, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
             else
-                ok = sm_element_step(fp, c, ray, SM_TET, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_TET, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
             if (!ok) break;
         }
 
@@ -700,33 +845,21 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
     float t_from = 0.0f;
     float t_floor = 0.0f;  // the previous segment's exit: no sample before it is taken again
     for (uint s = 0u; s < fp.max_segments; ++s) {
-        float t_exit;
-        uint cluster, prim;
-        if (!sm_find_exit(scene, ray.o, d, t_from, t_exit, cluster, prim) || cluster >= fp.cluster_count) break;
+        float t_exit, t_entry;
+        uint cluster, code, n;
+        uint K[4];
+        uint found = sm_next_segment(scene, fp, ray.o, d, t_from, t_exit, cluster, K, n, code, t_entry);
+        if (found == SM_SEGMENT_NONE) break;
         t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
         float t_lo = t_floor;
         t_floor = t_exit;
-        ClusterGpu c = sm_cluster(fp, cluster);
-        uint entry_prim;
-        if (!sm_find_entry(scene, ray.o + t_exit * d, -d, c.min_segment, cluster, entry_prim) || entry_prim >= c.shell_count)
-            continue;
+        if (found == SM_SEGMENT_SKIP) continue;
         if (fp.list_mode == SM_LISTS_COUNT) {
             stored += 1u;
             continue;
         }
-        ShellTriangle tri = sm_shell(c, entry_prim);
-        uint K[4] = SM_ARRAY(uint, 4) tri.v[0], tri.v[1], tri.v[2], SM_NO_ELEMENT SM_ARRAY_END;
-        uint n = 3u;
-        if (entry_prim < c.shell_quad_triangles) {
-            uint first = entry_prim - entry_prim % 2u;
-            sm_shell_quad(sm_shell(c, first), sm_shell(c, first + 1u), K);
-            n = 4u;
-        }
-        if (max(max(K[0], K[1]), max(K[2], n == 4u ? K[3] : 0u)) >= c.point_count) continue;  // a broken shell
-        float t_entry;
-        if (!sm_plane_t(ray.o, d, sm_point(c, tri.v[0]), sm_point(c, tri.v[1]), sm_point(c, tri.v[2]), t_entry)) continue;
         Fragment fr;
-        fr.rgba = sm_march_segment(fp, c, ray, tri.element, K, n, t_entry, t_lo, t_exit);
+        fr.rgba = sm_march_segment(scene, fp, sm_cluster(fp, cluster), ray, code, K, n, t_entry, t_lo, t_exit);
         fr.depth = t_entry;
         sm_keep_fragment(fp, pixel, stored, limit, fr);
     }

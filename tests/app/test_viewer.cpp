@@ -207,18 +207,24 @@ TEST(Viewer, ShadingIsToggledSavedAndRenderedHeadlessAlike) {
                                          "shading phong\n"
                                          "wait-frame\n"
                                          "screenshot " << dir / "lit.png" << "\n"
+                                         "light 1,2,0.5\n"
+                                         "shadows on\n"
+                                         "wait-frame\n"
+                                         "screenshot " << dir / "shadowed.png" << "\n"
                                          "save-session " << dir / "session.json" << "\n"
                                          "quit\n";
     RunResult r = run({"view", flange, "--size", "480x320", "--script", dir / "script.txt"}, 600);
     ASSERT_TRUE(exits_with(r, 0));
-    Image plain = read_png(dir / "plain.png"), lit = read_png(dir / "lit.png");
+    Image plain = read_png(dir / "plain.png"), lit = read_png(dir / "lit.png"), shadowed = read_png(dir / "shadowed.png");
     EXPECT_GT(difference(plain, lit).mean, 1.0) << "shading phong should show";
+    EXPECT_GT(difference(lit, shadowed).mean, 1.0) << "shadows on should show";
     nlohmann::json session = nlohmann::json::parse(slurp(dir / "session.json"));
     EXPECT_EQ(session["shading"]["model"], "phong") << session.dump(2);
+    EXPECT_EQ(session["shading"]["shadows"], true) << session.dump(2);
     RunResult headless = run({"render", flange, "--session", dir / "session.json", "--out", dir / "again.png", "-q"}, 600);
     ASSERT_TRUE(exits_with(headless, 0));
-    Difference same = difference(read_png(dir / "again.png"), lit);
-    EXPECT_LE(same.most, 1) << "render --session differs from the viewer's lit frame (mean " << same.mean << ")";
+    Difference same = difference(read_png(dir / "again.png"), shadowed);
+    EXPECT_LE(same.most, 1) << "render --session differs from the viewer's shadowed frame (mean " << same.mean << ")";
 }
 
 TEST(Viewer, NoDisplayIsAClearError) {

@@ -97,6 +97,20 @@ inline VulkanContext& vulkan() {
     return ctx;
 }
 
+// Frames of one scene from one GPU marcher, composited: a lit variant, which takes lavapipe tens
+// of seconds to compile, compiles once for them all. A validation error fails the test.
+inline std::vector<std::vector<glm::vec4>> gpu_images(const Scene& scene, const std::vector<FrameSettings>& frames,
+                                                      Traversal traversal = Traversal::Auto) {
+    VulkanContext& ctx = vulkan();
+    uint32_t before = *ctx.validation_errors;
+    GpuMarcher m = create_gpu_marcher(ctx, scene, traversal);
+    std::vector<std::vector<glm::vec4>> images;
+    for (const FrameSettings& s : frames) images.push_back(composite(render_gpu(m, scene, s)));
+    destroy_gpu_marcher(m);
+    if (uint32_t(*ctx.validation_errors) != before) ADD_FAILURE() << "Vulkan validation errors (printed above)";
+    return images;
+}
+
 // One frame's lists from the GPU marcher; a validation error fails the test.
 inline FragmentLists gpu_lists(const Scene& scene, const FrameSettings& s, Traversal traversal = Traversal::Auto,
                                Sampler sampler = Sampler::March) {

@@ -94,11 +94,17 @@ TEST(Marcher, PhongOnALinearRampIsAnalyticAndTheReferenceAgrees) {
     std::string dir = temp_dir();
     Loaded l = load(write_tet_box(dir, true), "f");
     const glm::vec3 c(1.0f, 0.5f, 0.25f);
-    for (glm::vec3 light : {glm::vec3(0.0f), glm::vec3(std::sin(1.0f), 0.0f, std::cos(1.0f))}) {
-        FrameSettings s = tet_box_view(15);
-        s.shading.model = SM_SHADING_PHONG;
-        s.shading.light = light;
-        std::vector<glm::vec4> image = gpu_image(l.scene, s);
+    const glm::vec3 lights[2] = {glm::vec3(0.0f), glm::vec3(std::sin(1.0f), 0.0f, std::cos(1.0f))};
+    std::vector<FrameSettings> frames(2, tet_box_view(15));
+    for (int i = 0; i < 2; ++i) {
+        frames[size_t(i)].shading.model = SM_SHADING_PHONG;
+        frames[size_t(i)].shading.light = lights[i];
+    }
+    std::vector<std::vector<glm::vec4>> images = gpu_images(l.scene, frames);
+    for (int i = 0; i < 2; ++i) {
+        const glm::vec3 light = lights[i];
+        const FrameSettings& s = frames[size_t(i)];
+        const std::vector<glm::vec4>& image = images[size_t(i)];
         std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s));
         const float h = std::tan(glm::radians(s.view.fovy_deg) / 2);
         for (uint y = 0; y < s.height; ++y)
@@ -138,6 +144,88 @@ TEST(Marcher, PhongOnRealMeshesMatchesTheReference) {
             std::vector<glm::vec4> other = composite(gpu_lists(l.scene, s, t));
             Difference d = compare(reference, other);
             EXPECT_LE(d.max, 1.0 / 255) << c.name << " lit " << traversal_name(t) << " vs reference: " << describe(d, reference, other, s.width);
+        }
+    }
+}
+
+TEST(Marcher, ShadowsOfASlabOnARampAreAnalyticAndTheReferenceAgrees) {
+    // f = 1 + z through the tet box, seen from above and lit from above (toward +z): the upper
+    // half (f > 1.5) is black and absorbs (opacity 0.4 per 0.1), the lower half is coloured
+    // (opacity 0.2 per 0.1). Each lower sample at height z gets the light that crosses the upper
+    // half and its own half above z: T = exp(-sigma_up 0.5 - sigma_low (0.5 - z)). Every pixel is
+    // the front-to-back sum of the contract's samples with that T, within a sample's worth.
+    std::string dir = temp_dir();
+    Loaded l = load(write_tet_box(dir, true), "f");
+    const glm::vec3 c(1.0f, 0.5f, 0.25f);
+    FrameSettings s = tet_box_view(9);
+    TransferFunction tf = constant_tf(c, 0.2f, 1.0f, 2.0f);
+    tf.rgb = {{1.0f, c.x, c.y, c.z}, {1.5f, c.x, c.y, c.z}, {1.5001f, 0, 0, 0}, {2.0f, 0, 0, 0}};
+    tf.opacity = {{1.0f, 0.2f}, {1.5f, 0.2f}, {1.5001f, 0.4f}, {2.0f, 0.4f}};
+    s.tf = tabulate(tf);
+    s.shading.shadows = true;
+    s.shading.light = {0.0f, 0.0f, 1.0f};
+    FrameSettings unshadowed = s;
+    unshadowed.shading.shadows = false;
+    std::vector<std::vector<glm::vec4>> images = gpu_images(l.scene, {s, unshadowed});
+    const std::vector<glm::vec4>&image = images[0], &plain = images[1];
+    std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s));
+    const double sigma_low = -std::log(0.8) / s.unit_distance, sigma_up = -std::log(0.6) / s.unit_distance;
+    const double h = std::tan(glm::radians(double(s.view.fovy_deg)) / 2);
+    for (uint y = 0; y < s.height; ++y)
+        for (uint x = 0; x < s.width; ++x) {
+            glm::dvec3 d = glm::normalize(glm::dvec3((2 * (x + 0.5) / s.width - 1) * h, (1 - 2 * (y + 0.5) / s.height) * h, -1.0));
+            double rgb = 0, a = 0, slack = 0;  // the red channel; slack: a sample's worth
+            for (int k = 0; 5.0 + k * s.dt * d.z >= 0.0; ++k) {
+                double z = 5.0 + k * s.dt * d.z;
+                if (z > 1.0) continue;
+                bool low = z < 0.5;
+                double alpha = 1.0 - std::pow(low ? 0.8 : 0.6, s.dt / s.unit_distance);
+                double t = std::exp(-sigma_up * (1.0 - std::max(z, 0.5)) - sigma_low * std::max(0.5 - z, 0.0));
+                double w = (1.0 - a) * alpha;
+                rgb += low ? w * c.x * t : 0.0;
+                slack = std::max(slack, w);
+                a += w;
+            }
+            slack += rgb * (std::exp((sigma_up + sigma_low) * s.dt) - 1.0);
+            const size_t i = y * s.width + x;
+            const std::string where = "pixel " + std::to_string(x) + ", " + std::to_string(y);
+            EXPECT_NEAR(image[i].x, rgb, slack + 1e-5) << where << ": shadowed red";
+            EXPECT_LT(image[i].x, 0.9 * plain[i].x) << where << ": the slab shades the samples below it";
+            EXPECT_NEAR(image[i].w, plain[i].w, 1e-4) << where << ": shadows change no opacity (the lit march has no tet shortcut)";
+            for (int k = 0; k < 4; ++k) EXPECT_NEAR(reference[i][k], image[i][k], 1.0 / 255) << where << " against the reference";
+        }
+    fs::remove_all(dir);
+}
+
+TEST(Marcher, ShadowsOnRealMeshesMatchTheReference) {
+    // The shadow rays' CPU twin: a directional light and a point light inside the volume, on
+    // hexes and on mixed cells, with ray queries and, on the flange, the compute traversal (which
+    // also lights the pipeline traversal's frames).
+    static std::string mixed = write_mixed_mesh(temp_dir());
+    for (const Case& c : {Case{"flange", shared + "/flange/flange_010.vtu", "T"}, Case{"mixed_with_pyramids", mixed, "f"}}) {
+        Loaded l = load(c.path, c.field);
+        std::vector<FrameSettings> frames(3, settings_for(l.scene, l.field, 24));
+        for (int point = 0; point < 2; ++point) {
+            FrameSettings& s = frames[size_t(1 + point)];
+            s.shading.shadows = true;
+            s.shading.point_light = point == 1;
+            s.shading.light = point == 1 ? 0.5f * (l.scene.lo + l.scene.hi) : glm::vec3(1.0f, 2.0f, 0.5f);
+        }
+        const bool flange = std::string(c.name) == "flange";
+        std::vector<std::vector<glm::vec4>> gpu = gpu_images(l.scene, frames);
+        std::vector<std::vector<glm::vec4>> compute = flange ? gpu_images(l.scene, {frames[1]}, Traversal::Compute) : gpu;
+        for (int point = 0; point < 2; ++point) {
+            const std::string what = std::string(c.name) + (point == 1 ? ", point light inside" : ", directional");
+            const FrameSettings& s = frames[size_t(1 + point)];
+            const std::vector<glm::vec4>& image = gpu[size_t(1 + point)];
+            std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s));
+            Difference g = compare(reference, image);
+            EXPECT_GT(g.covered, 0.2) << what;
+            EXPECT_LE(g.max, 1.0 / 255) << what << " shadowed GPU vs reference: " << describe(g, reference, image, s.width);
+            EXPECT_GT(compare(gpu[0], image).max, 10.0 / 255) << what << ": shadows changed nothing";
+            if (!flange || point == 1) continue;
+            Difference d = compare(reference, compute[0]);
+            EXPECT_LE(d.max, 1.0 / 255) << what << " compute vs reference: " << describe(d, reference, compute[0], s.width);
         }
     }
 }

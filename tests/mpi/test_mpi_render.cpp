@@ -327,10 +327,14 @@ TEST(MpiFailure, NoVulkanDeviceOnTheWorkersEndsTheJob) {
 
 TEST(MpiFailure, LightingOverSeveralRanksIsRefusedOnce) {
     // Thesis 3.4: the effects need the whole mesh on one rank.
-    RunResult r = run_mpi(2, {"render", shared + "/bluntfin_tet.vtu", "--shading", "phong", "--size", "16x16"}, 60);
-    EXPECT_TRUE(rejects(r, "--shading phong: lighting needs the whole mesh on one rank"));
-    size_t first = r.err.find("shellmarch: error:");
-    EXPECT_EQ(r.err.find("shellmarch: error:", first + 1), std::string::npos) << "reported more than once" << r.describe();
+    for (const std::string effect : {"--shading", "--shadows"}) {
+        std::vector<std::string> args{"render", shared + "/bluntfin_tet.vtu", effect, "--size", "16x16"};
+        if (effect == "--shading") args.insert(args.begin() + 3, "phong");
+        RunResult r = run_mpi(2, args, 60);
+        EXPECT_TRUE(rejects(r, (effect == "--shading" ? "--shading phong" : effect) + ": lighting needs the whole mesh on one rank"));
+        size_t first = r.err.find("shellmarch: error:");
+        EXPECT_EQ(r.err.find("shellmarch: error:", first + 1), std::string::npos) << "reported more than once" << r.describe();
+    }
 }
 
 TEST(MpiFailure, ABadOptionIsReportedOnceAndEveryRankExits) {

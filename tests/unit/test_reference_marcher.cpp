@@ -119,3 +119,62 @@ TEST(Gradient, ProbesAlongEdgesAndThroughVerticesStillGiveTheSlope) {
     }
     EXPECT_GT(checked, 20u);
 }
+
+TEST(Shadow, ASlabBetweenTheLightAndAPointDimsExactlyThePointsBehindIt) {
+    // Two clusters with air between them: hexahedra over x in [0, 1] and tets over x in [2, 4],
+    // f = x, opacity 0.5 per unit up to f = 1 and none beyond, so the hexahedra are the slab
+    // (sigma = ln 2) and the tets are clear. A point's transmittance is exp(-sigma L), L the
+    // length of its path to the light inside the slab, within one sample of the discrete march;
+    // a path that misses the slab lets all the light through. The paths leave and re-enter the
+    // mesh, and one light lies inside the slab, where only what lies past it dims the point.
+    Cluster slab = hex_grid(1, 2, 2);
+    Cluster clear = tet_grid(2, 2, 2);
+    for (glm::vec3& p : clear.points) p.x += 2.0f;
+    std::vector<std::vector<float>> f(2);
+    for (const glm::vec3& p : slab.points) f[0].push_back(p.x);
+    for (const glm::vec3& p : clear.points) f[1].push_back(p.x);
+    Scene scene = make_scene({slab, clear}, f);
+    FrameSettings s;
+    s.dt = 0.01f;
+    s.unit_distance = 1.0f;
+    TransferFunction tf = constant_tf({1.0f, 1.0f, 1.0f}, 0.5f, 0.0f, 4.0f);
+    tf.opacity = {{0.0f, 0.5f}, {1.0f, 0.5f}, {1.01f, 0.0f}, {4.0f, 0.0f}};
+    s.tf = tabulate(tf);
+    s.shading.shadows = true;
+    s.view.eye = {-3.0f, 0.93f, 1.07f};
+    const double sigma = std::log(2.0), one_sample = std::exp(sigma * s.dt) - 1.0;
+    const glm::vec3 oblique = glm::normalize(glm::vec3(-1.0f, 0.0f, 1.0f));
+    struct Case {
+        const char* light;
+        glm::vec3 at;        // directional: toward the light; point: the light; headlight: unused
+        glm::vec3 x;
+        double in_slab;      // L, world units; 0: the path misses the slab
+    };
+    const Case cases[] = {
+        {"directional -x", {-1, 0, 0}, {2.5f, 0.93f, 1.07f}, 1.0},
+        {"directional -x", {-1, 0, 0}, {0.5f, 0.93f, 1.07f}, 0.5},
+        {"directional -x", {-1, 0, 0}, {3.7f, 0.31f, 1.63f}, 1.0},
+        {"directional oblique", oblique, {2.5f, 0.93f, 0.2f}, 0.3 * std::sqrt(2.0)},    // into the slab, out of its top
+        {"directional oblique", oblique, {2.5f, 0.93f, 1.0f}, 0.0},                     // over the slab
+        {"directional oblique", oblique, {0.5f, 0.93f, 0.5f}, 0.5 * std::sqrt(2.0)},
+        {"point inside the slab", {0.5f, 0.93f, 1.07f}, {3.0f, 0.93f, 1.07f}, 0.5},
+        {"point inside the slab", {0.5f, 0.93f, 1.07f}, {0.25f, 0.93f, 1.07f}, 0.25},
+        {"point inside the slab", {0.5f, 0.93f, 1.07f}, {3.0f, 0.93f, 1.87f}, 0.2 * std::sqrt(2.5 * 2.5 + 0.8 * 0.8)},
+        {"point beyond the clear tets", {5.0f, 0.93f, 1.07f}, {3.0f, 0.93f, 1.07f}, 0.0},
+        {"point beyond the clear tets", {5.0f, 0.93f, 1.07f}, {0.5f, 0.93f, 1.07f}, 0.5},
+        {"headlight", {0, 0, 0}, {2.5f, 0.93f, 1.07f}, 1.0},
+    };
+    for (const Case& c : cases) {
+        const std::string kind = c.light;
+        s.shading.point_light = kind.rfind("point", 0) == 0;
+        s.shading.light = kind == "headlight" ? glm::vec3(0.0f) : c.at;
+        const float got = shadow_cpu(scene, s, c.x);
+        const std::string where = kind + " at (" + std::to_string(c.x.x) + ", " + std::to_string(c.x.y) + ", " + std::to_string(c.x.z) + ")";
+        if (c.in_slab == 0.0) {
+            EXPECT_EQ(got, 1.0f) << where << ": the path misses the slab";
+            continue;
+        }
+        const double expected = std::exp(-sigma * c.in_slab);
+        EXPECT_NEAR(got, expected, expected * one_sample + 1e-5) << where << ": L = " << c.in_slab;
+    }
+}
