@@ -148,6 +148,11 @@ int main(int argc, char** argv) {
     render_cmd->add_flag("--shadows", render.shadows,
                          "volumetric shadows: each sample gets only the light that the volume lets through to it, "
                          "marched from the light through the mesh (thesis 3.4.2); one rank only");
+    render_cmd->add_option("--ao", render.ao,
+                           "ambient occlusion with N rays per sample, 1 to 64, over the hemisphere toward the eye "
+                           "(thesis 3.4.3); one rank only");
+    render_cmd->add_option("--ao-radius", render.ao_radius,
+                           "the occlusion rays' length in world units (default: a 20th of the bounds' diagonal)");
     render_cmd->add_option("--out", render.out, "PNG, RGB over the background");
     render_cmd->add_option("--out-raw", render.out_raw, "float32 RGBA premultiplied, row-major from the top row, no background");
     render_cmd->add_option("--stats", render.stats,
@@ -168,7 +173,7 @@ int main(int argc, char** argv) {
         "--session", render.session,
         "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
     for (const char* o : {"--field", "--timestep", "--size", "--camera", "--tf", "--tf-range", "--dt", "--unit-distance",
-                          "--background", "--fragments", "--compositor", "--shading", "--phong", "--light", "--shadows"})
+                          "--background", "--fragments", "--compositor", "--shading", "--phong", "--light", "--shadows", "--ao", "--ao-radius"})
         session->excludes(render_cmd->get_option(o));
     add_traversal(render_cmd, render.traversal);
     add_sampler(render_cmd, render.sampler);

@@ -148,15 +148,23 @@ CheckedOptions check_options(const RenderOptions& o) {
     s.shading.shininess = phong[3];
     check_shading(s.shading, "--phong");
     s.shading.shadows = o.shadows;
+    if (o.ao < 0 || o.ao > int(SM_MAX_AO_RAYS)) throw InputError("--ao: expected 0 to " + std::to_string(SM_MAX_AO_RAYS) + " rays, got " + std::to_string(o.ao));
+    s.shading.ao_rays = uint(o.ao);
+    if (o.ao_radius) {
+        if (!(std::isnormal(float(*o.ao_radius)) && *o.ao_radius > 0))
+            throw InputError("--ao-radius: must be a positive number of world units that a float holds, got " + shortest(*o.ao_radius));
+        if (o.ao == 0) throw InputError("--ao-radius: the occlusion rays' length; give --ao N too");
+        s.shading.ao_radius = float(*o.ao_radius);
+    }
     parse_light(o.light, s.shading, "--light");
     const Shading defaults;
     if (s.shading.model == SM_SHADING_NONE && (s.shading.ambient != defaults.ambient || s.shading.diffuse != defaults.diffuse ||
                                                s.shading.specular != defaults.specular || s.shading.shininess != defaults.shininess))
         throw InputError("--phong: Phong's weights light samples only with --shading phong");
-    if (!lit(s.shading) && (s.shading.light != defaults.light || s.shading.point_light))
+    if (s.shading.model == SM_SHADING_NONE && !s.shading.shadows && (s.shading.light != defaults.light || s.shading.point_light))
         throw InputError("--light lights samples only with --shading phong or --shadows");
     if (lit(s.shading) && o.sampler == Sampler::PointQuery)
-        throw InputError("--shading phong, --shadows: the point-query sampler does not light samples; leave out --sampler point-query");
+        throw InputError("--shading phong, --shadows, --ao: the point-query sampler does not light samples; leave out --sampler point-query");
     if (!o.tf_range.empty()) {
         c.tf_range = numbers("--tf-range", o.tf_range, ',', 2);
         if (!(c.tf_range[1] > c.tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
@@ -223,7 +231,9 @@ RenderOptions with_session(const RenderOptions& given, std::optional<TransferFun
         o.phong = phong;
     }
     o.shadows = v.shading.shadows;
-    if (lit(v.shading)) {  // nor does an unlit session's light
+    o.ao = int(v.shading.ao_rays);
+    if (v.shading.ao_rays > 0 && v.shading.ao_radius > 0.0f) o.ao_radius = v.shading.ao_radius;
+    if (v.shading.model != SM_SHADING_NONE || v.shading.shadows) {  // nor does an unlit session's light
         char light[128];
         std::snprintf(light, sizeof light, "%s%.9g,%.9g,%.9g", v.shading.point_light ? "point:" : "", v.shading.light.x,
                       v.shading.light.y, v.shading.light.z);
@@ -458,8 +468,9 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
         checked = check_options(o);
         if (session_tf) checked.tf = session_tf;
         // Thesis 3.4: the effects march rays that leave a rank's clusters.
-        if (lit(checked.settings.shading) && job.size > 1)
-            throw InputError(std::string(checked.settings.shading.shadows ? "--shadows" : "--shading phong") +
+        const Shading& sh = checked.settings.shading;
+        if (lit(sh) && job.size > 1)
+            throw InputError(std::string(sh.model != SM_SHADING_NONE ? "--shading phong" : sh.shadows ? "--shadows" : "--ao") +
                              ": lighting needs the whole mesh on one rank (thesis 3.4); run without mpirun, or with -np 1");
     } catch (const InputError& e) {
         throw OptionError(e.what());

@@ -29,6 +29,8 @@ struct RenderOptions {
     std::string phong = "0.3,0.7,0.2,10";     // ambient,diffuse,specular,shininess
     std::string light = "headlight";          // or x,y,z toward a directional light, or point:x,y,z
     bool shadows = false;                     // volumetric shadows from the light (one rank)
+    int ao = 0;                               // ambient occlusion's rays per sample; 0: none (one rank)
+    std::optional<double> ao_radius;          // their length, world units; default a 20th of the bounds' diagonal
     std::string out, out_raw, stats;
     std::string session;            // a viewer's session file: camera, field, timestep, TF, settings
     std::string compositor = "deep";  // or "single": one fragment per rank and pixel, as IceT

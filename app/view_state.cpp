@@ -48,6 +48,8 @@ void check_shading(const Shading& s, const std::string& where) {
     if (!(s.shininess >= 0.0f && s.shininess <= 1000.0f)) throw InputError(where + ": shininess must be between 0 and 1000");
     if (!std::isfinite(s.light.x) || !std::isfinite(s.light.y) || !std::isfinite(s.light.z))
         throw InputError(where + ": the light's " + (s.point_light ? "position" : "direction") + " must be finite");
+    if (s.ao_rays > SM_MAX_AO_RAYS) throw InputError(where + ": ao_rays must be 0 to " + std::to_string(SM_MAX_AO_RAYS));
+    if (!(std::isfinite(s.ao_radius) && s.ao_radius >= 0.0f)) throw InputError(where + ": ao_radius must be a finite length, 0 for the default");
 }
 
 void parse_fragments(const std::string& text, FrameSettings& s) {
@@ -108,6 +110,8 @@ ViewState read_view_state(const std::string& path) {
             // Optional: sessions saved before shadows and point lights have neither.
             s.shading.point_light = sh.value("point_light", false);
             s.shading.shadows = sh.value("shadows", false);
+            s.shading.ao_rays = sh.value("ao_rays", 0u);
+            s.shading.ao_radius = sh.value("ao_radius", 0.0f);
             check_shading(s.shading, where);
         }
         for (const auto& [field, tf] : j.at("transfer_functions").items())
@@ -154,7 +158,9 @@ void write_view_state(const ViewState& s, const std::string& path) {
                           {"shininess", s.shading.shininess},
                           {"light", vec(s.shading.light)},
                           {"point_light", s.shading.point_light},
-                          {"shadows", s.shading.shadows}}},
+                          {"shadows", s.shading.shadows},
+                          {"ao_rays", s.shading.ao_rays},
+                          {"ao_radius", s.shading.ao_radius}}},
                         {"transfer_functions", tfs}};
     std::ofstream out(path);
     out << j.dump(2) << "\n";

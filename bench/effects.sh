@@ -7,8 +7,8 @@
 # Environment: SHELLMARCH (default build/shellmarch), OUT (default bench/results/effects), SIZE
 # (default 512x512), FRAMES (default 5: the orbit; the first frame is a warm-up and is left out),
 # TRAVERSAL (default compute), DATASETS (default "flange bluntfin"), LIGHT (default 1,2,0.5: toward
-# the directional light that casts the shadows). Writes OUT/table.md, and OUT/NAME_EFFECT.png, each
-# orbit's first frame.
+# the directional light that casts the shadows), AO (default 8: ambient occlusion's rays, of the
+# default radius). Writes OUT/table.md, and OUT/NAME_EFFECT.png, each orbit's first frame.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 shellmarch=${SHELLMARCH:-$root/build/shellmarch}
@@ -18,14 +18,15 @@ frames=${FRAMES:-5}
 traversal=${TRAVERSAL:-compute}
 datasets=${DATASETS:-flange bluntfin}
 light=${LIGHT:-1,2,0.5}
+ao=${AO:-8}
 mkdir -p "$out"
 
 declare -A file=([flange]=$root/data/flange/flange.pvd [bluntfin]=$root/../shared/data/bluntfin_tet.vtu)
 declare -A field=([flange]=T [bluntfin]=Density)
-declare -A effect=([plain]="" [phong]="--shading phong" [shadows]="--shadows --light $light")
+declare -A effect=([plain]="" [phong]="--shading phong" [shadows]="--shadows --light $light" [ao]="--ao $ao")
 
 for name in $datasets; do
-  for e in plain phong shadows; do
+  for e in plain phong shadows ao; do
     # shellcheck disable=SC2086
     "$shellmarch" render "${file[$name]}" --field "${field[$name]}" --size "$size" --orbit "$frames" \
       --traversal "$traversal" ${effect[$e]} --out "$out/${name}_${e}_%d.png" --stats "$out/${name}_${e}.json" -q
@@ -35,9 +36,9 @@ for name in $datasets; do
 done
 
 # shellcheck disable=SC2086
-/usr/bin/python3 - "$out" "$size" "$traversal" "$light" $datasets <<'PY' | tee "$out/table.md"
+/usr/bin/python3 - "$out" "$size" "$traversal" "$light" "$ao" $datasets <<'PY' | tee "$out/table.md"
 import json, os, statistics, subprocess, sys
-out, size, traversal, light, names = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5:]
+out, size, traversal, light, ao, names = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6:]
 device = json.load(open(f"{out}/{names[0]}_plain.json"))["device"]
 def median_ms(name, effect):
     frames = json.load(open(f"{out}/{name}_{effect}.json"))["frames"]
@@ -45,12 +46,15 @@ def median_ms(name, effect):
 date = subprocess.run(["date", "-u", "+%F %H:%M UTC"], capture_output=True, text=True).stdout.strip()
 print(f"`bench/effects.sh`, {date}, {os.cpu_count()} cores, {device}, {size}, --traversal {traversal}, "
       "median frame over an orbit after a warm-up frame.\n")
-print(f"| mesh | plain | gradient shading (`--shading phong`) | slowdown | shadows (`--shadows --light {light}`) | slowdown |")
-print("|---|---|---|---|---|---|")
+print(f"| mesh | plain | gradient shading (`--shading phong`) | slowdown | shadows (`--shadows --light {light}`) | slowdown "
+      f"| ambient occlusion (`--ao {ao}`) | slowdown |")
+print("|---|---|---|---|---|---|---|---|")
 for n in names:
-    plain, phong, shadows = median_ms(n, "plain"), median_ms(n, "phong"), median_ms(n, "shadows")
-    print(f"| {n} | {plain:.0f} ms | {phong:.0f} ms | {phong / plain:.2f}x | {shadows:.0f} ms | {shadows / plain:.2f}x |")
+    plain = median_ms(n, "plain")
+    cells = [f"{median_ms(n, e):.0f} ms | {median_ms(n, e) / plain:.2f}x" for e in ("phong", "shadows", "ao")]
+    print(f"| {n} | {plain:.0f} ms | " + " | ".join(cells) + " |")
 print("\nThe thesis (an RTX 8000): gradient shading (section 3.4.1) 113.3 against 70.45 fps on Jets (1.61x), "
       "87.3 against 12.2 fps on Fusion (7.16x); shadows (section 3.5) 141.5 against 104.1 fps on Plasma64 (1.36x), "
-      "42.4 against 30.9 fps on Agulhas (1.37x).")
+      "42.4 against 30.9 fps on Agulhas (1.37x); ambient occlusion (section 3.5) 141.5 against 32.3 fps on Plasma64 "
+      "(4.38x), 42.4 against 4.5 fps on Agulhas (9.42x).")
 PY

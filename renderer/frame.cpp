@@ -113,12 +113,14 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     f.shadows = sh.shadows ? 1u : 0u;
     // From any point in the bounds, this far toward the light is outside them.
     f.light_reach = 1.01f * glm::length(scene.hi - scene.lo) + 1e-6f;
+    f.ao_rays = std::min(sh.ao_rays, SM_MAX_AO_RAYS);
+    f.ao_radius = sh.ao_radius > 0.0f ? sh.ao_radius : glm::length(scene.hi - scene.lo) / 20.0f;
     // Central differences over a sample spacing: the finest detail the samples resolve.
     f.gradient_step = s.dt;
     return f;
 }
 
-bool lit(const Shading& s) { return s.model != SM_SHADING_NONE || s.shadows; }
+bool lit(const Shading& s) { return s.model != SM_SHADING_NONE || s.shadows || s.ao_rays > 0; }
 
 uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets) {
     offsets.resize(counts.size());

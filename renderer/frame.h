@@ -14,7 +14,7 @@ namespace sm {
 static_assert(sizeof(Camera) == 64, "Camera");
 static_assert(sizeof(ClusterGpu) == 128, "ClusterGpu: 11 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
-static_assert(sizeof(FrameParams) == 248, "FrameParams");
+static_assert(sizeof(FrameParams) == 256, "FrameParams");
 static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
@@ -51,6 +51,8 @@ struct Shading {
     glm::vec3 light{0.0f};
     bool point_light = false;
     bool shadows = false;  // each sample gets only the light the volume lets through to it (thesis 3.4.2)
+    uint ao_rays = 0;          // ambient occlusion's rays per sample (thesis 3.4.3), 0 to SM_MAX_AO_RAYS; 0: none
+    float ao_radius = 0.0f;    // their length, world units; 0: a 20th of the bounds' diagonal
 };
 
 // Whether a frame with these settings lights its samples, and so needs the whole mesh on one rank.

@@ -33,6 +33,8 @@ const std::map<std::string, std::vector<Arg>>& grammar() {
         {"shading", {Arg::Word}},
         {"shadows", {Arg::OnOff}},
         {"light", {Arg::Word}},
+        {"ao", {Arg::Number}},
+        {"ao-radius", {Arg::Number}},
         {"heatmap", {Arg::OnOff}},
         {"reduce", {Arg::OnOff}},
         {"screenshot", {Arg::Rest}},

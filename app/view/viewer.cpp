@@ -153,12 +153,12 @@ void post_values(Viewer& v, RenderThread& t, bool prefetch) {
     touch(v);
 }
 
-// Phong's settings, shadows and the light; with more than one rank they stay as they are, and
-// the frame is unlit.
+// Phong's settings, shadows, ambient occlusion and the light; with more than one rank they stay
+// as they are, and the frame is unlit.
 void edit_shading(Viewer& v) {
     Shading& s = v.state.shading;
     if (v.session->job->size > 1) {
-        ImGui::TextDisabled("gradient shading and shadows: one rank only");
+        ImGui::TextDisabled("gradient shading, shadows and occlusion: one rank only");
         return;
     }
     bool phong = s.model == SM_SHADING_PHONG;
@@ -171,7 +171,23 @@ void edit_shading(Viewer& v) {
         changed |= ImGui::SliderFloat("shininess", &s.shininess, 1.0f, 200.0f, "%.0f", ImGuiSliderFlags_Logarithmic);
     }
     changed |= ImGui::Checkbox("volumetric shadows", &s.shadows);
-    if (lit(s) && s.point_light) {
+    bool ao = s.ao_rays > 0;
+    if (ImGui::Checkbox("ambient occlusion", &ao)) {
+        s.ao_rays = ao ? 8u : 0u;
+        changed = true;
+    }
+    if (ao) {
+        const float diagonal = glm::length(v.session->data.hi - v.session->data.lo);
+        if (!(s.ao_radius > 0.0f)) s.ao_radius = diagonal / 20.0f;
+        int rays = int(s.ao_rays);
+        if (ImGui::SliderInt("rays", &rays, 1, int(SM_MAX_AO_RAYS))) {
+            s.ao_rays = uint(rays);
+            changed = true;
+        }
+        changed |= ImGui::SliderFloat("radius", &s.ao_radius, diagonal / 1000.0f, diagonal / 2.0f, "%.4g", ImGuiSliderFlags_Logarithmic);
+    }
+    const bool lights = s.model != SM_SHADING_NONE || s.shadows;  // occlusion alone has no light
+    if (lights && s.point_light) {
         // A point light comes from the command line or a session; here it can be swapped for a headlight.
         ImGui::Text("point light at %.4g, %.4g, %.4g", s.light.x, s.light.y, s.light.z);
         if (ImGui::Button("use a headlight")) {
@@ -179,7 +195,7 @@ void edit_shading(Viewer& v) {
             s.light = glm::vec3(0.0f);
             changed = true;
         }
-    } else if (lit(s)) {
+    } else if (lights) {
         bool headlight = s.light == glm::vec3(0.0f);
         if (ImGui::Checkbox("headlight", &headlight)) {
             s.light = headlight ? glm::vec3(0.0f) : -glm::normalize(v.state.view.look - v.state.view.eye);
@@ -207,6 +223,7 @@ FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t lev
     if (level > 0 || v.session->job->size > 1) {
         s.shading.model = SM_SHADING_NONE;
         s.shading.shadows = false;
+        s.shading.ao_rays = 0;
     }
     s.tf = tabulate(shown_transfer_function(v.state));
     r.level = level;
@@ -391,6 +408,16 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         touch(v);
     } else if (verb == "light") {
         parse_light(a.words[0], v.state.shading, where() + "light");
+        touch(v);
+    } else if (verb == "ao") {
+        if (!(a.number(0) >= 0 && a.number(0) <= SM_MAX_AO_RAYS && a.number(0) == std::floor(a.number(0))))
+            throw InputError(where() + "ao: expected 0 to " + std::to_string(SM_MAX_AO_RAYS) + " rays");
+        if (a.number(0) > 0 && v.session->job->size > 1) throw InputError(where() + "ao: ambient occlusion needs one rank");
+        v.state.shading.ao_rays = uint(a.number(0));
+        touch(v);
+    } else if (verb == "ao-radius") {
+        if (!(a.number(0) > 0 && std::isfinite(a.number(0)))) throw InputError(where() + "ao-radius: expected a positive length");
+        v.state.shading.ao_radius = float(a.number(0));
         touch(v);
     } else if (verb == "shadows") {
         if (a.words[0] == "on" && v.session->job->size > 1) throw InputError(where() + "shadows on: shadows need one rank");

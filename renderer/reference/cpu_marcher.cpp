@@ -87,14 +87,37 @@ glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, 
     return sm_gradient(fp, host_clusters(scene)[cluster], type, index, v, x);
 }
 
-float shadow_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x) {
+namespace {
+
+// effect(bvh, fp) with the settings' frame parameters, pointing into the scene, for one sample's
+// shadow or occlusion alone.
+template <class Effect>
+float host_effect(const Scene& scene, const FrameSettings& settings, Effect effect) {
     std::vector<ClusterGpu> table = host_clusters(scene);
     const ShellBvh bvh = build_shell_bvh(scene);
     FrameParams fp = frame_params(scene, settings);
     fp.clusters = uint64_t(reinterpret_cast<uintptr_t>(table.data()));
     const std::array<glm::vec4, SM_TF_SIZE> tf = sample_table(settings);
     fp.tf = uint64_t(reinterpret_cast<uintptr_t>(tf.data()));
-    return sm_shadow(&bvh, fp, x);
+    return effect(&bvh, fp);
+}
+
+}  // namespace
+
+float shadow_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x) {
+    return host_effect(scene, settings, [&](const ShellBvh* bvh, const FrameParams& fp) {
+        float shadow, ambient;
+        sm_light_reaching(bvh, fp, x, glm::vec3(0.0f, 0.0f, -1.0f), shadow, ambient);
+        return shadow;
+    });
+}
+
+float occlusion_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x, glm::vec3 d) {
+    return host_effect(scene, settings, [&](const ShellBvh* bvh, const FrameParams& fp) {
+        float shadow, ambient;
+        sm_light_reaching(bvh, fp, x, d, shadow, ambient);
+        return ambient;
+    });
 }
 
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh) {

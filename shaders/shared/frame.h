@@ -130,6 +130,11 @@ struct FrameParams {
     // toward a directional light its shadow rays start, beyond the bounds.
     uint shadows;
     float light_reach;
+    // Ambient occlusion (thesis 3.4.3): each lit sample's ambient light is the mean transmittance
+    // of ao_rays rays (0: none, at most SM_MAX_AO_RAYS) of ao_radius world units over the
+    // hemisphere toward the eye.
+    uint ao_rays;
+    float ao_radius;
     uint pad1;
 };
 
@@ -139,6 +144,8 @@ SM_CONST uint SM_SHADING_PHONG = 1u;  // each sample lit, its gradient the norma
 SM_CONST uint SM_LIGHT_HEADLIGHT = 0u;
 SM_CONST uint SM_LIGHT_DIRECTIONAL = 1u;
 SM_CONST uint SM_LIGHT_POINT = 2u;
+
+SM_CONST uint SM_MAX_AO_RAYS = 64u;
 
 SM_CONST uint SM_RAY_SAMPLES = 100000u;  // samples a ray may take through the bounds (renderer/frame.h)
 

@@ -52,7 +52,7 @@ SM_INLINE vec4 sm_blend(vec4 acc, vec3 c, float a) {
 
 // Whether this frame's samples are lit.
 SM_INLINE bool sm_lit(FrameParams fp) {
-    return SM_LIGHTING == 1 || (SM_LIGHTING == 2 && (fp.shading != SM_SHADING_NONE || fp.shadows != 0u));
+    return SM_LIGHTING == 1 || (SM_LIGHTING == 2 && (fp.shading != SM_SHADING_NONE || fp.shadows != 0u || fp.ao_rays != 0u));
 }
 
 // The table's colour and opacity for a finite value.
@@ -78,18 +78,19 @@ SM_INLINE vec3 sm_toward_light(FrameParams f, vec3 x, vec3 d) {
 }
 
 // Phong with the field's gradient g as the normal, two-sided (a gradient's sign says nothing
-// about which side is lit), lit from the unit direction l through transmittance shadow (1: no
-// shadow), for a sample seen along the unit ray direction d. Where the field is flat there is
-// no normal: the colour is left as it is, less the light the shadow takes from all but the
-// ambient part. Clamped to 1: a sample's colour is a reflectance, as the table's colours are.
-SM_INLINE vec3 sm_phong(FrameParams f, vec3 colour, vec3 g, vec3 l, vec3 d, float shadow) {
+// about which side is lit), lit from the unit direction l through transmittance shadow and with
+// the fraction ambient of the ambient light (1 and 1: no shadow, no occlusion), for a sample
+// seen along the unit ray direction d. Where the field is flat there is no normal: the colour is
+// left as it is, less what the shadow and the occlusion take from it. Clamped to 1: a sample's
+// colour is a reflectance, as the table's colours are.
+SM_INLINE vec3 sm_phong(FrameParams f, vec3 colour, vec3 g, vec3 l, vec3 d, float shadow, float ambient) {
     float len = length(g);
-    if (!(len > 0.0f) || isinf(len)) return colour * (f.phong.x + (1.0f - f.phong.x) * shadow);
+    if (!(len > 0.0f) || isinf(len)) return colour * (f.phong.x * ambient + (1.0f - f.phong.x) * shadow);
     vec3 n = g / len;
     vec3 h = normalize(l - d);
     float diffuse = abs(dot(n, l));
     float specular = pow(abs(dot(n, h)), f.phong.w);
-    return min(colour * (f.phong.x + shadow * f.phong.y * diffuse) + vec3(shadow * f.phong.z * specular), vec3(1.0f));
+    return min(colour * (ambient * f.phong.x + shadow * f.phong.y * diffuse) + vec3(shadow * f.phong.z * specular), vec3(1.0f));
 }
 
 // ---- exit faces: ray-centric 2D left tests ------------------------------------------------------
@@ -631,29 +632,68 @@ SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d,
     return through;
 }
 
-// The light's transmittance to x: from the light's position (the eye for a headlight), or from
-// light_reach back toward a directional light.
-SM_INLINE float sm_shadow(SM_SCENE scene, FrameParams fp, vec3 x) {
-    if (fp.light_kind == SM_LIGHT_DIRECTIONAL) return sm_transmittance(scene, fp, x + fp.light_reach * fp.light, -fp.light, fp.light_reach);
-    vec3 from = fp.light_kind == SM_LIGHT_POINT ? fp.light : fp.camera.eye;
-    float reach = length(x - from);
-    return reach > 0.0f ? sm_transmittance(scene, fp, from, (x - from) / reach, reach) : 1.0f;
+// The light that reaches x, for a sample seen along d, every ray through the one sm_transmittance
+// call in the loop below (each call site is inlined, a copy of the march to compile):
+// - shadow (thesis 3.4.2): the fraction of the light that the volume lets through to x, from the
+//   light's position (the eye for a headlight), or from light_reach back toward a directional
+//   light;
+// - ambient (thesis 3.4.3): the mean transmittance to x from fp.ao_rays points at ao_radius
+//   around it, as from point lights there, over the hemisphere toward the eye. The pattern is
+//   fixed, the same for every sample, so images are reproducible: ray i of n leaves at
+//   cos(theta) = 1 - (i + 1/2) / n from the way back to the eye (even in solid angle), turned i
+//   golden angles about it.
+// Each is 1 where the frame does not ask for it.
+SM_INLINE void sm_light_reaching(SM_SCENE scene, FrameParams fp, vec3 x, vec3 d, SM_OUT(float) shadow, SM_OUT(float) ambient) {
+    shadow = 1.0f;
+    ambient = 1.0f;
+    RayFrame axes = sm_ray_frame(x, -d);
+    uint n = min(fp.ao_rays, SM_MAX_AO_RAYS);
+    float sum = 0.0f;
+    for (uint r = fp.shadows != 0u ? 0u : 1u; r <= n; ++r) {  // ray 0: the shadow ray
+        vec3 from, dir;
+        float reach;
+        if (r == 0u && fp.light_kind == SM_LIGHT_DIRECTIONAL) {
+            reach = fp.light_reach;
+            from = x + reach * fp.light;
+            dir = -fp.light;
+        } else if (r == 0u) {
+            from = fp.light_kind == SM_LIGHT_POINT ? fp.light : fp.camera.eye;
+            reach = length(x - from);
+            dir = reach > 0.0f ? (x - from) / reach : d;
+        } else {
+            float c = 1.0f - (float(r) - 0.5f) / float(n);
+            float s = sqrt(max(0.0f, 1.0f - c * c));
+            float phi = 2.39996323f * float(r - 1u);
+            vec3 w = (s * cos(phi)) * axes.u + (s * sin(phi)) * axes.w + c * axes.d;
+            reach = fp.ao_radius;
+            from = x + reach * w;
+            dir = -w;
+        }
+        float through = reach > 0.0f ? sm_transmittance(scene, fp, from, dir, reach) : 1.0f;
+        if (r == 0u)
+            shadow = through;
+        else
+            sum += through;
+    }
+    if (n > 0u) ambient = sum / float(n);
 }
 
-// sm_shade for a lit frame: Phong with the gradient at x as the normal, and the light that the
-// volume lets through to x, each where the frame asks for it. A sample that shows nothing is
-// left unlit, since it adds nothing: no gradient and no shadow ray.
+// sm_shade for a lit frame: Phong with the gradient at x as the normal, the light that the
+// volume lets through to x, and the ambient light that reaches it, each where the frame asks for
+// it. A sample that shows nothing is left unlit, since it adds nothing: no gradient and no
+// shadow or occlusion rays.
 SM_INLINE vec4 sm_shade_lit(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v, 8), vec4 acc,
                             float value, vec3 x, vec3 d) {
     if (isnan(value) || isinf(value)) return acc;
     vec4 s = sm_tf_sample(fp, value);
     if (!(s.w > 0.0f)) return acc;
     vec3 colour = vec3(s.x, s.y, s.z);
-    float shadow = fp.shadows != 0u ? sm_shadow(scene, fp, x) : 1.0f;
+    float shadow, ambient;
+    sm_light_reaching(scene, fp, x, d, shadow, ambient);
     if (fp.shading == SM_SHADING_PHONG)
-        colour = sm_phong(fp, colour, sm_gradient(fp, c, type, e, v, x), sm_toward_light(fp, x, d), d, shadow);
+        colour = sm_phong(fp, colour, sm_gradient(fp, c, type, e, v, x), sm_toward_light(fp, x, d), d, shadow, ambient);
     else
-        colour *= shadow;
+        colour *= shadow * ambient;
     return sm_blend(acc, colour, s.w);
 }
 #endif

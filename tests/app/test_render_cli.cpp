@@ -546,7 +546,7 @@ TEST(render_cli_Shading, PhongLightsTheFrameAndItsSettingsAreChecked) {
     auto render = [&](const std::string& name, const std::vector<std::string>& more) {
         std::vector<std::string> args{"render", flange, "--size", "32x32", "--out-raw", dir / (name + ".raw"), "-q"};
         args.insert(args.end(), more.begin(), more.end());
-        return run(args);
+        return run(args, 600);  // the first lit frame compiles the lit marcher: a minute or more on lavapipe
     };
     ASSERT_TRUE(exits_with(render("plain", {}), 0));
     ASSERT_TRUE(exits_with(render("lit", {"--shading", "phong"}), 0));
@@ -580,34 +580,40 @@ TEST(render_cli_Shading, PhongLightsTheFrameAndItsSettingsAreChecked) {
     EXPECT_FALSE(fs::exists(dir / "bad.raw"));
 }
 
-TEST(render_cli_Shading, ShadowsDarkenTheFrameAndTheirLightIsChecked) {
+TEST(render_cli_Shading, ShadowsAndOcclusionDarkenTheFrameAndTheirSettingsAreChecked) {
     TempDir dir;
     auto render = [&](const std::string& name, const std::vector<std::string>& more) {
         std::vector<std::string> args{"render", flange, "--size", "24x24", "--out-raw", dir / (name + ".raw"), "-q"};
         args.insert(args.end(), more.begin(), more.end());
-        return run(args);
+        return run(args, 600);  // the first lit frame compiles the lit marcher: a minute or more on lavapipe
     };
     ASSERT_TRUE(exits_with(render("plain", {}), 0));
     ASSERT_TRUE(exits_with(render("sun", {"--shadows", "--light", "1,2,0.5"}), 0));
     // The flange's centre: a point light inside the volume.
     ASSERT_TRUE(exits_with(render("lamp", {"--shadows", "--light", "point:0,-0.0025,-0.01075"}), 0));
-    Image plain, sun, lamp;
+    ASSERT_TRUE(exits_with(render("ao", {"--ao", "4", "--ao-radius", "0.02"}), 0));
+    Image plain, sun, lamp, ao;
     ASSERT_TRUE(load_raw(dir / "plain.raw", 24, 24, plain));
     ASSERT_TRUE(load_raw(dir / "sun.raw", 24, 24, sun));
     ASSERT_TRUE(load_raw(dir / "lamp.raw", 24, 24, lamp));
-    double plain_sum = 0, sun_sum = 0, lamp_sum = 0, apart = 0;
+    ASSERT_TRUE(load_raw(dir / "ao.raw", 24, 24, ao));
+    double plain_sum = 0, sun_sum = 0, lamp_sum = 0, ao_sum = 0, apart = 0;
     for (size_t i = 0; i < plain.rgba.size(); ++i) {
         if (i % 4 == 3) {
             EXPECT_NEAR(plain.rgba[i], sun.rgba[i], 1e-4) << "shadows change colours, not opacity: float " << i;
+            EXPECT_NEAR(plain.rgba[i], ao.rgba[i], 1e-4) << "occlusion changes colours, not opacity: float " << i;
             continue;
         }
         EXPECT_LE(sun.rgba[i], plain.rgba[i] + 1e-4) << "a shadow only takes light away: float " << i;
+        EXPECT_LE(ao.rgba[i], plain.rgba[i] + 1e-4) << "occlusion only takes light away: float " << i;
         plain_sum += plain.rgba[i];
         sun_sum += sun.rgba[i];
         lamp_sum += lamp.rgba[i];
+        ao_sum += ao.rgba[i];
         apart += std::abs(sun.rgba[i] - lamp.rgba[i]);
     }
     EXPECT_LT(sun_sum, 0.95 * plain_sum) << "--shadows darkened nothing";
+    EXPECT_LT(ao_sum, 0.95 * plain_sum) << "--ao darkened nothing";
     EXPECT_LT(lamp_sum, 0.95 * plain_sum) << "a light inside the volume is dimmed by what lies around it";
     EXPECT_GT(apart, 0.01 * plain_sum) << "the point light casts the same shadows as the directional one";
     for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
@@ -619,6 +625,9 @@ TEST(render_cli_Shading, ShadowsDarkenTheFrameAndTheirLightIsChecked) {
         EXPECT_TRUE(refuses(render("bad", bad), "--light"));
     }
     EXPECT_TRUE(refuses(render("bad", {"--light", "1,1,1"}), "only with --shading phong or --shadows"));
+    EXPECT_TRUE(refuses(render("bad", {"--ao", "65"}), "--ao: expected 0 to 64 rays"));
+    EXPECT_TRUE(refuses(render("bad", {"--ao", "4", "--ao-radius", "0"}), "--ao-radius: must be a positive number"));
+    EXPECT_TRUE(refuses(render("bad", {"--ao-radius", "0.02"}), "give --ao N too"));
     EXPECT_TRUE(refuses(render("bad", {"--shadows", "--sampler", "point-query"}), "the point-query sampler does not light samples"));
     EXPECT_FALSE(fs::exists(dir / "bad.raw"));
 }

@@ -209,18 +209,20 @@ TEST(Viewer, ShadingIsToggledSavedAndRenderedHeadlessAlike) {
                                          "screenshot " << dir / "lit.png" << "\n"
                                          "light 1,2,0.5\n"
                                          "shadows on\n"
+                                         "ao 4\n"
                                          "wait-frame\n"
                                          "screenshot " << dir / "shadowed.png" << "\n"
                                          "save-session " << dir / "session.json" << "\n"
                                          "quit\n";
-    RunResult r = run({"view", flange, "--size", "480x320", "--script", dir / "script.txt"}, 600);
+    RunResult r = run({"view", flange, "--size", "400x240", "--script", dir / "script.txt"}, 600);
     ASSERT_TRUE(exits_with(r, 0));
     Image plain = read_png(dir / "plain.png"), lit = read_png(dir / "lit.png"), shadowed = read_png(dir / "shadowed.png");
     EXPECT_GT(difference(plain, lit).mean, 1.0) << "shading phong should show";
-    EXPECT_GT(difference(lit, shadowed).mean, 1.0) << "shadows on should show";
+    EXPECT_GT(difference(lit, shadowed).mean, 1.0) << "shadows on and ao 4 should show";
     nlohmann::json session = nlohmann::json::parse(slurp(dir / "session.json"));
     EXPECT_EQ(session["shading"]["model"], "phong") << session.dump(2);
     EXPECT_EQ(session["shading"]["shadows"], true) << session.dump(2);
+    EXPECT_EQ(session["shading"]["ao_rays"], 4) << session.dump(2);
     RunResult headless = run({"render", flange, "--session", dir / "session.json", "--out", dir / "again.png", "-q"}, 600);
     ASSERT_TRUE(exits_with(headless, 0));
     Difference same = difference(read_png(dir / "again.png"), shadowed);

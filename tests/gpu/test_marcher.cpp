@@ -197,35 +197,36 @@ TEST(Marcher, ShadowsOfASlabOnARampAreAnalyticAndTheReferenceAgrees) {
     fs::remove_all(dir);
 }
 
-TEST(Marcher, ShadowsOnRealMeshesMatchTheReference) {
-    // The shadow rays' CPU twin: a directional light and a point light inside the volume, on
-    // hexes and on mixed cells, with ray queries and, on the flange, the compute traversal (which
-    // also lights the pipeline traversal's frames).
+TEST(Marcher, ShadowsAndOcclusionOnRealMeshesMatchTheReference) {
+    // The shadow and occlusion rays' CPU twin: a directional light, a point light inside the
+    // volume, and ambient occlusion, on hexes and on mixed cells, with ray queries and, on the
+    // flange, the compute traversal (which also lights the pipeline traversal's frames).
     static std::string mixed = write_mixed_mesh(temp_dir());
     for (const Case& c : {Case{"flange", shared + "/flange/flange_010.vtu", "T"}, Case{"mixed_with_pyramids", mixed, "f"}}) {
         Loaded l = load(c.path, c.field);
-        std::vector<FrameSettings> frames(3, settings_for(l.scene, l.field, 24));
+        std::vector<FrameSettings> frames(4, settings_for(l.scene, l.field, 24));
+        const char* names[4] = {"plain", "directional shadows", "point light inside", "ambient occlusion"};
         for (int point = 0; point < 2; ++point) {
             FrameSettings& s = frames[size_t(1 + point)];
             s.shading.shadows = true;
             s.shading.point_light = point == 1;
             s.shading.light = point == 1 ? 0.5f * (l.scene.lo + l.scene.hi) : glm::vec3(1.0f, 2.0f, 0.5f);
         }
+        frames[3].shading.ao_rays = 6;
         const bool flange = std::string(c.name) == "flange";
         std::vector<std::vector<glm::vec4>> gpu = gpu_images(l.scene, frames);
         std::vector<std::vector<glm::vec4>> compute = flange ? gpu_images(l.scene, {frames[1]}, Traversal::Compute) : gpu;
-        for (int point = 0; point < 2; ++point) {
-            const std::string what = std::string(c.name) + (point == 1 ? ", point light inside" : ", directional");
-            const FrameSettings& s = frames[size_t(1 + point)];
-            const std::vector<glm::vec4>& image = gpu[size_t(1 + point)];
-            std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s));
+        for (size_t k = 1; k < frames.size(); ++k) {
+            const std::string what = std::string(c.name) + ", " + names[k];
+            const std::vector<glm::vec4>& image = gpu[k];
+            std::vector<glm::vec4> reference = composite(render_cpu(l.scene, frames[k]));
             Difference g = compare(reference, image);
             EXPECT_GT(g.covered, 0.2) << what;
-            EXPECT_LE(g.max, 1.0 / 255) << what << " shadowed GPU vs reference: " << describe(g, reference, image, s.width);
-            EXPECT_GT(compare(gpu[0], image).max, 10.0 / 255) << what << ": shadows changed nothing";
-            if (!flange || point == 1) continue;
+            EXPECT_LE(g.max, 1.0 / 255) << what << ": GPU vs reference: " << describe(g, reference, image, frames[k].width);
+            EXPECT_GT(compare(gpu[0], image).max, 10.0 / 255) << what << ": changed nothing";
+            if (!flange || k != 1) continue;
             Difference d = compare(reference, compute[0]);
-            EXPECT_LE(d.max, 1.0 / 255) << what << " compute vs reference: " << describe(d, reference, compute[0], s.width);
+            EXPECT_LE(d.max, 1.0 / 255) << what << ": compute vs reference: " << describe(d, reference, compute[0], frames[k].width);
         }
     }
 }

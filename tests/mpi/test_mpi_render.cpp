@@ -327,9 +327,9 @@ TEST(MpiFailure, NoVulkanDeviceOnTheWorkersEndsTheJob) {
 
 TEST(MpiFailure, LightingOverSeveralRanksIsRefusedOnce) {
     // Thesis 3.4: the effects need the whole mesh on one rank.
-    for (const std::string effect : {"--shading", "--shadows"}) {
+    for (const std::string effect : {"--shading", "--shadows", "--ao"}) {
         std::vector<std::string> args{"render", shared + "/bluntfin_tet.vtu", effect, "--size", "16x16"};
-        if (effect == "--shading") args.insert(args.begin() + 3, "phong");
+        if (effect != "--shadows") args.insert(args.begin() + 3, effect == "--ao" ? "4" : "phong");
         RunResult r = run_mpi(2, args, 60);
         EXPECT_TRUE(rejects(r, (effect == "--shading" ? "--shading phong" : effect) + ": lighting needs the whole mesh on one rank"));
         size_t first = r.err.find("shellmarch: error:");

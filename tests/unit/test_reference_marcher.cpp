@@ -178,3 +178,43 @@ TEST(Shadow, ASlabBetweenTheLightAndAPointDimsExactlyThePointsBehindIt) {
         EXPECT_NEAR(got, expected, expected * one_sample + 1e-5) << where << ": L = " << c.in_slab;
     }
 }
+
+TEST(Occlusion, IsNearOneByASmallBlobAndAnalyticInADenseRegionAndUnderItsFace) {
+    // 4 x 4 x 4 unit cubes of tets, opacity 0.2 per unit at f = 1 falling to none at f = 0, seen
+    // looking down (the hemisphere faces +z), 8 rays of 1.5. Inside a region where f = 1 every ray
+    // crosses 1.5 units of it: exp(-sigma 1.5). Under the top face, at depth h, ray i of the
+    // documented pattern (cos theta_i = 1 - (i + 1/2) / 8 from +z) crosses min(1.5, h / cos theta_i)
+    // before it leaves the mesh. By a blob (f = 1 at one vertex, 0 at the others) little occludes.
+    Cluster grid = tet_grid(4, 4, 4);
+    FrameSettings s;
+    s.dt = 0.01f;
+    s.unit_distance = 1.0f;
+    TransferFunction tf = constant_tf({1.0f, 1.0f, 1.0f}, 0.2f, 0.0f, 1.0f);
+    tf.opacity = {{0.0f, 0.0f}, {1.0f, 0.2f}};
+    s.tf = tabulate(tf);
+    s.shading.ao_rays = 8;
+    s.shading.ao_radius = 1.5f;
+    const glm::vec3 down(0.0f, 0.0f, -1.0f);
+    const double sigma = -std::log(0.8), one_sample = std::exp(sigma * s.dt) - 1.0;
+
+    Scene dense = make_scene({grid}, {std::vector<float>(grid.points.size(), 1.0f)});
+    const double inside = std::exp(-sigma * 1.5);
+    const float deep = occlusion_cpu(dense, s, {2.1f, 1.9f, 2.05f}, down);
+    EXPECT_NEAR(deep, inside, inside * one_sample + 1e-5) << "inside the dense region";
+    const double h = 0.4;
+    double under = 0.0;
+    for (int i = 0; i < 8; ++i) under += std::exp(-sigma * std::min(1.5, h / (1.0 - (i + 0.5) / 8.0))) / 8.0;
+    EXPECT_NEAR(occlusion_cpu(dense, s, {2.1f, 1.9f, float(4.0 - h)}, down), under, under * one_sample + 1e-5)
+        << "0.4 under the top face";
+
+    std::vector<float> blob(grid.points.size(), 0.0f);
+    for (size_t p = 0; p < grid.points.size(); ++p)
+        if (grid.points[p] == glm::vec3(2.0f)) blob[p] = 1.0f;
+    Scene lone = make_scene({grid}, {blob});
+    const float by_blob = occlusion_cpu(lone, s, {2.02f, 1.97f, 2.01f}, down);
+    EXPECT_GT(by_blob, 0.85f) << "by a lone blob";
+    std::printf("occlusion: %.4f inside, %.4f by the blob\n", deep, by_blob);
+    EXPECT_LT(deep, by_blob - 0.1f) << "a dense region occludes more than a blob";
+    s.shading.ao_rays = 0;
+    EXPECT_EQ(occlusion_cpu(dense, s, {2.1f, 1.9f, 2.05f}, down), 1.0f) << "no rays: no occlusion";
+}

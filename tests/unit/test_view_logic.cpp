@@ -113,7 +113,7 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     s.compositor = "single";
     s.background = {0.1f, 0.2f, 0.3f};
     s.opacity_scale = 2.5f;
-    s.shading = {SM_SHADING_PHONG, 0.25f, 0.5f, 0.125f, 32.0f, {0.0f, 1.0f, 2.0f}, true, true};
+    s.shading = {SM_SHADING_PHONG, 0.25f, 0.5f, 0.125f, 32.0f, {0.0f, 1.0f, 2.0f}, true, true, 12u, 0.375f};
     s.tfs["T"] = preset("Inferno (matplotlib)", 250.0, 600.0);
     s.tfs["p"] = default_transfer_function(-1.0, 1.0);
     std::string path = temp_path("shellmarch_session_roundtrip.json");
@@ -138,6 +138,8 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     EXPECT_EQ(r.shading.light, s.shading.light);
     EXPECT_TRUE(r.shading.point_light);
     EXPECT_TRUE(r.shading.shadows);
+    EXPECT_EQ(r.shading.ao_rays, 12u);
+    EXPECT_EQ(r.shading.ao_radius, 0.375f);
     ASSERT_EQ(r.tfs.size(), 2u);
     EXPECT_EQ(r.tfs["T"].name, "Inferno (matplotlib)");
     EXPECT_EQ(r.tfs["T"].rgb.size(), s.tfs["T"].rgb.size());
