@@ -448,16 +448,16 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
 }  // namespace
 
 void parse_light(const std::string& text, Shading& s, const std::string& what) {
-    s.point_light = false;
-    s.light = glm::vec3(0.0f);
-    if (text == "headlight") return;
+    glm::vec3 light(0.0f);
     const bool point = text.rfind("point:", 0) == 0;
-    auto l = numbers(what, point ? text.substr(6) : text, ',', 3);
-    s.light = {l[0], l[1], l[2]};
+    if (text != "headlight") {
+        auto l = numbers(what, point ? text.substr(6) : text, ',', 3);
+        light = {l[0], l[1], l[2]};
+        if (!point && light == glm::vec3(0.0f)) throw InputError(what + ": expected headlight, x,y,z toward the light or point:x,y,z, not 0,0,0");
+    }
+    s.light = light;  // only once it is known good: a viewer's light stays as it was on a bad script line
     s.point_light = point;
-    if (!point && s.light == glm::vec3(0.0f)) throw InputError(what + ": expected headlight, x,y,z toward the light or point:x,y,z, not 0,0,0");
 }
-
 
 int run_render(const RenderOptions& given, const MpiJob& job) {
     CheckedOptions checked;

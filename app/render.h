@@ -49,7 +49,7 @@ struct OptionError : InputError {
 };
 
 // headlight, x,y,z toward a directional light, or point:x,y,z, a point light's position (world
-// units), into s's light; throws InputError naming `what`.
+// units), into s's light; throws InputError naming `what`, leaving s as it was.
 void parse_light(const std::string& text, Shading& s, const std::string& what);
 
 class MpiJob;
