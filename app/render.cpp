@@ -161,7 +161,7 @@ CheckedOptions check_options(const RenderOptions& o) {
     if (s.shading.model == SM_SHADING_NONE && (s.shading.ambient != defaults.ambient || s.shading.diffuse != defaults.diffuse ||
                                                s.shading.specular != defaults.specular || s.shading.shininess != defaults.shininess))
         throw InputError("--phong: Phong's weights light samples only with --shading phong");
-    if (s.shading.model == SM_SHADING_NONE && !s.shading.shadows && (s.shading.light != defaults.light || s.shading.point_light))
+    if (!uses_light(s.shading) && (s.shading.light != defaults.light || s.shading.point_light))
         throw InputError("--light lights samples only with --shading phong or --shadows");
     if (lit(s.shading) && o.sampler == Sampler::PointQuery)
         throw InputError("--shading phong, --shadows, --ao: the point-query sampler does not light samples; leave out --sampler point-query");
@@ -233,7 +233,7 @@ RenderOptions with_session(const RenderOptions& given, std::optional<TransferFun
     o.shadows = v.shading.shadows;
     o.ao = int(v.shading.ao_rays);
     if (v.shading.ao_rays > 0 && v.shading.ao_radius > 0.0f) o.ao_radius = v.shading.ao_radius;
-    if (v.shading.model != SM_SHADING_NONE || v.shading.shadows) {  // nor does an unlit session's light
+    if (uses_light(v.shading)) {  // nor does an unlit session's light
         char light[128];
         std::snprintf(light, sizeof light, "%s%.9g,%.9g,%.9g", v.shading.point_light ? "point:" : "", v.shading.light.x,
                       v.shading.light.y, v.shading.light.z);

@@ -114,13 +114,17 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     // From any point in the bounds, this far toward the light is outside them.
     f.light_reach = 1.01f * glm::length(scene.hi - scene.lo) + 1e-6f;
     f.ao_rays = std::min(sh.ao_rays, SM_MAX_AO_RAYS);
-    f.ao_radius = sh.ao_radius > 0.0f ? sh.ao_radius : glm::length(scene.hi - scene.lo) / 20.0f;
+    f.ao_radius = sh.ao_radius > 0.0f ? sh.ao_radius : default_ao_radius(scene.lo, scene.hi);
     // Central differences over a sample spacing: the finest detail the samples resolve.
     f.gradient_step = s.dt;
     return f;
 }
 
-bool lit(const Shading& s) { return s.model != SM_SHADING_NONE || s.shadows || s.ao_rays > 0; }
+bool lit(const Shading& s) { return uses_light(s) || s.ao_rays > 0; }
+
+bool uses_light(const Shading& s) { return s.model != SM_SHADING_NONE || s.shadows; }
+
+float default_ao_radius(glm::vec3 lo, glm::vec3 hi) { return glm::length(hi - lo) / 20.0f; }
 
 uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets) {
     offsets.resize(counts.size());

@@ -57,6 +57,10 @@ struct Shading {
 
 // Whether a frame with these settings lights its samples, and so needs the whole mesh on one rank.
 bool lit(const Shading& s);
+// Whether they use the light (Phong or shadows; occlusion alone does not).
+bool uses_light(const Shading& s);
+// Ambient occlusion's radius where none is given: a 20th of the bounds' diagonal, world units.
+float default_ao_radius(glm::vec3 lo, glm::vec3 hi);
 
 struct FrameSettings {
     View view;

@@ -178,7 +178,7 @@ void edit_shading(Viewer& v) {
     }
     if (ao) {
         const float diagonal = glm::length(v.session->data.hi - v.session->data.lo);
-        if (!(s.ao_radius > 0.0f)) s.ao_radius = diagonal / 20.0f;
+        if (!(s.ao_radius > 0.0f)) s.ao_radius = default_ao_radius(v.session->data.lo, v.session->data.hi);
         int rays = int(s.ao_rays);
         if (ImGui::SliderInt("rays", &rays, 1, int(SM_MAX_AO_RAYS))) {
             s.ao_rays = uint(rays);
@@ -186,8 +186,7 @@ void edit_shading(Viewer& v) {
         }
         changed |= ImGui::SliderFloat("radius", &s.ao_radius, diagonal / 1000.0f, diagonal / 2.0f, "%.4g", ImGuiSliderFlags_Logarithmic);
     }
-    const bool lights = s.model != SM_SHADING_NONE || s.shadows;  // occlusion alone has no light
-    if (lights && s.point_light) {
+    if (uses_light(s) && s.point_light) {
         // A point light comes from the command line or a session; here it can be swapped for a headlight.
         ImGui::Text("point light at %.4g, %.4g, %.4g", s.light.x, s.light.y, s.light.z);
         if (ImGui::Button("use a headlight")) {
@@ -195,7 +194,7 @@ void edit_shading(Viewer& v) {
             s.light = glm::vec3(0.0f);
             changed = true;
         }
-    } else if (lights) {
+    } else if (uses_light(s)) {
         bool headlight = s.light == glm::vec3(0.0f);
         if (ImGui::Checkbox("headlight", &headlight)) {
             s.light = headlight ? glm::vec3(0.0f) : -glm::normalize(v.state.view.look - v.state.view.eye);

@@ -541,13 +541,17 @@ TEST(render_cli_BadInput, NonPositiveSpacingAndOutOfRangeBackground) {
     }
 }
 
+// render of the flange at size to DIR/NAME.raw with more options; a lit frame's first compile of
+// the lit marcher takes a minute or more on lavapipe.
+RunResult render_lit(const TempDir& dir, const std::string& name, const std::string& size, const std::vector<std::string>& more) {
+    std::vector<std::string> args{"render", flange, "--size", size, "--out-raw", dir / (name + ".raw"), "-q"};
+    args.insert(args.end(), more.begin(), more.end());
+    return run(args, 600);
+}
+
 TEST(render_cli_Shading, PhongLightsTheFrameAndItsSettingsAreChecked) {
     TempDir dir;
-    auto render = [&](const std::string& name, const std::vector<std::string>& more) {
-        std::vector<std::string> args{"render", flange, "--size", "32x32", "--out-raw", dir / (name + ".raw"), "-q"};
-        args.insert(args.end(), more.begin(), more.end());
-        return run(args, 600);  // the first lit frame compiles the lit marcher: a minute or more on lavapipe
-    };
+    auto render = [&](const std::string& name, const std::vector<std::string>& more) { return render_lit(dir, name, "32x32", more); };
     ASSERT_TRUE(exits_with(render("plain", {}), 0));
     ASSERT_TRUE(exits_with(render("lit", {"--shading", "phong"}), 0));
     ASSERT_TRUE(exits_with(render("dim", {"--shading", "phong", "--phong", "0.1,0.3,0,1", "--light", "0,1,0"}), 0));
@@ -582,11 +586,7 @@ TEST(render_cli_Shading, PhongLightsTheFrameAndItsSettingsAreChecked) {
 
 TEST(render_cli_Shading, ShadowsAndOcclusionDarkenTheFrameAndTheirSettingsAreChecked) {
     TempDir dir;
-    auto render = [&](const std::string& name, const std::vector<std::string>& more) {
-        std::vector<std::string> args{"render", flange, "--size", "24x24", "--out-raw", dir / (name + ".raw"), "-q"};
-        args.insert(args.end(), more.begin(), more.end());
-        return run(args, 600);  // the first lit frame compiles the lit marcher: a minute or more on lavapipe
-    };
+    auto render = [&](const std::string& name, const std::vector<std::string>& more) { return render_lit(dir, name, "24x24", more); };
     ASSERT_TRUE(exits_with(render("plain", {}), 0));
     ASSERT_TRUE(exits_with(render("sun", {"--shadows", "--light", "1,2,0.5"}), 0));
     // The flange's centre: a point light inside the volume.
