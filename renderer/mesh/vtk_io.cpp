@@ -371,19 +371,25 @@ size_t legacy_after_title(std::string_view file) {
     return title == std::string_view::npos ? title : file.find('\n', title + 1);
 }
 
+// Reads an integer at `pos` (after blanks) the way VTK's reader does, with istream's >>: a sign,
+// '+' too, then digits. from_chars alone stops at a '+', where VTK reads on ("1+32" is 1, then 32).
+template <typename Int>
+bool read_legacy_int(std::string_view file, size_t& pos, Int& value) {
+    pos = file.find_first_not_of(" \t\r\n", pos);
+    if (pos == std::string_view::npos) return false;
+    size_t from = pos;
+    if (file[from] == '+' && from + 1 < file.size() && std::isdigit(static_cast<unsigned char>(file[from + 1]))) ++from;
+    auto [end, ec] = std::from_chars(file.data() + from, file.data() + file.size(), value);
+    if (ec != std::errc()) return false;
+    pos = size_t(end - file.data());
+    return true;
+}
+
 // The cells after a CELLS keyword at `keyword` (see check_legacy_cells).
 void check_legacy_cells_at(const std::string& path, std::string_view file, bool binary, size_t keyword) {
     size_t pos = file.find_first_of(" \t\r\n", keyword);
-    auto number = [&](uint64_t& value) {
-        pos = file.find_first_not_of(" \t\r\n", pos);
-        if (pos == std::string_view::npos) return false;
-        auto [end, ec] = std::from_chars(file.data() + pos, file.data() + file.size(), value);
-        if (ec != std::errc()) return false;
-        pos = size_t(end - file.data());
-        return true;
-    };
     uint64_t n = 0, size = 0;
-    if (pos == std::string_view::npos || !number(n) || !number(size)) return;  // VTK stops there, with an error
+    if (pos == std::string_view::npos || !read_legacy_int(file, pos, n) || !read_legacy_int(file, pos, size)) return;  // VTK stops there, with an error
     size_t eol = file.find('\n', pos);
     const size_t data = eol == std::string_view::npos ? file.size() : eol + 1;
     size_t first = file.find_first_not_of(" \t\r\n", pos);
@@ -402,12 +408,8 @@ void check_legacy_cells_at(const std::string& path, std::string_view file, bool 
             if (offset + 4 > file.size()) return false;
             const unsigned char* b = reinterpret_cast<const unsigned char*>(file.data() + offset);
             value = int32_t(uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | uint32_t(b[3]));
-        } else {
-            at = file.find_first_not_of(" \t\r\n", at);
-            if (at == std::string_view::npos) return false;
-            auto [end, ec] = std::from_chars(file.data() + at, file.data() + file.size(), value);
-            if (ec != std::errc()) return false;
-            at = size_t(end - file.data());
+        } else if (!read_legacy_int(file, at, value)) {
+            return false;
         }
         ++used;
         return true;

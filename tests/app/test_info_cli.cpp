@@ -983,6 +983,12 @@ TEST(info_cli_BadInput, ALegacyCellCountBeyondItsSectionIsRefusedBeforeReading) 
     RunResult glued = info_run(dir / "glued.vtk");
     EXPECT_TRUE(rejects(glued, "glued.vtk"));
     EXPECT_TRUE(err_has_all(glued, {"cell 0 claims 400 points"}));
+    // Numbers with a '+', which VTK reads as istream does ("2+3" is 2, then 3; found by the fuzzer).
+    write_text(dir / "plus.vtk", "# vtk DataFile Version 3.0\nplus\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+                                 "0 0 0 1 0 0 0 1 0 0 0 1\nCELLS +2 +10\n4 0 1 2+3\n+400 0 1 2 3\nCELL_TYPES 2\n10 10\n");
+    RunResult plus = info_run(dir / "plus.vtk");
+    EXPECT_TRUE(rejects(plus, "plus.vtk"));
+    EXPECT_TRUE(err_has_all(plus, {"CELLS 2 10", "cell 1 claims 400 points"}));
     // A file that ends after its title (found by the fuzzer: the search began past the end).
     write_text(dir / "title_only.vtk", "# vtk DataFile Version 3.0\ncells 2 3");
     EXPECT_TRUE(rejects(info_run(dir / "title_only.vtk"), "title_only.vtk"));
