@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 namespace sm {
 
@@ -89,35 +90,62 @@ glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, 
 
 namespace {
 
-// effect(bvh, fp) with the settings' frame parameters, pointing into the scene, for one sample's
-// shadow or occlusion alone.
-template <class Effect>
-float host_effect(const Scene& scene, const FrameSettings& settings, Effect effect) {
+// The element that contains x (sm_inside_value, as a lit sample knows its own): its cluster, its
+// code and its ids in VTK order; code SM_NO_ELEMENT where x lies in none. Searched element by
+// element: it serves single samples in tests.
+struct HostElement {
+    uint cluster = 0;
+    uint code = SM_NO_ELEMENT;
+    uint v[8] = {};
+};
+
+HostElement element_at(const Scene& scene, glm::vec3 x) {
+    HostElement found;
+    for (uint i = 0; i < scene.clusters.size(); ++i) {
+        const Cluster& c = scene.clusters[i];
+        for (uint type = 0; type < SM_ELEMENT_TYPES; ++type) {
+            for (uint e = 0; e < c.cell_count(type); ++e) {
+                vec3 p[8] = {};
+                float f[8] = {};
+                for (uint k = 0; k < SM_VERTEX_COUNT[type]; ++k) {
+                    found.v[k] = c.cells[type][size_t(e) * SM_VERTEX_COUNT[type] + k];
+                    p[k] = c.points[found.v[k]];
+                }
+                float value;
+                if (sm_inside_value(type, p, f, x, value)) {
+                    found.cluster = i;
+                    found.code = sm_encode_element(type, e);
+                    return found;
+                }
+            }
+        }
+    }
+    return HostElement{};
+}
+
+// sm_light_reaching's shadow and ambient light at x, seen along d, with the settings' frame
+// parameters pointing into the scene.
+std::pair<float, float> light_reaching_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x, glm::vec3 d) {
     std::vector<ClusterGpu> table = host_clusters(scene);
     const ShellBvh bvh = build_shell_bvh(scene);
     FrameParams fp = frame_params(scene, settings);
     fp.clusters = uint64_t(reinterpret_cast<uintptr_t>(table.data()));
     const std::array<glm::vec4, SM_TF_SIZE> tf = sample_table(settings);
     fp.tf = uint64_t(reinterpret_cast<uintptr_t>(tf.data()));
-    return effect(&bvh, fp);
+    const HostElement at = element_at(scene, x);
+    float shadow, ambient;
+    sm_light_reaching(&bvh, fp, table[at.cluster], at.code, at.v, x, d, shadow, ambient);
+    return {shadow, ambient};
 }
 
 }  // namespace
 
 float shadow_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x) {
-    return host_effect(scene, settings, [&](const ShellBvh* bvh, const FrameParams& fp) {
-        float shadow, ambient;
-        sm_light_reaching(bvh, fp, x, glm::vec3(0.0f, 0.0f, -1.0f), shadow, ambient);
-        return shadow;
-    });
+    return light_reaching_cpu(scene, settings, x, glm::vec3(0.0f, 0.0f, -1.0f)).first;
 }
 
 float occlusion_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x, glm::vec3 d) {
-    return host_effect(scene, settings, [&](const ShellBvh* bvh, const FrameParams& fp) {
-        float shadow, ambient;
-        sm_light_reaching(bvh, fp, x, d, shadow, ambient);
-        return ambient;
-    });
+    return light_reaching_cpu(scene, settings, x, d).second;
 }
 
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh) {

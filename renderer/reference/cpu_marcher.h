@@ -18,11 +18,11 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings);
 glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, glm::vec3 x, float step);
 
 // The fraction of the settings' light that reaches x (world units) through the volume, as a lit
-// sample with --shadows finds it (sm_light_reaching).
+// sample with --shadows in the element that contains x finds it (sm_light_reaching).
 float shadow_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x);
 
 // The fraction of ambient light that reaches x (world units), seen along the unit direction d, as
-// a lit sample with ambient occlusion finds it (sm_light_reaching).
+// a lit sample with ambient occlusion in the element that contains x finds it (sm_light_reaching).
 float occlusion_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x, glm::vec3 d);
 
 }  // namespace sm

@@ -491,24 +491,23 @@ SM_INLINE vec3 sm_gradient(FrameParams fp, ClusterGpu c, uint type, uint e, SM_I
 SM_CONST uint SM_MAX_MISSED_EXITS = 8u;
 SM_CONST uint SM_MAX_STALLED_STEPS = 32u;
 
-// Where the ray leaves element e of this type, entered by face K (n ids) at t_in: its ids v,
-// points p and values f in VTK order (zero past its vertex count), the exit x, and t_out, at
-// least t_in and no further on than the element's bounding box allows. False when the march
-// cannot go on: a broken element, no face to leave by, or lost (missed, stalled: the counts of
-// the steps in a row that found no crossing exit or did not advance).
-SM_INLINE bool sm_element_exit(ClusterGpu c, RayFrame ray, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, float t_in,
-                               SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT_ARRAY(uint, v, 8), SM_OUT_ARRAY(vec3, p, 8),
+// Where the ray leaves the element of this type with ids v (VTK order), entered by face K (n ids)
+// at t_in, or starting inside it at t_in where n = 0 (no face is then its entry face): its points
+// p and values f in VTK order (zero past its vertex count), the exit x, and t_out, at least t_in
+// and no further on than the element's bounding box allows. False when the march cannot go on:
+// no face to leave by, or lost (missed, stalled: the counts of the steps in a row that found no
+// crossing exit or did not advance).
+SM_INLINE bool sm_exit_through(ClusterGpu c, RayFrame ray, uint type, SM_IN_ARRAY(uint, v, 8), SM_IN_ARRAY(uint, K, 4), uint n,
+                               float t_in, SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT_ARRAY(vec3, p, 8),
                                SM_OUT_ARRAY(float, f, 8), SM_OUT(ElementExit) x, SM_OUT(float) t_out) {
     t_out = t_in;
     vec2 q[8];
     for (uint i = 0u; i < 8u; ++i) {
-        v[i] = 0u;
         p[i] = vec3(0.0f);
         q[i] = vec2(0.0f);
         f[i] = 0.0f;
     }
     x.face = SM_NO_ELEMENT;
-    if (!sm_element_vertices(c, type, e, K, n, v)) return false;
     for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
         p[i] = sm_point(c, v[i]);
         f[i] = sm_scalar(c, v[i]);
@@ -529,6 +528,19 @@ SM_INLINE bool sm_element_exit(ClusterGpu c, RayFrame ray, uint type, uint e, SM
     }
     t_out = clamp(t_out, t_in, t_in + length(hi - lo));
     return true;
+}
+
+// sm_exit_through for element e, entered by face K, which gives its ids v; false for a broken one.
+SM_INLINE bool sm_element_exit(ClusterGpu c, RayFrame ray, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, float t_in,
+                               SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT_ARRAY(uint, v, 8), SM_OUT_ARRAY(vec3, p, 8),
+                               SM_OUT_ARRAY(float, f, 8), SM_OUT(ElementExit) x, SM_OUT(float) t_out) {
+    for (uint i = 0u; i < 8u; ++i) v[i] = 0u;
+    if (!sm_element_vertices(c, type, e, K, n, v)) {
+        t_out = t_in;
+        x.face = SM_NO_ELEMENT;
+        return false;
+    }
+    return sm_exit_through(c, ray, type, v, K, n, t_in, missed, stalled, p, f, x, t_out);
 }
 
 // The next segment along the ray o + t d after t_from (thesis 3.2): the exit after t_from, then,
@@ -569,10 +581,14 @@ SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, f
 
 // The fraction of light that one segment lets through on [max(t_in, t_lo), t_hi): the product of
 // 1 - opacity over its samples t_k = k dt, marched as sm_march_segment marches (every type
-// through the general step, since this runs inside a lit sample).
+// through the general step, since this runs inside a lit sample). From the element behind entry
+// face K (n ids), or, where n = 0, from inside element `code` with ids `inside`. t_end: where
+// the march stopped (the shell, t_hi or a lost way).
 SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4),
-                                         uint n, float t_in, float t_lo, float t_hi) {
+                                         uint n, SM_IN_ARRAY(uint, inside, 8), float t_in, float t_lo, float t_hi,
+                                         SM_OUT(float) t_end) {
     float through = 1.0f;
+    t_end = t_in;
     uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
     int k = max(int(ceil(max(t_in, t_lo) / fp.dt)), 0);
     uint previous = SM_NO_ELEMENT;
@@ -583,11 +599,14 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
         uint index = sm_element_index(code);
         if (code == SM_NO_ELEMENT || index >= c.element_count[type]) break;
         uint v[8];
+        for (uint i = 0u; i < 8u; ++i) v[i] = n == 0u ? inside[i] : 0u;
+        if (n != 0u && !sm_element_vertices(c, type, index, K, n, v)) break;
         vec3 p[8];
         float f[8];
         ElementExit x;
         float t_out;
-        if (!sm_element_exit(c, ray, type, index, K, n, t_in, missed, stalled, v, p, f, x, t_out)) break;
+        if (!sm_exit_through(c, ray, type, v, K, n, t_in, missed, stalled, p, f, x, t_out)) break;
+        t_end = t_out;
         mat3 to_bary = sm_tet_inverse(type, p);
         vec3 pc = sm_parametric_centre(type);
         for (; float(k) * fp.dt < min(t_out, t_hi); ++k) {
@@ -606,36 +625,55 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
     return through;
 }
 
-// The fraction of light that reaches o + reach d along the ray o + t d, t in [0, reach), over
-// every segment of every cluster it crosses: from a shell face toward the point, as the light
-// travels, so that the march starts where marching can (thesis 3.4.2). Samples before t = 0
-// are not taken: a light inside the volume is dimmed only by what lies beyond it.
-SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, float reach) {
+// The fraction of light that reaches o from o + reach d, over the samples t in (0, reach) of
+// every segment of every cluster the ray crosses. The march starts at o, inside element `code`
+// of cluster c with ids v, so a ray shorter than the way to the shell (an AO ray) marches only
+// its reach, and none starts with a shell query. It goes from o toward the light, against the
+// way the light travels, which the product of transmittances does not mind; a light inside the
+// volume is dimmed only by what lies before it. From the shell on, each segment is found as a
+// primary ray finds it. code = SM_NO_ELEMENT: o is in no element known, and every segment is
+// found that way, from t = 0.
+SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint code, SM_IN_ARRAY(uint, v, 8), vec3 o, vec3 d,
+                                 float reach) {
     RayFrame ray = sm_ray_frame(o, d);
     float through = 1.0f;
     float t_from = 0.0f;
     float t_floor = 0.0f;
+    bool inside = code != SM_NO_ELEMENT;
     for (uint s = 0u; s < fp.max_segments && 1.0f - through < fp.termination; ++s) {
-        float t_exit, t_entry;
-        uint cluster, code, n;
-        uint K[4];
-        uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, cluster, K, n, code, t_entry);
-        if (found == SM_SEGMENT_NONE) break;
-        t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
-        float t_lo = t_floor;
-        t_floor = t_exit;
-        if (found == SM_SEGMENT_SKIP) continue;
-        if (t_entry >= reach) break;
-        through *= sm_segment_transmittance(fp, sm_cluster(fp, cluster), ray, code, K, n, t_entry, t_lo, min(t_exit, reach));
+        float t_exit = reach, t_entry = 0.0f;
+        float t_lo = fp.dt;  // o's own sample does not dim o
+        uint cluster = 0u, n = 0u;
+        uint K[4] = SM_ARRAY(uint, 4) SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT SM_ARRAY_END;
+        ClusterGpu segment_cluster = c;
+        if (!inside) {
+            uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, cluster, K, n, code, t_entry);
+            if (found == SM_SEGMENT_NONE) break;
+            t_lo = t_floor;
+            t_floor = t_exit;
+            t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
+            if (found == SM_SEGMENT_SKIP) continue;
+            if (t_entry >= reach) break;
+            segment_cluster = sm_cluster(fp, cluster);
+        }
+        float t_end;
+        through *= sm_segment_transmittance(fp, segment_cluster, ray, code, K, n, v, t_entry, t_lo, min(t_exit, reach), t_end);
+        if (inside) {
+            inside = false;
+            t_exit = t_end;
+            t_floor = t_end;
+            t_from = t_end + max(1e-6f * abs(t_end), 1e-12f);
+        }
         if (t_exit >= reach) break;
     }
     return through;
 }
 
-// The light that reaches x, for a sample seen along d, every ray through the one sm_transmittance
-// call in the loop below (each call site is inlined, a copy of the march to compile):
+// The light that reaches x, a sample inside element `code` of cluster c with ids v, seen along d,
+// every ray through the one sm_transmittance call in the loop below (each call site is inlined,
+// a copy of the march to compile):
 // - shadow (thesis 3.4.2): the fraction of the light that the volume lets through to x, from the
-//   light's position (the eye for a headlight), or from light_reach back toward a directional
+//   light's position (the eye for a headlight), or from light_reach away toward a directional
 //   light;
 // - ambient (thesis 3.4.3): the mean transmittance to x from fp.ao_rays points at ao_radius
 //   around it, as from point lights there, over the hemisphere toward the eye. The pattern is
@@ -643,33 +681,31 @@ SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d,
 //   cos(theta) = 1 - (i + 1/2) / n from the way back to the eye (even in solid angle), turned i
 //   golden angles about it.
 // Each is 1 where the frame does not ask for it.
-SM_INLINE void sm_light_reaching(SM_SCENE scene, FrameParams fp, vec3 x, vec3 d, SM_OUT(float) shadow, SM_OUT(float) ambient) {
+SM_INLINE void sm_light_reaching(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint code, SM_IN_ARRAY(uint, v, 8), vec3 x, vec3 d,
+                                 SM_OUT(float) shadow, SM_OUT(float) ambient) {
     shadow = 1.0f;
     ambient = 1.0f;
     RayFrame axes = sm_ray_frame(x, -d);
     uint n = min(fp.ao_rays, SM_MAX_AO_RAYS);
     float sum = 0.0f;
     for (uint r = fp.shadows != 0u ? 0u : 1u; r <= n; ++r) {  // ray 0: the shadow ray
-        vec3 from, dir;
+        vec3 dir;
         float reach;
         if (r == 0u && fp.light_kind == SM_LIGHT_DIRECTIONAL) {
             reach = fp.light_reach;
-            from = x + reach * fp.light;
-            dir = -fp.light;
+            dir = fp.light;
         } else if (r == 0u) {
-            from = fp.light_kind == SM_LIGHT_POINT ? fp.light : fp.camera.eye;
-            reach = length(x - from);
-            dir = reach > 0.0f ? (x - from) / reach : d;
+            vec3 to = (fp.light_kind == SM_LIGHT_POINT ? fp.light : fp.camera.eye) - x;
+            reach = length(to);
+            dir = reach > 0.0f ? to / reach : -d;
         } else {
-            float c = 1.0f - (float(r) - 0.5f) / float(n);
-            float s = sqrt(max(0.0f, 1.0f - c * c));
+            float cos_theta = 1.0f - (float(r) - 0.5f) / float(n);
+            float sin_theta = sqrt(max(0.0f, 1.0f - cos_theta * cos_theta));
             float phi = 2.39996323f * float(r - 1u);
-            vec3 w = (s * cos(phi)) * axes.u + (s * sin(phi)) * axes.w + c * axes.d;
+            dir = (sin_theta * cos(phi)) * axes.u + (sin_theta * sin(phi)) * axes.w + cos_theta * axes.d;
             reach = fp.ao_radius;
-            from = x + reach * w;
-            dir = -w;
         }
-        float through = reach > 0.0f ? sm_transmittance(scene, fp, from, dir, reach) : 1.0f;
+        float through = reach > 0.0f ? sm_transmittance(scene, fp, c, code, v, x, dir, reach) : 1.0f;
         if (r == 0u)
             shadow = through;
         else
@@ -689,7 +725,7 @@ SM_INLINE vec4 sm_shade_lit(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint t
     if (!(s.w > 0.0f)) return acc;
     vec3 colour = vec3(s.x, s.y, s.z);
     float shadow, ambient;
-    sm_light_reaching(scene, fp, x, d, shadow, ambient);
+    sm_light_reaching(scene, fp, c, sm_encode_element(type, e), v, x, d, shadow, ambient);
     if (fp.shading == SM_SHADING_PHONG)
         colour = sm_phong(fp, colour, sm_gradient(fp, c, type, e, v, x), sm_toward_light(fp, x, d), d, shadow, ambient);
     else
