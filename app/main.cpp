@@ -147,12 +147,15 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     render_cmd->add_flag("--shadows", render.shadows,
                          "volumetric shadows: each sample gets only the light that the volume lets through to it, "
-                         "marched from the light through the mesh (thesis 3.4.2); one rank only");
+                         "marched from it toward the light through the mesh (thesis 3.4.2); one rank only");
     render_cmd->add_option("--ao", render.ao,
                            "ambient occlusion with N rays per sample, 1 to 64, over the hemisphere toward the eye "
                            "(thesis 3.4.3); one rank only");
     render_cmd->add_option("--ao-radius", render.ao_radius,
                            "the occlusion rays' length in world units (default: a 20th of the bounds' diagonal)");
+    render_cmd->add_option("--shadow-step", render.shadow_step,
+                           "shadow and occlusion rays sample every F dt, 1 to 64 (default 1), each sample with the opacity "
+                           "of that spacing: F times fewer samples, coarser shadows");
     render_cmd->add_option("--out", render.out, "PNG, RGB over the background");
     render_cmd->add_option("--out-raw", render.out_raw, "float32 RGBA premultiplied, row-major from the top row, no background");
     render_cmd->add_option("--stats", render.stats,
@@ -173,7 +176,8 @@ int main(int argc, char** argv) {
         "--session", render.session,
         "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
     for (const char* o : {"--field", "--timestep", "--size", "--camera", "--tf", "--tf-range", "--dt", "--unit-distance",
-                          "--background", "--fragments", "--compositor", "--shading", "--phong", "--light", "--shadows", "--ao", "--ao-radius"})
+                          "--background", "--fragments", "--compositor", "--shading", "--phong", "--light", "--shadows", "--ao", "--ao-radius",
+                          "--shadow-step"})
         session->excludes(render_cmd->get_option(o));
     add_traversal(render_cmd, render.traversal);
     add_sampler(render_cmd, render.sampler);

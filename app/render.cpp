@@ -156,6 +156,12 @@ CheckedOptions check_options(const RenderOptions& o) {
         if (o.ao == 0) throw InputError("--ao-radius: the occlusion rays' length; give --ao N too");
         s.shading.ao_radius = float(*o.ao_radius);
     }
+    if (o.shadow_step) {
+        if (!(*o.shadow_step >= 1.0 && *o.shadow_step <= SM_MAX_SHADOW_STEP))
+            throw InputError("--shadow-step: expected 1 to " + shortest(SM_MAX_SHADOW_STEP) + " sample spacings, got " + shortest(*o.shadow_step));
+        if (!o.shadows && o.ao == 0) throw InputError("--shadow-step: the shadow and occlusion rays' sample spacing; give --shadows or --ao N too");
+        s.shading.shadow_step = float(*o.shadow_step);
+    }
     parse_light(o.light, s.shading, "--light");
     const Shading defaults;
     if (s.shading.model == SM_SHADING_NONE && (s.shading.ambient != defaults.ambient || s.shading.diffuse != defaults.diffuse ||
@@ -233,6 +239,7 @@ RenderOptions with_session(const RenderOptions& given, std::optional<TransferFun
     o.shadows = v.shading.shadows;
     o.ao = int(v.shading.ao_rays);
     if (v.shading.ao_rays > 0 && v.shading.ao_radius > 0.0f) o.ao_radius = v.shading.ao_radius;
+    if ((v.shading.shadows || v.shading.ao_rays > 0) && v.shading.shadow_step != Shading{}.shadow_step) o.shadow_step = v.shading.shadow_step;
     if (uses_light(v.shading)) {  // nor does an unlit session's light
         char light[128];
         std::snprintf(light, sizeof light, "%s%.9g,%.9g,%.9g", v.shading.point_light ? "point:" : "", v.shading.light.x,

@@ -31,6 +31,7 @@ struct RenderOptions {
     bool shadows = false;                     // volumetric shadows from the light (one rank)
     int ao = 0;                               // ambient occlusion's rays per sample; 0: none (one rank)
     std::optional<double> ao_radius;          // their length, world units; default a 20th of the bounds' diagonal
+    std::optional<double> shadow_step;        // shadow and occlusion rays' sample spacing, in dt; default 1
     std::string out, out_raw, stats;
     std::string session;            // a viewer's session file: camera, field, timestep, TF, settings
     std::string compositor = "deep";  // or "single": one fragment per rank and pixel, as IceT

@@ -50,6 +50,8 @@ void check_shading(const Shading& s, const std::string& where) {
         throw InputError(where + ": the light's " + (s.point_light ? "position" : "direction") + " must be finite");
     if (s.ao_rays > SM_MAX_AO_RAYS) throw InputError(where + ": ao_rays must be 0 to " + std::to_string(SM_MAX_AO_RAYS));
     if (!(std::isfinite(s.ao_radius) && s.ao_radius >= 0.0f)) throw InputError(where + ": ao_radius must be a finite length, 0 for the default");
+    if (!(s.shadow_step >= 1.0f && s.shadow_step <= SM_MAX_SHADOW_STEP))
+        throw InputError(where + ": shadow_step must be 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings");
 }
 
 void parse_fragments(const std::string& text, FrameSettings& s) {
@@ -112,6 +114,7 @@ ViewState read_view_state(const std::string& path) {
             s.shading.shadows = sh.value("shadows", false);
             s.shading.ao_rays = sh.value("ao_rays", 0u);
             s.shading.ao_radius = sh.value("ao_radius", 0.0f);
+            s.shading.shadow_step = sh.value("shadow_step", Shading{}.shadow_step);
             check_shading(s.shading, where);
         }
         for (const auto& [field, tf] : j.at("transfer_functions").items())
@@ -160,7 +163,8 @@ void write_view_state(const ViewState& s, const std::string& path) {
                           {"point_light", s.shading.point_light},
                           {"shadows", s.shading.shadows},
                           {"ao_rays", s.shading.ao_rays},
-                          {"ao_radius", s.shading.ao_radius}}},
+                          {"ao_radius", s.shading.ao_radius},
+                          {"shadow_step", s.shading.shadow_step}}},
                         {"transfer_functions", tfs}};
     std::ofstream out(path);
     out << j.dump(2) << "\n";

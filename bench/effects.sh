@@ -8,7 +8,8 @@
 # (default 512x512), FRAMES (default 5: the orbit; the first frame is a warm-up and is left out),
 # TRAVERSAL (default compute), DATASETS (default "flange bluntfin"), LIGHT (default 1,2,0.5: toward
 # the directional light that casts the shadows), AO (default 8: ambient occlusion's rays, of the
-# default radius). Writes OUT/table.md, and OUT/NAME_EFFECT.png, each orbit's first frame.
+# default radius), SHADOW_STEP (default 1: --shadow-step for the shadow and occlusion runs).
+# Writes OUT/table.md, and OUT/NAME_EFFECT.png, each orbit's first frame.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 shellmarch=${SHELLMARCH:-$root/build/shellmarch}
@@ -19,11 +20,13 @@ traversal=${TRAVERSAL:-compute}
 datasets=${DATASETS:-flange bluntfin}
 light=${LIGHT:-1,2,0.5}
 ao=${AO:-8}
+step=${SHADOW_STEP:-1}
 mkdir -p "$out"
 
 declare -A file=([flange]=$root/data/flange/flange.pvd [bluntfin]=$root/../shared/data/bluntfin_tet.vtu)
 declare -A field=([flange]=T [bluntfin]=Density)
-declare -A effect=([plain]="" [phong]="--shading phong" [shadows]="--shadows --light $light" [ao]="--ao $ao")
+declare -A effect=([plain]="" [phong]="--shading phong" [shadows]="--shadows --light $light --shadow-step $step"
+                   [ao]="--ao $ao --shadow-step $step")
 
 for name in $datasets; do
   for e in plain phong shadows ao; do
@@ -36,9 +39,9 @@ for name in $datasets; do
 done
 
 # shellcheck disable=SC2086
-/usr/bin/python3 - "$out" "$size" "$traversal" "$light" "$ao" $datasets <<'PY' | tee "$out/table.md"
+/usr/bin/python3 - "$out" "$size" "$traversal" "$light" "$ao" "$step" $datasets <<'PY' | tee "$out/table.md"
 import json, os, statistics, subprocess, sys
-out, size, traversal, light, ao, names = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6:]
+out, size, traversal, light, ao, step, names = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4], sys.argv[5], sys.argv[6], sys.argv[7:]
 device = json.load(open(f"{out}/{names[0]}_plain.json"))["device"]
 def median_ms(name, effect):
     frames = json.load(open(f"{out}/{name}_{effect}.json"))["frames"]
@@ -46,8 +49,8 @@ def median_ms(name, effect):
 date = subprocess.run(["date", "-u", "+%F %H:%M UTC"], capture_output=True, text=True).stdout.strip()
 print(f"`bench/effects.sh`, {date}, {os.cpu_count()} cores, {device}, {size}, --traversal {traversal}, "
       "median frame over an orbit after a warm-up frame.\n")
-print(f"| mesh | plain | gradient shading (`--shading phong`) | slowdown | shadows (`--shadows --light {light}`) | slowdown "
-      f"| ambient occlusion (`--ao {ao}`) | slowdown |")
+print(f"| mesh | plain | gradient shading (`--shading phong`) | slowdown | shadows (`--shadows --light {light} --shadow-step {step}`) "
+      f"| slowdown | ambient occlusion (`--ao {ao} --shadow-step {step}`) | slowdown |")
 print("|---|---|---|---|---|---|---|---|")
 for n in names:
     plain = median_ms(n, "plain")

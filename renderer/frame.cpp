@@ -115,6 +115,7 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     f.light_reach = 1.01f * glm::length(scene.hi - scene.lo) + 1e-6f;
     f.ao_rays = std::min(sh.ao_rays, SM_MAX_AO_RAYS);
     f.ao_radius = sh.ao_radius > 0.0f ? sh.ao_radius : default_ao_radius(scene.lo, scene.hi);
+    f.shadow_step = std::clamp(sh.shadow_step, 1.0f, SM_MAX_SHADOW_STEP);
     // Central differences over a sample spacing: the finest detail the samples resolve.
     f.gradient_step = s.dt;
     return f;

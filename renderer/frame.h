@@ -53,6 +53,7 @@ struct Shading {
     bool shadows = false;  // each sample gets only the light the volume lets through to it (thesis 3.4.2)
     uint ao_rays = 0;          // ambient occlusion's rays per sample (thesis 3.4.3), 0 to SM_MAX_AO_RAYS; 0: none
     float ao_radius = 0.0f;    // their length, world units; 0: a 20th of the bounds' diagonal
+    float shadow_step = 1.0f;  // shadow and occlusion rays' sample spacing, in dt, 1 to SM_MAX_SHADOW_STEP
 };
 
 // Whether a frame with these settings lights its samples, and so needs the whole mesh on one rank.

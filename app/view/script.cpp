@@ -35,6 +35,7 @@ const std::map<std::string, std::vector<Arg>>& grammar() {
         {"light", {Arg::Word}},
         {"ao", {Arg::Number}},
         {"ao-radius", {Arg::Number}},
+        {"shadow-step", {Arg::Number}},
         {"heatmap", {Arg::OnOff}},
         {"reduce", {Arg::OnOff}},
         {"screenshot", {Arg::Rest}},

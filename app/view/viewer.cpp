@@ -186,6 +186,9 @@ void edit_shading(Viewer& v) {
         }
         changed |= ImGui::SliderFloat("radius", &s.ao_radius, diagonal / 1000.0f, diagonal / 2.0f, "%.4g", ImGuiSliderFlags_Logarithmic);
     }
+    if (s.shadows || ao)
+        changed |= ImGui::SliderFloat("shadow step (dt)", &s.shadow_step, 1.0f, SM_MAX_SHADOW_STEP, "%.1f",
+                                       ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
     if (uses_light(s) && s.point_light) {
         // A point light comes from the command line or a session; here it can be swapped for a headlight.
         ImGui::Text("point light at %.4g, %.4g, %.4g", s.light.x, s.light.y, s.light.z);
@@ -418,6 +421,11 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         if (!(a.number(0) > 0 && std::isfinite(a.number(0)))) throw InputError(where() + "ao-radius: expected a positive length");
         v.state.shading.ao_radius = float(a.number(0));
         touch(v);
+    } else if (verb == "shadow-step") {
+        if (!(a.number(0) >= 1 && a.number(0) <= SM_MAX_SHADOW_STEP))
+            throw InputError(where() + "shadow-step: expected 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings");
+        v.state.shading.shadow_step = float(a.number(0));
+        touch(v);
     } else if (verb == "shadows") {
         if (a.words[0] == "on" && v.session->job->size > 1) throw InputError(where() + "shadows on: shadows need one rank");
         v.state.shading.shadows = a.words[0] == "on";
@@ -527,7 +535,8 @@ void draw_panel(Viewer& v, RenderThread& t, ViewerWindow& w, bool prefetch) {
         if (ImGui::Button(v.playing ? "pause" : "play")) v.playing = !v.playing;
         ImGui::SameLine();
         ImGui::SetNextItemWidth(140);
-        ImGui::SliderFloat("steps/s", &v.rate, 0.5f, 30.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
+        ImGui::SliderFloat("steps/s", &v.rate, 0.5f, 30.0f, "%.1f",
+                                       ImGuiSliderFlags_Logarithmic | ImGuiSliderFlags_AlwaysClamp);
     }
     if (ImGui::CollapsingHeader("transfer function", ImGuiTreeNodeFlags_DefaultOpen)) {
         TfEdit e = edit_transfer_function(v.editor, shown_tf(v), v.state.opacity_scale, field_range(session.data, v.state.field),

@@ -126,8 +126,8 @@ struct FrameParams {
     float gradient_step;
     uint light_kind;
     // Volumetric shadows (thesis 3.4.2): 1 where each lit sample gets only the light that the
-    // volume lets through on its way from the light; light_reach, world units, is how far back
-    // toward a directional light its shadow rays start, beyond the bounds.
+    // volume lets through on its way from the light; light_reach, world units, is how far toward
+    // a directional light its shadow rays reach, beyond the bounds.
     uint shadows;
     float light_reach;
     // Ambient occlusion (thesis 3.4.3): each lit sample's ambient light is the mean transmittance
@@ -135,7 +135,9 @@ struct FrameParams {
     // hemisphere toward the eye.
     uint ao_rays;
     float ao_radius;
-    uint pad1;
+    // Shadow and occlusion rays sample every shadow_step dt (1 or more), each sample with the
+    // opacity of that spacing: fewer samples per ray, coarser transmittance.
+    float shadow_step;
 };
 
 SM_CONST uint SM_SHADING_NONE = 0u;   // emission and absorption only
@@ -146,6 +148,7 @@ SM_CONST uint SM_LIGHT_DIRECTIONAL = 1u;
 SM_CONST uint SM_LIGHT_POINT = 2u;
 
 SM_CONST uint SM_MAX_AO_RAYS = 64u;
+SM_CONST float SM_MAX_SHADOW_STEP = 64.0f;  // shadow_step's largest value
 
 SM_CONST uint SM_RAY_SAMPLES = 100000u;  // samples a ray may take through the bounds (renderer/frame.h)
 

@@ -580,8 +580,11 @@ SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, f
 // ---- volumetric shadows (thesis 3.4.2) ----------------------------------------------------------
 
 // The fraction of light that one segment lets through on [max(t_in, t_lo), t_hi): the product of
-// 1 - opacity over its samples t_k = k dt, marched as sm_march_segment marches (every type
-// through the general step, since this runs inside a lit sample). From the element behind entry
+// 1 - opacity over its samples t_k = (k + 1/2) s, s = shadow_step dt, each in the middle of the
+// stretch it stands for (so that a coarse spacing neither skips nor doubles a part of the ray),
+// each sample's opacity a over dt taken to the spacing, 1 - (1 - a)^shadow_step; marched as
+// sm_march_segment marches (every type through the general step, since this runs inside a lit
+// sample). From the element behind entry
 // face K (n ids), or, where n = 0, from inside element `code` with ids `inside`. t_end: where
 // the march stopped (the shell, t_hi or a lost way).
 SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4),
@@ -590,7 +593,8 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
     float through = 1.0f;
     t_end = t_in;
     uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
-    int k = max(int(ceil(max(t_in, t_lo) / fp.dt)), 0);
+    float spacing = fp.shadow_step * fp.dt;
+    int k = max(int(ceil(max(t_in, t_lo) / spacing - 0.5f)), 0);
     uint previous = SM_NO_ELEMENT;
     uint missed = 0u;
     uint stalled = 0u;
@@ -609,9 +613,11 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
         t_end = t_out;
         mat3 to_bary = sm_tet_inverse(type, p);
         vec3 pc = sm_parametric_centre(type);
-        for (; float(k) * fp.dt < min(t_out, t_hi); ++k) {
-            float value = sm_element_value(type, p, f, to_bary, ray.o + (float(k) * fp.dt) * ray.d, pc);
-            if (!isnan(value) && !isinf(value)) through *= 1.0f - sm_tf_sample(fp, value).w;
+        for (; (float(k) + 0.5f) * spacing < min(t_out, t_hi); ++k) {
+            float value = sm_element_value(type, p, f, to_bary, ray.o + ((float(k) + 0.5f) * spacing) * ray.d, pc);
+            if (isnan(value) || isinf(value)) continue;
+            float clear = 1.0f - sm_tf_sample(fp, value).w;
+            through *= fp.shadow_step == 1.0f ? clear : pow(clear, fp.shadow_step);
             if (1.0f - through >= fp.termination) return through;
         }
         for (uint i = 0u; i < 4u; ++i) K[i] = x.K[i];
@@ -625,7 +631,7 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
     return through;
 }
 
-// The fraction of light that reaches o from o + reach d, over the samples t in (0, reach) of
+// The fraction of light that reaches o from o + reach d, over the samples t in [0, reach) of
 // every segment of every cluster the ray crosses. The march starts at o, inside element `code`
 // of cluster c with ids v, so a ray shorter than the way to the shell (an AO ray) marches only
 // its reach, and none starts with a shell query. It goes from o toward the light, against the
@@ -641,8 +647,7 @@ SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterGpu c, u
     float t_floor = 0.0f;
     bool inside = code != SM_NO_ELEMENT;
     for (uint s = 0u; s < fp.max_segments && 1.0f - through < fp.termination; ++s) {
-        float t_exit = reach, t_entry = 0.0f;
-        float t_lo = fp.dt;  // o's own sample does not dim o
+        float t_exit = reach, t_entry = 0.0f, t_lo = 0.0f;
         uint cluster = 0u, n = 0u;
         uint K[4] = SM_ARRAY(uint, 4) SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT SM_ARRAY_END;
         ClusterGpu segment_cluster = c;

@@ -592,12 +592,14 @@ TEST(render_cli_Shading, ShadowsAndOcclusionDarkenTheFrameAndTheirSettingsAreChe
     // The flange's centre: a point light inside the volume.
     ASSERT_TRUE(exits_with(render("lamp", {"--shadows", "--light", "point:0,-0.0025,-0.01075"}), 0));
     ASSERT_TRUE(exits_with(render("ao", {"--ao", "4", "--ao-radius", "0.02"}), 0));
-    Image plain, sun, lamp, ao;
+    ASSERT_TRUE(exits_with(render("sun4", {"--shadows", "--light", "1,2,0.5", "--shadow-step", "4"}), 0));
+    Image plain, sun, lamp, ao, sun4;
     ASSERT_TRUE(load_raw(dir / "plain.raw", 24, 24, plain));
     ASSERT_TRUE(load_raw(dir / "sun.raw", 24, 24, sun));
+    ASSERT_TRUE(load_raw(dir / "sun4.raw", 24, 24, sun4));
     ASSERT_TRUE(load_raw(dir / "lamp.raw", 24, 24, lamp));
     ASSERT_TRUE(load_raw(dir / "ao.raw", 24, 24, ao));
-    double plain_sum = 0, sun_sum = 0, lamp_sum = 0, ao_sum = 0, apart = 0;
+    double plain_sum = 0, sun_sum = 0, lamp_sum = 0, ao_sum = 0, apart = 0, coarse_apart = 0, coarse_bias = 0;
     for (size_t i = 0; i < plain.rgba.size(); ++i) {
         if (i % 4 == 3) {
             EXPECT_NEAR(plain.rgba[i], sun.rgba[i], 1e-4) << "shadows change colours, not opacity: float " << i;
@@ -611,11 +613,19 @@ TEST(render_cli_Shading, ShadowsAndOcclusionDarkenTheFrameAndTheirSettingsAreChe
         lamp_sum += lamp.rgba[i];
         ao_sum += ao.rgba[i];
         apart += std::abs(sun.rgba[i] - lamp.rgba[i]);
+        coarse_apart += std::abs(sun.rgba[i] - sun4.rgba[i]);
+        coarse_bias += sun4.rgba[i] - sun.rgba[i];
     }
     EXPECT_LT(sun_sum, 0.95 * plain_sum) << "--shadows darkened nothing";
     EXPECT_LT(ao_sum, 0.95 * plain_sum) << "--ao darkened nothing";
     EXPECT_LT(lamp_sum, 0.95 * plain_sum) << "a light inside the volume is dimmed by what lies around it";
     EXPECT_GT(apart, 0.01 * plain_sum) << "the point light casts the same shadows as the directional one";
+    EXPECT_GT(coarse_apart, 0.0) << "--shadow-step 4 samples the shadow rays as --shadow-step 1 does";
+    EXPECT_LT(coarse_apart, 0.04 * sun_sum) << "--shadow-step 4 casts other shadows, not coarser ones";
+    // Coarse samples of a varying field let a little more light through on the whole (the mean of
+    // exp(-x) over noisy optical depths x is above exp(-mean x)): 2% here. Samples a half spacing
+    // off the middle of their stretches made it 6%.
+    EXPECT_LT(std::abs(coarse_bias), 0.04 * sun_sum) << "--shadow-step 4 lets more or less light through on the whole";
     for (const std::vector<std::string>& bad : std::vector<std::vector<std::string>>{
              {"--shadows", "--light", "1,2"},
              {"--shadows", "--light", "point:1,2"},
@@ -628,6 +638,9 @@ TEST(render_cli_Shading, ShadowsAndOcclusionDarkenTheFrameAndTheirSettingsAreChe
     EXPECT_TRUE(refuses(render("bad", {"--ao", "65"}), "--ao: expected 0 to 64 rays"));
     EXPECT_TRUE(refuses(render("bad", {"--ao", "4", "--ao-radius", "0"}), "--ao-radius: must be a positive number"));
     EXPECT_TRUE(refuses(render("bad", {"--ao-radius", "0.02"}), "give --ao N too"));
+    for (const char* step : {"0.5", "65", "nan"})
+        EXPECT_TRUE(refuses(render("bad", {"--shadows", "--shadow-step", step}), "--shadow-step: expected 1 to 64 sample spacings")) << step;
+    EXPECT_TRUE(refuses(render("bad", {"--shadow-step", "2"}), "give --shadows or --ao N too"));
     EXPECT_TRUE(refuses(render("bad", {"--shadows", "--sampler", "point-query"}), "the point-query sampler does not light samples"));
     EXPECT_FALSE(fs::exists(dir / "bad.raw"));
 }

@@ -210,6 +210,7 @@ TEST(Viewer, ShadingIsToggledSavedAndRenderedHeadlessAlike) {
                                          "light 1,2,0.5\n"
                                          "shadows on\n"
                                          "ao 4\n"
+                                         "shadow-step 2\n"
                                          "wait-frame\n"
                                          "screenshot " << dir / "shadowed.png" << "\n"
                                          "save-session " << dir / "session.json" << "\n"
@@ -223,6 +224,7 @@ TEST(Viewer, ShadingIsToggledSavedAndRenderedHeadlessAlike) {
     EXPECT_EQ(session["shading"]["model"], "phong") << session.dump(2);
     EXPECT_EQ(session["shading"]["shadows"], true) << session.dump(2);
     EXPECT_EQ(session["shading"]["ao_rays"], 4) << session.dump(2);
+    EXPECT_EQ(session["shading"]["shadow_step"], 2.0) << session.dump(2);
     RunResult headless = run({"render", flange, "--session", dir / "session.json", "--out", dir / "again.png", "-q"}, 600);
     ASSERT_TRUE(exits_with(headless, 0));
     Difference same = difference(read_png(dir / "again.png"), shadowed);

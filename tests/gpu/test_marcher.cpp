@@ -166,9 +166,11 @@ TEST(Marcher, ShadowsOfASlabOnARampAreAnalyticAndTheReferenceAgrees) {
     s.shading.light = {0.0f, 0.0f, 1.0f};
     FrameSettings unshadowed = s;
     unshadowed.shading.shadows = false;
-    std::vector<std::vector<glm::vec4>> images = gpu_images(l.scene, {s, unshadowed});
-    const std::vector<glm::vec4>&image = images[0], &plain = images[1];
-    std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s));
+    FrameSettings coarse = s;  // --shadow-step 3: the same T within a coarse sample
+    coarse.shading.shadow_step = 3.0f;
+    std::vector<std::vector<glm::vec4>> images = gpu_images(l.scene, {s, unshadowed, coarse});
+    const std::vector<glm::vec4>&image = images[0], &plain = images[1], &coarse_image = images[2];
+    std::vector<glm::vec4> reference = composite(render_cpu(l.scene, s)), coarse_reference = composite(render_cpu(l.scene, coarse));
     const double sigma_low = -std::log(0.8) / s.unit_distance, sigma_up = -std::log(0.6) / s.unit_distance;
     const double h = std::tan(glm::radians(double(s.view.fovy_deg)) / 2);
     for (uint y = 0; y < s.height; ++y)
@@ -186,13 +188,18 @@ TEST(Marcher, ShadowsOfASlabOnARampAreAnalyticAndTheReferenceAgrees) {
                 slack = std::max(slack, w);
                 a += w;
             }
+            const double coarse_slack = slack + rgb * (std::exp((sigma_up + sigma_low) * 3.0 * s.dt) - 1.0);
             slack += rgb * (std::exp((sigma_up + sigma_low) * s.dt) - 1.0);
             const size_t i = y * s.width + x;
             const std::string where = "pixel " + std::to_string(x) + ", " + std::to_string(y);
             EXPECT_NEAR(image[i].x, rgb, slack + 1e-5) << where << ": shadowed red";
+            EXPECT_NEAR(coarse_image[i].x, rgb, coarse_slack + 1e-5) << where << ": shadowed red, shadow step 3";
             EXPECT_LT(image[i].x, 0.9 * plain[i].x) << where << ": the slab shades the samples below it";
             EXPECT_NEAR(image[i].w, plain[i].w, 1e-4) << where << ": shadows change no opacity (the lit march has no tet shortcut)";
-            for (int k = 0; k < 4; ++k) EXPECT_NEAR(reference[i][k], image[i][k], 1.0 / 255) << where << " against the reference";
+            for (int k = 0; k < 4; ++k) {
+                EXPECT_NEAR(reference[i][k], image[i][k], 1.0 / 255) << where << " against the reference";
+                EXPECT_NEAR(coarse_reference[i][k], coarse_image[i][k], 1.0 / 255) << where << " against the reference, shadow step 3";
+            }
         }
     fs::remove_all(dir);
 }

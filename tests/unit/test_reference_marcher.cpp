@@ -142,7 +142,7 @@ TEST(Shadow, ASlabBetweenTheLightAndAPointDimsExactlyThePointsBehindIt) {
     s.tf = tabulate(tf);
     s.shading.shadows = true;
     s.view.eye = {-3.0f, 0.93f, 1.07f};
-    const double sigma = std::log(2.0), one_sample = std::exp(sigma * s.dt) - 1.0;
+    const double sigma = std::log(2.0);
     const glm::vec3 oblique = glm::normalize(glm::vec3(-1.0f, 0.0f, 1.0f));
     struct Case {
         const char* light;
@@ -164,19 +164,30 @@ TEST(Shadow, ASlabBetweenTheLightAndAPointDimsExactlyThePointsBehindIt) {
         {"point beyond the clear tets", {5.0f, 0.93f, 1.07f}, {0.5f, 0.93f, 1.07f}, 0.5},
         {"headlight", {0, 0, 0}, {2.5f, 0.93f, 1.07f}, 1.0},
     };
-    for (const Case& c : cases) {
-        const std::string kind = c.light;
-        s.shading.point_light = kind.rfind("point", 0) == 0;
-        s.shading.light = kind == "headlight" ? glm::vec3(0.0f) : c.at;
-        const float got = shadow_cpu(scene, s, c.x);
-        const std::string where = kind + " at (" + std::to_string(c.x.x) + ", " + std::to_string(c.x.y) + ", " + std::to_string(c.x.z) + ")";
-        if (c.in_slab == 0.0) {
-            EXPECT_EQ(got, 1.0f) << where << ": the path misses the slab";
-            continue;
+    // --shadow-step 4: within one coarse sample, and sampled differently.
+    std::vector<float> fine;
+    size_t moved = 0;
+    for (float step : {1.0f, 4.0f}) {
+        s.shading.shadow_step = step;
+        const double slack = std::exp(sigma * s.dt * step) - 1.0;
+        for (const Case& c : cases) {
+            const std::string kind = c.light;
+            s.shading.point_light = kind.rfind("point", 0) == 0;
+            s.shading.light = kind == "headlight" ? glm::vec3(0.0f) : c.at;
+            const float got = shadow_cpu(scene, s, c.x);
+            if (step == 1.0f) fine.push_back(got);
+            else if (got != fine[size_t(&c - cases)]) ++moved;
+            const std::string where = kind + " at (" + std::to_string(c.x.x) + ", " + std::to_string(c.x.y) + ", " +
+                                      std::to_string(c.x.z) + "), shadow step " + std::to_string(step);
+            if (c.in_slab == 0.0) {
+                EXPECT_EQ(got, 1.0f) << where << ": the path misses the slab";
+                continue;
+            }
+            const double expected = std::exp(-sigma * c.in_slab);
+            EXPECT_NEAR(got, expected, expected * slack + 1e-5) << where << ": L = " << c.in_slab;
         }
-        const double expected = std::exp(-sigma * c.in_slab);
-        EXPECT_NEAR(got, expected, expected * one_sample + 1e-5) << where << ": L = " << c.in_slab;
     }
+    EXPECT_GT(moved, 3u) << "a coarser shadow step samples the slab elsewhere";
 }
 
 TEST(Occlusion, IsNearOneByASmallBlobAndAnalyticInADenseRegionAndUnderItsFace) {

@@ -113,7 +113,7 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     s.compositor = "single";
     s.background = {0.1f, 0.2f, 0.3f};
     s.opacity_scale = 2.5f;
-    s.shading = {SM_SHADING_PHONG, 0.25f, 0.5f, 0.125f, 32.0f, {0.0f, 1.0f, 2.0f}, true, true, 12u, 0.375f};
+    s.shading = {SM_SHADING_PHONG, 0.25f, 0.5f, 0.125f, 32.0f, {0.0f, 1.0f, 2.0f}, true, true, 12u, 0.375f, 2.5f};
     s.tfs["T"] = preset("Inferno (matplotlib)", 250.0, 600.0);
     s.tfs["p"] = default_transfer_function(-1.0, 1.0);
     std::string path = temp_path("shellmarch_session_roundtrip.json");
@@ -140,6 +140,7 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     EXPECT_TRUE(r.shading.shadows);
     EXPECT_EQ(r.shading.ao_rays, 12u);
     EXPECT_EQ(r.shading.ao_radius, 0.375f);
+    EXPECT_EQ(r.shading.shadow_step, 2.5f);
     ASSERT_EQ(r.tfs.size(), 2u);
     EXPECT_EQ(r.tfs["T"].name, "Inferno (matplotlib)");
     EXPECT_EQ(r.tfs["T"].rgb.size(), s.tfs["T"].rgb.size());
@@ -186,7 +187,8 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
     for (const auto& [key, value, what] : std::vector<std::tuple<std::string, std::string, std::string>>{
              {"\"timestep\": ", "2e47", "'timestep' must be a whole number that fits"},
              {"\"timestep\": ", "1.5", "'timestep' must be a whole number"},
-             {"\"dt\": ", "1e300", "'dt' must be a number that fits"}}) {
+             {"\"dt\": ", "1e300", "'dt' must be a number that fits"},
+             {"\"shadow_step\": ", "0.5", "shadow_step must be 1 to 64 sample spacings"}}) {
         SCOPED_TRACE(key + value);
         std::string text = good;
         size_t at = text.find(key);
