@@ -560,9 +560,25 @@ SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, f
     uint prim;
     if (!sm_find_exit(scene, o, d, t_from, t_exit, cluster, prim) || cluster >= fp.cluster_count) return SM_SEGMENT_NONE;
     ClusterGpu c = sm_cluster(fp, cluster);
-    uint entry_prim;
-    if (!sm_find_entry(scene, o + t_exit * d, -d, c.min_segment, cluster, entry_prim) || entry_prim >= c.shell_count)
-        return SM_SEGMENT_SKIP;
+    // Δ (min_segment, thesis 3.2) keeps the backward search from taking a face at the exit itself
+    // for the entry. Where it skips the entry of a segment shorter than Δ, as where a ray meets a
+    // partition face just inside the surface, the entry found lies before the search began, or
+    // none is found: the search is then made again from a hundredth of Δ, so that the sliver and
+    // its sample are not lost.
+    uint entry_prim = SM_NO_ELEMENT;
+    for (uint attempt = 0u; attempt < 2u; ++attempt) {
+        uint found;
+        float t_hit;
+        float skip = attempt == 0u ? c.min_segment : 0.01f * c.min_segment;
+        if (!sm_find_entry(scene, o + t_exit * d, -d, skip, cluster, found) || found >= c.shell_count) continue;
+        ShellTriangle hit = sm_shell(c, found);
+        if (max(max(hit.v[0], hit.v[1]), hit.v[2]) >= c.point_count) continue;  // a broken shell
+        if (!sm_plane_t(o, d, sm_point(c, hit.v[0]), sm_point(c, hit.v[1]), sm_point(c, hit.v[2]), t_hit)) continue;
+        entry_prim = found;
+        t_entry = t_hit;
+        if (t_entry >= t_from - c.min_segment) break;
+    }
+    if (entry_prim == SM_NO_ELEMENT) return SM_SEGMENT_SKIP;
     ShellTriangle tri = sm_shell(c, entry_prim);
     for (uint i = 0u; i < 3u; ++i) K[i] = tri.v[i];
     if (entry_prim < c.shell_quad_triangles) {
@@ -571,7 +587,6 @@ SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, f
         n = 4u;
     }
     if (max(max(K[0], K[1]), max(K[2], n == 4u ? K[3] : 0u)) >= c.point_count) return SM_SEGMENT_SKIP;  // a broken shell
-    if (!sm_plane_t(o, d, sm_point(c, tri.v[0]), sm_point(c, tri.v[1]), sm_point(c, tri.v[2]), t_entry)) return SM_SEGMENT_SKIP;
     code = tri.element;
     return SM_SEGMENT_FOUND;
 }

@@ -120,6 +120,26 @@ TEST(Gradient, ProbesAlongEdgesAndThroughVerticesStillGiveTheSlope) {
     EXPECT_GT(checked, 20u);
 }
 
+TEST(Partitions, ARayThatMeetsAPartitionFaceJustInsideTheSurfaceKeepsItsSample) {
+    // The bundled flange in 4 METIS clusters on one rank renders as the whole mesh does, in the
+    // CLI's default view at 160x160. The ray through pixel (67, 48) enters the surface 2.6e-6
+    // before it crosses a partition face: a sliver shorter than Δ (thesis 3.2), whose entry the
+    // backward search skipped, and with it the sliver's one sample (opacity 0.44).
+    Loaded whole = load(SHELLMARCH_DATA "/flange/flange.pvd", "T");
+    LoadOptions four;
+    four.partition = 4;
+    Loaded part = load(SHELLMARCH_DATA "/flange/flange.pvd", "T", four);
+    ASSERT_EQ(part.scene.clusters.size(), 4u);
+    uint64_t cells = 0;
+    for (const Cluster& c : whole.scene.clusters) cells += c.cell_count();
+    FrameSettings s = default_settings(whole.scene.lo, whole.scene.hi, cells, whole.field.range[0], whole.field.range[1]);
+    s.width = s.height = 160;
+    std::vector<glm::vec4> a = composite(render_cpu(whole.scene, s)), b = composite(render_cpu(part.scene, s));
+    Difference g = compare(a, b);
+    EXPECT_GT(g.covered, 0.05);
+    EXPECT_LE(g.max, 1.0 / 255) << "whole against 4 clusters: " << describe(g, a, b, s.width);
+}
+
 TEST(Shadow, ASlabBetweenTheLightAndAPointDimsExactlyThePointsBehindIt) {
     // Two clusters with air between them: hexahedra over x in [0, 1] and tets over x in [2, 4],
     // f = x, opacity 0.5 per unit up to f = 1 and none beyond, so the hexahedra are the slab
