@@ -213,9 +213,12 @@ int main(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         // Before MPI_Init: under mpirun every rank parses alike, and only the first speaks. --help
-        // exits 0, any mistake 1 (CLI11's own codes are 100 and up).
+        // exits 0, any mistake 1 (CLI11's own codes are 100 and up). The job's status is the first
+        // rank's: another rank that exited non-zero first would have mpirun abort the job, and
+        // with it the first rank before its message was out.
         const char* rank = std::getenv("OMPI_COMM_WORLD_RANK");
-        if (!rank || std::string(rank) == "0") app.exit(e);
+        if (rank && std::string(rank) != "0") return 0;
+        app.exit(e);
         return e.get_exit_code() == int(CLI::ExitCodes::Success) ? 0 : 1;
     }
     if (*render_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_render(render, job); }, argc, argv);
