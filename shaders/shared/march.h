@@ -599,9 +599,8 @@ SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, f
 // stretch it stands for (so that a coarse spacing neither skips nor doubles a part of the ray),
 // each sample's opacity a over dt taken to the spacing, 1 - (1 - a)^shadow_step; marched as
 // sm_march_segment marches (every type through the general step, since this runs inside a lit
-// sample). From the element behind entry
-// face K (n ids), or, where n = 0, from inside element `code` with ids `inside`. t_end: where
-// the march stopped (the shell, t_hi or a lost way).
+// sample). From the element behind entry face K (n ids), or, where n = 0, from inside element
+// `code` with ids `inside`. t_end: where the march stopped (the shell, t_hi or a lost way).
 SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4),
                                          uint n, SM_IN_ARRAY(uint, inside, 8), float t_in, float t_lo, float t_hi,
                                          SM_OUT(float) t_end) {
