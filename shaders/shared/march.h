@@ -340,17 +340,40 @@ SM_INLINE bool sm_element_vertices(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(
     return ok;
 }
 
+// Where Newton starts for each sample of one element: where the previous sample's search ended,
+// moved on by the step between the two before. The samples are evenly spaced on a straight line,
+// so their parametric points are nearly so too, and the first iteration from that guess already
+// takes a step under SM_NEWTON_CONVERGED where one from the previous point would not: one
+// iteration per sample instead of two, on any device.
+struct SampleTrack {
+    vec3 pc;       // the previous sample's parametric point (VTK's centre before the first)
+    vec3 step;     // from the sample before it to that point; zero until there are two
+    uint samples;  // samples taken in this element
+};
+
+SM_INLINE SampleTrack sm_sample_track(uint type) {
+    SampleTrack s;
+    s.pc = sm_parametric_centre(type);
+    s.step = vec3(0.0f);
+    s.samples = 0u;
+    return s;
+}
+
 // The field at x inside an element of the type given (p, f: its points and values in VTK order):
 // linear in a tet, from its inverse edge matrix to_bary (sm_tet_inverse); else VTK's shape
-// functions at the parametric point Newton finds from pc, which is left there for the next call.
+// functions at the parametric point Newton finds, starting from the track's guess.
 SM_INLINE float sm_element_value(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(float, f, 8), mat3 to_bary, vec3 x,
-                                 SM_INOUT(vec3) pc) {
+                                 SM_INOUT(SampleTrack) track) {
     if (type == SM_TET) {
         vec3 l = to_bary * (x - p[0]);
         return f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
     }
-    sm_newton(type, p, x, pc);
-    return sm_iso_value(type, f, pc);
+    vec3 from = track.pc;
+    track.pc += track.step;
+    sm_newton(type, p, x, track.pc);
+    track.step = track.samples > 0u ? track.pc - from : vec3(0.0f);
+    track.samples += 1u;
+    return sm_iso_value(type, f, track.pc);
 }
 
 // The tet's barycentric map for sm_element_value (identity for a flat tet, or another type).
@@ -462,8 +485,8 @@ SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 
         return at_x.x + h * dot(vec3(at_x.y, at_x.z, at_x.w), dir);
     }
     reached = t;
-    vec3 pc = sm_parametric_centre(type);
-    return sm_element_value(type, p, f, sm_tet_inverse(type, p), x + t * dir, pc);
+    SampleTrack track = sm_sample_track(type);
+    return sm_element_value(type, p, f, sm_tet_inverse(type, p), x + t * dir, track);
 }
 
 // The gradient at x, in element (type, e) with ids v: central differences over fp.gradient_step
@@ -626,9 +649,9 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
         if (!sm_exit_through(c, ray, type, v, K, n, t_in, missed, stalled, p, f, x, t_out)) break;
         t_end = t_out;
         mat3 to_bary = sm_tet_inverse(type, p);
-        vec3 pc = sm_parametric_centre(type);
+        SampleTrack track = sm_sample_track(type);
         for (; (float(k) + 0.5f) * spacing < min(t_out, t_hi); ++k) {
-            float value = sm_element_value(type, p, f, to_bary, ray.o + ((float(k) + 0.5f) * spacing) * ray.d, pc);
+            float value = sm_element_value(type, p, f, to_bary, ray.o + ((float(k) + 0.5f) * spacing) * ray.d, track);
             if (isnan(value) || isinf(value)) continue;
             float clear = 1.0f - sm_tf_sample(fp, value).w;
             through *= fp.shadow_step == 1.0f ? clear : pow(clear, fp.shadow_step);
@@ -769,11 +792,11 @@ SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ray
     exit_face = x.face;
     if (!ok) return false;
     mat3 to_bary = sm_tet_inverse(type, p);
-    vec3 pc = sm_parametric_centre(type);
+    SampleTrack track = sm_sample_track(type);
     float t_end = min(t_out, t_hi);
     for (; float(k) * fp.dt < t_end; ++k) {
         vec3 xk = ray.o + (float(k) * fp.dt) * ray.d;
-        float value = sm_element_value(type, p, f, to_bary, xk, pc);
+        float value = sm_element_value(type, p, f, to_bary, xk, track);
 #if SM_LIGHTING != 0
         if (sm_lit(fp)) acc = sm_shade_lit(scene, fp, c, type, e, v, acc, value, xk, ray.d);
         else
