@@ -51,8 +51,8 @@ uint sm_bvh_root(uint scene, uint c) { return frame.clusters.c[c].bvh_root; }
 
 #include "shared/bvh_search.h"
 
-bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim) {
-    return sm_bvh_find_exit(scene, o, d, tmin, t, cluster, prim);
+bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim, out uint entry) {
+    return sm_bvh_find_exit(scene, o, d, tmin, t, cluster, prim, entry);
 }
 
 bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
@@ -65,7 +65,8 @@ layout(location = 0) rayPayloadEXT ShellHit hit;
 
 // The queries of the ray-query path below, as traces: the same flags, and the cluster filter in
 // the any-hit shader (shell_hit.rahit), which opaque rays skip.
-bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim) {
+bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim, out uint entry) {
+    entry = SM_NO_ELEMENT;
     hit.found = 0u;
     traceRayEXT(tlas, gl_RayFlagsOpaqueEXT | gl_RayFlagsCullFrontFacingTrianglesEXT, 0xFFu, 0u, 0u, 0u, o, tmin, d, 1e30, 0);
     t = hit.found != 0u ? hit.t : 0.0;
@@ -85,8 +86,9 @@ bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uin
 }
 #else
 // The nearest shell triangle the ray leaves through: outward triangles the ray enters by face
-// it, and front faces are culled.
-bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim) {
+// it, and front faces are culled, so the entry is left to the backward query.
+bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim, out uint entry) {
+    entry = SM_NO_ELEMENT;
     rayQueryEXT q;
     rayQueryInitializeEXT(q, tlas, gl_RayFlagsOpaqueEXT | gl_RayFlagsCullFrontFacingTrianglesEXT, 0xFFu, o, tmin, d, 1e30);
     while (rayQueryProceedEXT(q)) {}

@@ -20,11 +20,12 @@ void main() {
     uint segments = 0u;
     for (uint s = 0u; s < frame.max_segments; ++s) {
         float t_exit;
-        uint cluster, prim;
-        if (!sm_find_exit(0u, frame.camera.eye, d, t_from, t_exit, cluster, prim) || cluster >= frame.cluster_count) break;
+        uint cluster, prim, entry;
+        if (!sm_find_exit(0u, frame.camera.eye, d, t_from, t_exit, cluster, prim, entry) || cluster >= frame.cluster_count) break;
         t_from = t_exit + max(1e-6 * abs(t_exit), 1e-12);
-        uint entry;
-        if (sm_find_entry(0u, frame.camera.eye + t_exit * d, -d, sm_cluster(frame, cluster).min_segment, cluster, entry)) ++segments;
+        if (entry != SM_NO_ELEMENT ||
+            sm_find_entry(0u, frame.camera.eye + t_exit * d, -d, sm_cluster(frame, cluster).min_segment, cluster, entry))
+            ++segments;
     }
     sm_set_count(frame, px.y * frame.width + px.x, 0u);
     atomicAdd(frame.march_stats.u[SM_STAT_ELEMENT_STEPS], segments);

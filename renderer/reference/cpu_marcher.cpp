@@ -37,8 +37,8 @@ inline void sm_note_segment(FrameParams f, uint steps, bool lost) {
 }
 
 // The compute traversal's queries: the reference takes the same path through the same BVH.
-bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, float& t, uint& cluster, uint& prim) {
-    return sm_bvh_find_exit(scene, o, d, tmin, t, cluster, prim);
+bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, float& t, uint& cluster, uint& prim, uint& entry) {
+    return sm_bvh_find_exit(scene, o, d, tmin, t, cluster, prim, entry);
 }
 
 bool sm_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uint cluster, uint& prim) {

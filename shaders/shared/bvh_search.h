@@ -11,6 +11,7 @@
 #define SM_BVH_SEARCH_H
 
 #include "bvh.h"
+#include "elements.h"
 
 SM_BEGIN
 
@@ -37,21 +38,31 @@ SM_INLINE RayShear sm_ray_shear(vec3 d) {
     return s;
 }
 
-// t where the ray o + t d leaves through triangle (a, b, c); false if it misses or enters by it.
+SM_CONST uint SM_HIT_NONE = 0u;
+SM_CONST uint SM_HIT_LEAVING = 1u;   // the ray leaves through the triangle: its normal along the ray
+SM_CONST uint SM_HIT_ENTERING = 2u;  // the ray enters by it
+
+// Whether and which way the ray o + t d crosses triangle (a, b, c), and t there.
 // det = -(the sheared normal's z), which has the sign of dot(normal, d): leaving means det < 0,
-// with U, V, W all <= 0, zero on an edge.
-SM_INLINE bool sm_leaving_hit(RayShear s, vec3 o, vec3 a, vec3 b, vec3 c, SM_OUT(float) t) {
+// with U, V, W all <= 0, entering det > 0 with all >= 0; zero on an edge.
+SM_INLINE uint sm_triangle_hit(RayShear s, vec3 o, vec3 a, vec3 b, vec3 c, SM_OUT(float) t) {
     vec3 A = a - o, B = b - o, C = c - o;
     float ax = A[s.kx] - s.sx * A[s.kz], ay = A[s.ky] - s.sy * A[s.kz];
     float bx = B[s.kx] - s.sx * B[s.kz], by = B[s.ky] - s.sy * B[s.kz];
     float cx = C[s.kx] - s.sx * C[s.kz], cy = C[s.ky] - s.sy * C[s.kz];
     float U = cx * by - cy * bx, V = ax * cy - ay * cx, W = bx * ay - by * ax;
     t = 0.0f;
-    if (U > 0.0f || V > 0.0f || W > 0.0f) return false;
     float det = U + V + W;
-    if (det >= 0.0f) return false;
+    bool leaving = U <= 0.0f && V <= 0.0f && W <= 0.0f && det < 0.0f;
+    bool entering = U >= 0.0f && V >= 0.0f && W >= 0.0f && det > 0.0f;
+    if (!leaving && !entering) return SM_HIT_NONE;
     t = (U * s.sz * A[s.kz] + V * s.sz * B[s.kz] + W * s.sz * C[s.kz]) / det;
-    return true;
+    return leaving ? SM_HIT_LEAVING : SM_HIT_ENTERING;
+}
+
+// t where the ray leaves through triangle (a, b, c); false if it misses or enters by it.
+SM_INLINE bool sm_leaving_hit(RayShear s, vec3 o, vec3 a, vec3 b, vec3 c, SM_OUT(float) t) {
+    return sm_triangle_hit(s, o, a, b, c, t) == SM_HIT_LEAVING;
 }
 
 // 1 / d for the slab tests, 1e-30 standing in for a zero component: (lo - o) * inf would be NaN
@@ -78,10 +89,14 @@ SM_INLINE bool sm_box_hit(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmin, float 
 }
 
 // The nearest triangle at t in [tmin, best) under node `root` that the ray leaves through:
-// best, cluster and prim are updated when one is found. Each node is visited at most once, so
-// sm_bvh_size bounds the loop.
-SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float tmin, SM_INOUT(float) best, SM_INOUT(uint) cluster,
-                              SM_INOUT(uint) prim) {
+// best, cluster and prim are updated when one is found. With `entries` (a constant at each call),
+// also the farthest triangle the ray enters by at t in [tmin, best) when it was met, in
+// entry_t, entry_cluster and entry_prim: every triangle nearer than the final best is met, so
+// where entry_t is below it, that is the last entry before the exit. Each node is visited at
+// most once, so sm_bvh_size bounds the loop.
+SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float tmin, bool entries, SM_INOUT(float) best,
+                              SM_INOUT(uint) cluster, SM_INOUT(uint) prim, SM_INOUT(float) entry_t, SM_INOUT(uint) entry_cluster,
+                              SM_INOUT(uint) entry_prim) {
     RayShear s = sm_ray_shear(d);
     vec3 inv = sm_inverse_direction(d);
     uint stack[SM_BVH_STACK];
@@ -113,11 +128,17 @@ SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float t
             for (uint i = n.first; i < n.first + min(n.count, SM_BVH_LEAF); ++i) {
                 BvhTriangle tri = sm_bvh_triangle(scene, i);
                 float t;
-                if (sm_leaving_hit(s, o, tri.a, tri.b, tri.c, t) && t >= tmin && t < best) {
+                uint hit = sm_triangle_hit(s, o, tri.a, tri.b, tri.c, t);
+                if (hit == SM_HIT_NONE || t < tmin || t >= best) continue;
+                if (hit == SM_HIT_LEAVING) {
                     best = t;
                     cluster = tri.cluster;
                     prim = tri.prim;
                     found = true;
+                } else if (entries && !(t < entry_t)) {
+                    entry_t = t;
+                    entry_cluster = tri.cluster;
+                    entry_prim = tri.prim;
                 }
             }
         }
@@ -131,11 +152,19 @@ SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float t
     return found;
 }
 
-SM_INLINE bool sm_bvh_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, SM_OUT(float) t, SM_OUT(uint) cluster, SM_OUT(uint) prim) {
+// The exit, and in entry the triangle of the exit's cluster that the ray last entered by before
+// it, at tmin or after, where the search met it on the way (SM_NO_ELEMENT where it did not: the
+// backward entry search then finds it).
+SM_INLINE bool sm_bvh_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, SM_OUT(float) t, SM_OUT(uint) cluster, SM_OUT(uint) prim,
+                                SM_OUT(uint) entry) {
     float best = 3.0e38f;
     cluster = 0u;
     prim = 0u;
-    bool found = sm_bvh_nearest(scene, 0u, o, d, tmin, best, cluster, prim);
+    float entry_t = -3.0e38f;
+    uint entry_cluster = SM_NO_ELEMENT;
+    entry = SM_NO_ELEMENT;
+    bool found = sm_bvh_nearest(scene, 0u, o, d, tmin, true, best, cluster, prim, entry_t, entry_cluster, entry);
+    if (!found || entry_cluster != cluster || !(entry_t < best)) entry = SM_NO_ELEMENT;
     t = best;
     return found;
 }
@@ -144,7 +173,9 @@ SM_INLINE bool sm_bvh_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uin
     float best = 3.0e38f;
     uint c = cluster;
     prim = 0u;
-    return sm_bvh_nearest(scene, sm_bvh_root(scene, cluster), o, d, tmin, best, c, prim);
+    float unused_t = 0.0f;
+    uint unused_cluster = 0u, unused_prim = 0u;
+    return sm_bvh_nearest(scene, sm_bvh_root(scene, cluster), o, d, tmin, false, best, c, prim, unused_t, unused_cluster, unused_prim);
 }
 
 SM_END

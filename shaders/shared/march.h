@@ -1,8 +1,11 @@
 // The marcher (thesis 3.2-3.3) under the rendering contract of DESIGN.md, written once for the
 // GPU (shaders/march.comp) and the CPU reference (renderer/reference/). Before including this
 // file each side defines the buffer accessors and the two shell queries:
-//   bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim)
+//   bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim,
+//                     out uint entry)
 //     the nearest shell triangle at t >= tmin that the ray leaves through (front faces culled);
+//     entry: the triangle of the same cluster the ray last entered by before it, at t >= tmin,
+//     where the search knows it, else SM_NO_ELEMENT;
 //   bool sm_find_entry(SM_SCENE scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim)
 //     the nearest triangle of that cluster at t >= tmin that the ray d leaves through, that is,
 //     for the backward ray from an exit point, the face where the forward ray entered;
@@ -580,23 +583,30 @@ SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, f
     n = 3u;
     code = SM_NO_ELEMENT;
     t_entry = 0.0f;
-    uint prim;
-    if (!sm_find_exit(scene, o, d, t_from, t_exit, cluster, prim) || cluster >= fp.cluster_count) return SM_SEGMENT_NONE;
+    uint prim, forward_entry;
+    if (!sm_find_exit(scene, o, d, t_from, t_exit, cluster, prim, forward_entry) || cluster >= fp.cluster_count) return SM_SEGMENT_NONE;
     ClusterGpu c = sm_cluster(fp, cluster);
     // Δ (min_segment, thesis 3.2) keeps the backward search from taking a face at the exit itself
     // for the entry. Where it skips the entry of a segment shorter than Δ, as where a ray meets a
     // partition face just inside the surface, the entry found lies before the search began, or
     // none is found: the search is then made again from a hundredth of Δ, so that the sliver and
-    // its sample are not lost.
+    // its sample are not lost. An entry the exit search met on the way, after t_from and more than
+    // Δ before the exit, is the one the backward search would find, and saves it.
     uint entry_prim = SM_NO_ELEMENT;
-    for (uint attempt = 0u; attempt < 2u; ++attempt) {
-        uint found;
+    for (uint attempt = 0u; attempt < 3u; ++attempt) {
+        uint found = forward_entry;
         float t_hit;
-        float skip = attempt == 0u ? c.min_segment : 0.01f * c.min_segment;
-        if (!sm_find_entry(scene, o + t_exit * d, -d, skip, cluster, found) || found >= c.shell_count) continue;
+        float skip = attempt == 1u ? c.min_segment : 0.01f * c.min_segment;
+        if (attempt == 0u) {
+            if (found == SM_NO_ELEMENT) continue;
+        } else if (!sm_find_entry(scene, o + t_exit * d, -d, skip, cluster, found)) {
+            continue;
+        }
+        if (found >= c.shell_count) continue;
         ShellTriangle hit = sm_shell(c, found);
         if (max(max(hit.v[0], hit.v[1]), hit.v[2]) >= c.point_count) continue;  // a broken shell
         if (!sm_plane_t(o, d, sm_point(c, hit.v[0]), sm_point(c, hit.v[1]), sm_point(c, hit.v[2]), t_hit)) continue;
+        if (attempt == 0u && t_hit > t_exit - c.min_segment) continue;
         entry_prim = found;
         t_entry = t_hit;
         if (t_entry >= t_from - c.min_segment) break;

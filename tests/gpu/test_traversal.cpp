@@ -138,7 +138,7 @@ TEST(BvhSearch, FindsWhatEveryTriangleTriedInTurnFinds) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     const glm::vec3 lo = l.scene.lo, hi = l.scene.hi, size = hi - lo;
-    int found = 0;
+    int found = 0, entered_forward = 0, known_entries = 0, disagree = 0;
     for (int i = 0; i < 3000; ++i) {
         glm::vec3 o = lo + size * glm::vec3(u(rng) * 1.4f - 0.2f, u(rng) * 1.4f - 0.2f, u(rng) * 1.4f - 0.2f);
         glm::vec3 target = lo + size * glm::vec3(u(rng), u(rng), u(rng));
@@ -157,11 +157,36 @@ TEST(BvhSearch, FindsWhatEveryTriangleTriedInTurnFinds) {
         }
         float t;
         uint c, p;
-        bool hit = sm::sm_bvh_find_exit(&bvh, o, d, 0.0f, t, c, p);
+        uint forward_entry;
+        bool hit = sm::sm_bvh_find_exit(&bvh, o, d, 0.0f, t, c, p, forward_entry);
         ASSERT_EQ(hit, any) << "ray " << i;
         if (!hit) continue;
         ++found;
         EXPECT_EQ(t, best) << "ray " << i << ": cluster " << c << " prim " << p << " vs cluster " << cluster << " prim " << prim;
+        // The entry the exit search met on the way, where it gives one: the farthest triangle
+        // before the exit that the ray enters by, of any cluster, and only where it is the exit's
+        // cluster's. (It gives none where a farther entry, met while the exit it knew was farther,
+        // took its place.)
+        float last = -3.0e38f;
+        uint last_cluster = 0, last_prim = 0;
+        for (const BvhTriangle& tri : bvh.triangles) {
+            float te;
+            if (sm::sm_triangle_hit(sm::sm_ray_shear(d), o, tri.a, tri.b, tri.c, te) == sm::SM_HIT_ENTERING && te >= 0.0f &&
+                te < best && te >= last) {
+                last = te;
+                last_cluster = tri.cluster;
+                last_prim = tri.prim;
+            }
+        }
+        bool known = last > -3.0e38f && last_cluster == c;
+        if (!known) {
+            EXPECT_EQ(forward_entry, sm::SM_NO_ELEMENT) << "ray " << i << ": last entry at " << last << " in cluster " << last_cluster;
+        }
+        known_entries += known;
+        if (known && forward_entry != sm::SM_NO_ELEMENT) {
+            ++entered_forward;
+            EXPECT_EQ(forward_entry, last_prim) << "ray " << i << " in cluster " << c << ", entered at t = " << last;
+        }
         uint entry;
         bool entered = sm::sm_bvh_find_entry(&bvh, o + t * d, -d, 1e-6f, c, entry);
         bool expected = false;
@@ -180,6 +205,12 @@ TEST(BvhSearch, FindsWhatEveryTriangleTriedInTurnFinds) {
         if (entered && expected) {
             EXPECT_EQ(entry, want) << "ray " << i << " in cluster " << c;
         }
+        // Where the exit search gives an entry clear of the backward search's start, that search
+        // finds the same.
+        if (forward_entry != sm::SM_NO_ELEMENT && t - last > 2e-6f && (!entered || entry != forward_entry)) ++disagree;
     }
     EXPECT_GT(found, 1000) << "too few rays hit the shell for the test to mean much";
+    EXPECT_GT(entered_forward, 300) << "the exit search met too few entries for the test to mean much";
+    EXPECT_GT(entered_forward, 0.9 * known_entries) << "the exit search gave too few of the entries before its exits";
+    EXPECT_EQ(disagree, 0) << "of " << entered_forward << " entries met on the way";
 }
