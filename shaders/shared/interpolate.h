@@ -59,28 +59,83 @@ SM_CONST uint SM_NEWTON_ITERATIONS = 16u;
 // tighter bound costs one more iteration per sample for nothing that shows.
 SM_CONST float SM_NEWTON_CONVERGED = 1e-3f;
 
-// Parametric coordinates of x in a pyramid, wedge or hex by Newton's method, as
+// The same shape functions as one polynomial in (r, s, t), for the points and the values at once
+// (xyz: the point less vertex 0's, w: the value): c[0] + c[1] r + c[2] s + c[3] t + c[4] rs +
+// c[5] rt + c[6] st + c[7] rst, with c[0] = (0, f0). Made once per element, it gives the point and
+// the Jacobian at a parametric point in about half the arithmetic of the eight weights, their
+// derivatives and their sums, and it measures points from vertex 0, so that coordinates far from
+// the origin lose no precision to the element's size.
+struct IsoPoly {
+    vec3 origin;  // vertex 0, world units
+    vec4 c[8];
+};
+
+SM_INLINE IsoPoly sm_iso_poly(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(float, f, 8)) {
+    vec4 q[8];
+    for (uint k = 0u; k < 8u; ++k) q[k] = vec4(p[k] - p[0], f[k]);
+    IsoPoly m;
+    m.origin = p[0];
+    m.c[0] = vec4(0.0f, 0.0f, 0.0f, f[0]);
+    if (type == SM_WED) {  // (1 - t) times the bottom triangle's linear map plus t times the top's
+        m.c[1] = q[1] - q[0];
+        m.c[2] = q[2] - q[0];
+        m.c[3] = q[3] - q[0];
+        m.c[4] = vec4(0.0f);
+        m.c[5] = q[4] - q[3] - m.c[1];
+        m.c[6] = q[5] - q[3] - m.c[2];
+        m.c[7] = vec4(0.0f);
+        return m;
+    }
+    m.c[1] = q[1] - q[0];
+    m.c[2] = q[3] - q[0];
+    m.c[4] = q[0] - q[1] + q[2] - q[3];
+    if (type == SM_HEX) {
+        m.c[3] = q[4] - q[0];
+        m.c[5] = q[0] - q[1] - q[4] + q[5];
+        m.c[6] = q[0] - q[3] - q[4] + q[7];
+        m.c[7] = q[1] - q[0] - q[2] + q[3] + q[4] - q[5] + q[6] - q[7];
+    } else {  // a pyramid: (1 - t) times the base's bilinear map plus t times the apex
+        m.c[3] = q[4] - q[0];
+        m.c[5] = -m.c[1];
+        m.c[6] = -m.c[2];
+        m.c[7] = -m.c[4];
+    }
+    return m;
+}
+
+// The polynomial at pc: the point less vertex 0's, and the value.
+SM_INLINE vec4 sm_poly_at(IsoPoly m, vec3 pc) {
+    float r = pc.x, s = pc.y, t = pc.z;
+    return m.c[0] + r * (m.c[1] + s * m.c[4] + t * m.c[5] + (s * t) * m.c[7]) + s * (m.c[2] + t * m.c[6]) + t * m.c[3];
+}
+
+// The point's derivatives along r, s and t: the columns of the Jacobian.
+SM_INLINE mat3 sm_poly_jacobian(IsoPoly m, vec3 pc) {
+    float r = pc.x, s = pc.y, t = pc.z;
+    vec4 dr = m.c[1] + s * m.c[4] + t * m.c[5] + (s * t) * m.c[7];
+    vec4 ds = m.c[2] + r * m.c[4] + t * m.c[6] + (r * t) * m.c[7];
+    vec4 dt = m.c[3] + r * m.c[5] + s * m.c[6] + (r * s) * m.c[7];
+    return mat3(vec3(dr), vec3(ds), vec3(dt));
+}
+
+// Parametric coordinates of x in the element of m by Newton's method, as
 // vtkCell::EvaluatePosition finds them; pc holds the starting point and the result.
-SM_INLINE void sm_newton(uint type, SM_IN_ARRAY(vec3, p, 8), vec3 x, SM_INOUT(vec3) pc) {
-    uint n = SM_VERTEX_COUNT[type];
+SM_INLINE void sm_poly_newton(IsoPoly m, vec3 x, SM_INOUT(vec3) pc) {
+    vec3 target = x - m.origin;
     for (uint it = 0u; it < SM_NEWTON_ITERATIONS; ++it) {
-        float w[8];
-        vec3 dw[8];
-        sm_shape(type, pc, w, dw);
-        vec3 xr = vec3(0.0f), jr = vec3(0.0f), js = vec3(0.0f), jt = vec3(0.0f);
-        for (uint k = 0u; k < n; ++k) {
-            xr += w[k] * p[k];
-            jr += dw[k].x * p[k];
-            js += dw[k].y * p[k];
-            jt += dw[k].z * p[k];
-        }
-        mat3 J = mat3(jr, js, jt);
+        mat3 J = sm_poly_jacobian(m, pc);
         float det = determinant(J);
         if (det == 0.0f) return;
-        vec3 delta = inverse(J) * (x - xr);
+        vec3 delta = inverse(J) * (target - vec3(sm_poly_at(m, pc)));
         pc += delta;
         if (max(abs(delta.x), max(abs(delta.y), abs(delta.z))) < SM_NEWTON_CONVERGED) return;
     }
+}
+
+// The same for a pyramid, wedge or hex given by its points.
+SM_INLINE void sm_newton(uint type, SM_IN_ARRAY(vec3, p, 8), vec3 x, SM_INOUT(vec3) pc) {
+    float none[8] = SM_ARRAY(float, 8) 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f SM_ARRAY_END;
+    sm_poly_newton(sm_iso_poly(type, p, none), x, pc);
 }
 
 SM_INLINE float sm_iso_value(uint type, SM_IN_ARRAY(float, f, 8), vec3 pc) {

@@ -374,8 +374,9 @@ SM_INLINE SampleTrack sm_sample_track(uint type) {
 
 // The field at x inside an element of the type given (p, f: its points and values in VTK order):
 // linear in a tet, from its inverse edge matrix to_bary (sm_tet_inverse); else VTK's shape
-// functions at the parametric point Newton finds, starting from the track's guess.
-SM_INLINE float sm_element_value(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(float, f, 8), mat3 to_bary, vec3 x,
+// functions, as the element's polynomial (sm_iso_poly), at the parametric point Newton finds,
+// starting from the track's guess.
+SM_INLINE float sm_element_value(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(float, f, 8), mat3 to_bary, IsoPoly poly, vec3 x,
                                  SM_INOUT(SampleTrack) track) {
     if (type == SM_TET) {
         vec3 l = to_bary * (x - p[0]);
@@ -383,10 +384,10 @@ SM_INLINE float sm_element_value(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY
     }
     vec3 from = track.pc;
     track.pc += track.step;
-    sm_newton(type, p, x, track.pc);
+    sm_poly_newton(poly, x, track.pc);
     track.step = track.samples > 0u ? track.pc - from : vec3(0.0f);
     track.samples += 1u;
-    return sm_iso_value(type, f, track.pc);
+    return sm_poly_at(poly, track.pc).w;
 }
 
 // The tet's barycentric map for sm_element_value (identity for a flat tet, or another type).
@@ -499,7 +500,7 @@ SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 
     }
     reached = t;
     SampleTrack track = sm_sample_track(type);
-    return sm_element_value(type, p, f, sm_tet_inverse(type, p), x + t * dir, track);
+    return sm_element_value(type, p, f, sm_tet_inverse(type, p), sm_iso_poly(type, p, f), x + t * dir, track);
 }
 
 // The gradient at x, in element (type, e) with ids v: central differences over fp.gradient_step
@@ -669,9 +670,10 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
         if (!sm_exit_through(c, ray, type, v, K, n, t_in, missed, stalled, p, f, x, t_out)) break;
         t_end = t_out;
         mat3 to_bary = sm_tet_inverse(type, p);
+        IsoPoly poly = sm_iso_poly(type, p, f);
         SampleTrack track = sm_sample_track(type);
         for (; (float(k) + 0.5f) * spacing < min(t_out, t_hi); ++k) {
-            float value = sm_element_value(type, p, f, to_bary, ray.o + ((float(k) + 0.5f) * spacing) * ray.d, track);
+            float value = sm_element_value(type, p, f, to_bary, poly, ray.o + ((float(k) + 0.5f) * spacing) * ray.d, track);
             if (isnan(value) || isinf(value)) continue;
             float clear = 1.0f - sm_tf_sample(fp, value).w;
             through *= fp.shadow_step == 1.0f ? clear : pow(clear, fp.shadow_step);
@@ -812,11 +814,12 @@ SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ray
     exit_face = x.face;
     if (!ok) return false;
     mat3 to_bary = sm_tet_inverse(type, p);
+    IsoPoly poly = sm_iso_poly(type, p, f);
     SampleTrack track = sm_sample_track(type);
     float t_end = min(t_out, t_hi);
     for (; float(k) * fp.dt < t_end; ++k) {
         vec3 xk = ray.o + (float(k) * fp.dt) * ray.d;
-        float value = sm_element_value(type, p, f, to_bary, xk, track);
+        float value = sm_element_value(type, p, f, to_bary, poly, xk, track);
 #if SM_LIGHTING != 0
         if (sm_lit(fp)) acc = sm_shade_lit(scene, fp, c, type, e, v, acc, value, xk, ray.d);
         else
