@@ -12,7 +12,7 @@
 #include "march_device.h"
 
 void main() {
-    uvec2 px = gl_GlobalInvocationID.xy;
+    uvec2 px = sm_invocation_pixel();
     if (px.x >= frame.width || px.y >= frame.height) return;
     sm_render_pixel(0u, frame, px.x, px.y);
 }

@@ -11,6 +11,15 @@
 
 #ifndef SM_TRAVERSAL_PIPELINE
 layout(local_size_x = SM_LOCAL_SIZE, local_size_y = SM_LOCAL_SIZE) in;
+
+// The pixel of this invocation: each run of 8 invocations (a SIMD row of lavapipe's 256-bit
+// lanes, a quarter of a GPU's warp) takes a 4x2 block of its workgroup's 8x8 tile instead of a
+// row of 8. Rays closer together cross more alike elements and segments, so fewer lanes wait
+// while the others march.
+uvec2 sm_invocation_pixel() {
+    uint i = gl_LocalInvocationIndex;
+    return gl_WorkGroupID.xy * SM_LOCAL_SIZE + uvec2(((i >> 3u) & 1u) * 4u + (i & 3u), (i >> 4u) * 2u + ((i >> 2u) & 1u));
+}
 #endif
 #ifndef SM_TRAVERSAL_COMPUTE
 layout(binding = SM_BINDING_TLAS) uniform accelerationStructureEXT tlas;

@@ -15,7 +15,7 @@ uint sm_element_id(uint scene, uint i) { return frame.element_ids.u[i]; }
 #include "shared/point_query.h"
 
 void main() {
-    uvec2 px = gl_GlobalInvocationID.xy;
+    uvec2 px = sm_invocation_pixel();
     if (px.x >= frame.width || px.y >= frame.height) return;
     sm_point_query_pixel(0u, frame, px.x, px.y);
 }

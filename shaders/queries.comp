@@ -13,7 +13,7 @@
 #include "march_device.h"
 
 void main() {
-    uvec2 px = gl_GlobalInvocationID.xy;
+    uvec2 px = sm_invocation_pixel();
     if (px.x >= frame.width || px.y >= frame.height) return;
     vec3 d = sm_primary_ray(frame.camera, px.x, px.y, frame.width, frame.height);
     float t_from = 0.0;

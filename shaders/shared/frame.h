@@ -32,7 +32,7 @@ SM_BEGIN
 SM_CONST uint SM_BINDING_TLAS = 0u;       // accelerationStructureEXT: one instance per cluster; ray-query traversal only
 SM_CONST uint SM_BINDING_FRAME = 1u;      // FrameParams; every other buffer hangs off it
 
-SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels
+SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels (sm_invocation_pixel: 8)
 SM_CONST uint SM_BLOCK_SIZE = 256u;       // list passes (scan, compact, composite): invocations per workgroup
 SM_CONST uint SM_SCAN_PER_INVOCATION = 8u;  // scan.comp: consecutive counts each invocation sums alone
 SM_CONST uint SM_TF_SIZE = 1024u;         // transfer function table entries over [tf_lo, tf_hi]
