@@ -179,18 +179,15 @@ struct ElementExit {
     uint n;
 };
 
-// Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids;
-// with near_miss (a constant at each call), also keeps the nearest miss, which costs a division
-// and a square root per edge, so it is looked for only once no face has passed.
+// Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids.
 SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa, vec2 qb, vec2 qc, uint ia, uint ib, uint ic,
-                               uint f, bool near_miss, SM_INOUT(ElementExit) x) {
+                               uint f, SM_INOUT(ElementExit) x) {
     if (sm_left(qa, qb, ia, ib) && sm_left(qb, qc, ib, ic) && sm_left(qc, qa, ic, ia)) {
         x.face = f;
         x.crossed = true;
         sm_plane_t(ray.o, ray.d, pa, pb, pc, x.t);
         return;
     }
-    if (!near_miss) return;
     float miss = min(sm_edge_value(qa, qb), min(sm_edge_value(qb, qc), sm_edge_value(qc, qa)));
     if (miss > x.miss) {
         x.miss = miss;
@@ -203,34 +200,23 @@ SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa,
 // with constant type and f, so that every array index below is a constant: private arrays
 // indexed at run time are spilled to memory (and gathered per lane on a SIMD CPU driver).
 SM_INLINE void sm_try_face(uint type, uint f, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
-                           SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, bool near_miss, SM_INOUT(ElementExit) x) {
+                           SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_INOUT(ElementExit) x) {
     if (x.crossed || sm_is_entry(type, f, v, K, n)) return;
     uint a = sm_face_vertex(type, f, 0u), b = sm_face_vertex(type, f, 1u), c = sm_face_vertex(type, f, 2u);
     if (sm_face_size(type, f) == 3u) {
-        sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, near_miss, x);
+        sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, x);
     } else {
         uint d = sm_face_vertex(type, f, 3u);
         uint g[4] = SM_ARRAY(uint, 4) v[a], v[b], v[c], v[d] SM_ARRAY_END;
         if (sm_quad_split(g) % 2u == 0u) {  // split along a-c
-            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, near_miss, x);
-            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, near_miss, x);
+            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, x);
+            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, x);
         } else {
-            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, near_miss, x);
-            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, near_miss, x);
+            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, x);
+            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, x);
         }
     }
     if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
-}
-
-// Every face of the element in turn (sm_try_face), each with a constant index.
-SM_INLINE void sm_try_faces(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
-                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, bool near_miss, SM_INOUT(ElementExit) x) {
-    sm_try_face(type, 0u, p, q, v, K, n, ray, near_miss, x);
-    sm_try_face(type, 1u, p, q, v, K, n, ray, near_miss, x);
-    sm_try_face(type, 2u, p, q, v, K, n, ray, near_miss, x);
-    sm_try_face(type, 3u, p, q, v, K, n, ray, near_miss, x);
-    if (SM_FACE_COUNT[type] > 4u) sm_try_face(type, 4u, p, q, v, K, n, ray, near_miss, x);
-    if (SM_FACE_COUNT[type] > 5u) sm_try_face(type, 5u, p, q, v, K, n, ray, near_miss, x);
 }
 
 // The face the ray leaves the element by, other than its entry face, and where. When no face
@@ -248,8 +234,12 @@ SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
     x.crossed = false;
     for (uint i = 0u; i < 4u; ++i) x.K[i] = SM_NO_ELEMENT;
     x.n = 0u;
-    sm_try_faces(type, p, q, v, K, n, ray, false, x);
-    if (!x.crossed) sm_try_faces(type, p, q, v, K, n, ray, true, x);
+    sm_try_face(type, 0u, p, q, v, K, n, ray, x);
+    sm_try_face(type, 1u, p, q, v, K, n, ray, x);
+    sm_try_face(type, 2u, p, q, v, K, n, ray, x);
+    sm_try_face(type, 3u, p, q, v, K, n, ray, x);
+    if (SM_FACE_COUNT[type] > 4u) sm_try_face(type, 4u, p, q, v, K, n, ray, x);
+    if (SM_FACE_COUNT[type] > 5u) sm_try_face(type, 5u, p, q, v, K, n, ray, x);
     return x;
 }
 
