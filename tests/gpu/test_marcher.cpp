@@ -52,15 +52,18 @@ INSTANTIATE_TEST_SUITE_P(Meshes, AgainstOracle, testing::Range(0, 4),
                          [](const testing::TestParamInfo<int>& i) { return std::string(oracle_cases()[size_t(i.param)].name); });
 
 TEST(Marcher, PartitionedFlangeEqualsTheWholeOne) {
-    // The first timestep of each series: the same solution, in one piece and in four.
-    Loaded whole0 = load(shared + "/flange/flange.pvd", "T");
+    // The first timestep of each series: the same solution, in one piece and in four. Most of the
+    // flange then holds exactly the lowest value, which the transfer function makes transparent,
+    // so what shows is the heated patch and its surroundings. (Later timesteps reach the early
+    // termination opacity, which one segment stops at and four do not.)
+    Loaded whole = load(shared + "/flange/flange.pvd", "T");
     Loaded parts = load(shared + "/flange/partitioned/flange_p4.pvd", "T");
     ASSERT_EQ(parts.scene.clusters.size(), 4u);
     for (glm::vec3 dir : {glm::vec3(1.0f, -0.8f, 0.6f), glm::vec3(-0.3f, 0.2f, -1.0f)}) {
-        FrameSettings s = settings_for(whole0.scene, whole0.field, 48, dir);
-        std::vector<glm::vec4> a = gpu_image(whole0.scene, s), b = gpu_image(parts.scene, s);
+        FrameSettings s = settings_for(whole.scene, whole.field, 48, dir);
+        std::vector<glm::vec4> a = gpu_image(whole.scene, s), b = gpu_image(parts.scene, s);
         Difference d = compare(a, b);
-        EXPECT_GT(d.covered, 0.2);
+        EXPECT_GT(d.covered, 0.05);
         EXPECT_LE(d.max, 1.0 / 255) << "4 clusters vs 1: " << describe(d, a, b, s.width);
     }
 }
