@@ -88,14 +88,13 @@ SM_INLINE IsoPoly sm_iso_poly(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(fl
     }
     m.c[1] = q[1] - q[0];
     m.c[2] = q[3] - q[0];
+    m.c[3] = q[4] - q[0];
     m.c[4] = q[0] - q[1] + q[2] - q[3];
     if (type == SM_HEX) {
-        m.c[3] = q[4] - q[0];
         m.c[5] = q[0] - q[1] - q[4] + q[5];
         m.c[6] = q[0] - q[3] - q[4] + q[7];
         m.c[7] = q[1] - q[0] - q[2] + q[3] + q[4] - q[5] + q[6] - q[7];
     } else {  // a pyramid: (1 - t) times the base's bilinear map plus t times the apex
-        m.c[3] = q[4] - q[0];
         m.c[5] = -m.c[1];
         m.c[6] = -m.c[2];
         m.c[7] = -m.c[4];
