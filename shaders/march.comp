@@ -8,6 +8,10 @@
 #endif
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
+#ifdef SM_COUNT_STEPS
+#extension GL_KHR_shader_subgroup_ballot : require
+#endif
 
 #include "march_device.h"
 

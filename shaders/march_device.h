@@ -28,33 +28,95 @@ layout(binding = SM_BINDING_FRAME, scalar) readonly buffer Frame { FrameParams f
 
 #define SM_SCENE uint
 
-vec3 sm_point(ClusterGpu c, uint i) { return c.points.p[i]; }
+// Records of 16 bytes or more are read as 64-bit words: lavapipe gathers each component of a
+// load lane by lane, with a branch per lane, so two 64-bit words take half the loads of four
+// 32-bit ones (the shell queries alone run a third faster). A GPU issues the same wide loads for
+// either, so it loses nothing. Every such record's address is a multiple of 8.
+layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer Word64Ref { uint64_t w[]; };
+
+// The 16 bytes from word i on.
+uvec4 sm_words(Word64Ref r, uint i) { return uvec4(unpackUint2x32(r.w[i]), unpackUint2x32(r.w[i + 1u])); }
+
+vec3 sm_point(ClusterGpu c, uint i) { return uintBitsToFloat(sm_words(Word64Ref(c.points), 2u * i).xyz); }
 float sm_scalar(ClusterGpu c, uint i) { return c.scalars.f[i]; }
 TetRecord sm_tet(ClusterGpu c, uint i) { return c.tets.e[i]; }
-PyrRecord sm_pyr(ClusterGpu c, uint i) { return c.pyramids.e[i]; }
-WedRecord sm_wed(ClusterGpu c, uint i) { return c.wedges.e[i]; }
-HexRecord sm_hex(ClusterGpu c, uint i) { return c.hexes.e[i]; }
+PyrRecord sm_pyr(ClusterGpu c, uint i) {
+    uvec4 a = sm_words(Word64Ref(c.pyramids), 2u * i);
+    PyrRecord r;
+    r.dx = a.x;
+    r.diag = uint[2](a.y, a.z);
+    r.top = a.w;
+    return r;
+}
+WedRecord sm_wed(ClusterGpu c, uint i) {
+    uvec4 a = sm_words(Word64Ref(c.wedges), 2u * i);
+    WedRecord r;
+    r.dx = uint[2](a.x, a.y);
+    r.diag = uint[2](a.z, a.w);
+    return r;
+}
+HexRecord sm_hex(ClusterGpu c, uint i) {
+    Word64Ref r = Word64Ref(c.hexes);
+    uvec4 a = sm_words(r, 4u * i), b = sm_words(r, 4u * i + 2u);
+    HexRecord h;
+    h.v = uint[8](a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w);
+    return h;
+}
 uint sm_neighbor(ClusterGpu c, uint type, uint slot) { return c.neighbors[type].u[slot]; }
-ShellTriangle sm_shell(ClusterGpu c, uint i) { return c.shell.t[i]; }
+ShellTriangle sm_shell(ClusterGpu c, uint i) {
+    uvec4 a = sm_words(Word64Ref(c.shell), 2u * i);
+    ShellTriangle t;
+    t.v = uint[3](a.x, a.y, a.z);
+    t.element = a.w;
+    return t;
+}
 ClusterGpu sm_cluster(FrameParams f, uint i) { return f.clusters.c[i]; }
-vec4 sm_tf_entry(FrameParams f, uint i) { return f.tf.v[i]; }
+vec4 sm_tf_entry(FrameParams f, uint i) { return uintBitsToFloat(sm_words(Word64Ref(f.tf), 2u * i)); }
 Fragment sm_fragment(FrameParams f, uint i) { return f.fragments.f[i]; }
 void sm_set_fragment(FrameParams f, uint i, Fragment fr) { f.fragments.f[i] = fr; }
 uint sm_count(FrameParams f, uint pixel) { return f.counts.u[pixel]; }
 void sm_set_count(FrameParams f, uint pixel, uint n) { f.counts.u[pixel] = n; }
 uint sm_offset(FrameParams f, uint pixel) { return f.offsets.u[pixel]; }
-// Only lost segments: an atomic per segment for the step count would cost a real GPU dearly, so
-// only the benchmarks' variant (SM_COUNT_STEPS) counts steps.
+// Only lost segments: atomics per step and sample would cost a real GPU dearly, so only the
+// benchmarks' variant (SM_COUNT_STEPS) counts steps and samples, and how full its SIMD groups
+// are while it takes them.
 void sm_note_segment(FrameParams f, uint steps, bool lost) {
     if (lost) atomicAdd(f.march_stats.u[SM_STAT_LOST_SEGMENTS], 1u);
-#ifdef SM_COUNT_STEPS
-    atomicAdd(f.march_stats.u[SM_STAT_ELEMENT_STEPS], steps);
-#endif
 }
+#ifdef SM_COUNT_STEPS
+void sm_note_lanes(uint lanes, uint simd) {
+    uint working = subgroupBallotBitCount(subgroupBallot(true));
+    if (subgroupElect()) {
+        atomicAdd(frame.march_stats.u[lanes], working);
+        atomicAdd(frame.march_stats.u[simd], gl_SubgroupSize);
+    }
+}
+#define SM_NOTE_LANES(lanes, simd) sm_note_lanes(lanes, simd)
+#endif
 
 #ifdef SM_TRAVERSAL_COMPUTE
-BvhNode sm_bvh_node(uint scene, uint i) { return frame.bvh_nodes.n[i]; }
-BvhTriangle sm_bvh_triangle(uint scene, uint i) { return frame.bvh_triangles.t[i]; }
+BvhNode sm_bvh_node(uint scene, uint i) {
+    Word64Ref r = Word64Ref(frame.bvh_nodes);
+    uvec4 a = sm_words(r, 4u * i), b = sm_words(r, 4u * i + 2u);
+    BvhNode n;
+    n.lo = uintBitsToFloat(a.xyz);
+    n.first = a.w;
+    n.hi = uintBitsToFloat(b.xyz);
+    n.count = b.w;
+    return n;
+}
+BvhTriangle sm_bvh_triangle(uint scene, uint i) {
+    Word64Ref r = Word64Ref(frame.bvh_triangles);
+    uvec4 a = sm_words(r, 6u * i), b = sm_words(r, 6u * i + 2u), c = sm_words(r, 6u * i + 4u);
+    BvhTriangle t;
+    t.a = uintBitsToFloat(a.xyz);
+    t.cluster = a.w;
+    t.b = uintBitsToFloat(b.xyz);
+    t.prim = b.w;
+    t.c = uintBitsToFloat(c.xyz);
+    t.pad = c.w;
+    return t;
+}
 uint sm_bvh_size(uint scene) { return frame.bvh_node_count; }
 uint sm_bvh_root(uint scene, uint c) { return frame.clusters.c[c].bvh_root; }
 

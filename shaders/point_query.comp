@@ -4,6 +4,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require
+#extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 
 // The compute traversal's bindings and accessors: bvh_nodes holds the element BVH here.
 #define SM_TRAVERSAL_COMPUTE

@@ -273,7 +273,7 @@ MemoryReport& MemoryReport::operator+=(const MemoryReport& o) {
 
 MemoryReport memory_report(const Cluster& cluster, const ClusterTopology& topo) {
     MemoryReport m;
-    m.vertices = cluster.points.size() * sizeof(glm::vec3);
+    m.vertices = cluster.points.size() * SM_DEVICE_POINT_BYTES;
     m.scalars = cluster.points.size() * sizeof(float);
     for (const auto& n : topo.neighbors) m.connectivity += n.size() * sizeof(uint);
     m.shell = topo.shell.size() * sizeof(ShellTriangle);

@@ -1,5 +1,7 @@
 #include "renderer/vk/accel.h"
 
+#include "shaders/shared/elements.h"
+
 namespace sm {
 namespace {
 
@@ -48,7 +50,7 @@ AccelStructure build_blas(const VulkanContext& ctx, const Buffer& vertices, uint
     t.sType = VK_STRUCTURE_TYPE_ACCELERATION_STRUCTURE_GEOMETRY_TRIANGLES_DATA_KHR;
     t.vertexFormat = VK_FORMAT_R32G32B32_SFLOAT;
     t.vertexData.deviceAddress = vertices.address;
-    t.vertexStride = 12;
+    t.vertexStride = SM_DEVICE_POINT_BYTES;
     t.maxVertex = vertex_count == 0 ? 0 : vertex_count - 1;
     t.indexType = VK_INDEX_TYPE_UINT32;
     t.indexData.deviceAddress = indices.address;

@@ -56,6 +56,7 @@ std::string missing_on(VkPhysicalDevice device) {
     std::string missing;
     if (!v12.bufferDeviceAddress) missing += "bufferDeviceAddress ";
     if (!v12.scalarBlockLayout) missing += "scalarBlockLayout ";
+    if (!features.features.shaderInt64) missing += "shaderInt64 ";  // records load as 64-bit words (march_device.h)
     return missing;
 }
 
@@ -250,6 +251,7 @@ VulkanContext create_context(bool validation) {
     v12.bufferDeviceAddress = VK_TRUE;
     v12.scalarBlockLayout = VK_TRUE;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+    features.features.shaderInt64 = VK_TRUE;
     VkDeviceCreateInfo dci{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &features};
     dci.queueCreateInfoCount = 1;
     dci.pQueueCreateInfos = &qci;

@@ -7,6 +7,7 @@
 #include "shaders/march_lit.spv.h"
 #include "shaders/point_query.spv.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 
@@ -62,7 +63,10 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
         const Cluster& c = scene.clusters[i];
         const ClusterTopology& t = scene.topology[i];
         GpuCluster g;
-        g.points = upload(ctx, m.resident_bytes, c.points, input);
+        std::vector<glm::vec4> points(c.points.size());
+        std::transform(c.points.begin(), c.points.end(), points.begin(), [](glm::vec3 p) { return glm::vec4(p, 0.0f); });
+        static_assert(sizeof(glm::vec4) == SM_DEVICE_POINT_BYTES);
+        g.points = upload(ctx, m.resident_bytes, points, input);
         g.scalars[0] = upload(ctx, m.resident_bytes, scene.scalars[i]);
         g.scalars[1] = upload(ctx, m.resident_bytes, scene.scalars[i]);
         if (sampler == Sampler::March) {  // the point-query sampler reads only points, scalars and its BVH

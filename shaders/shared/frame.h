@@ -9,7 +9,7 @@
 #ifndef __cplusplus
 // Cluster buffers are reached through device addresses, so one descriptor set serves any number
 // of clusters.
-layout(buffer_reference, scalar) readonly buffer PointRef { vec3 p[]; };
+layout(buffer_reference, scalar) readonly buffer PointRef { vec4 p[]; };  // SM_DEVICE_POINT_BYTES each
 layout(buffer_reference, scalar) readonly buffer ScalarRef { float f[]; };
 layout(buffer_reference, scalar) readonly buffer TetRef { TetRecord e[]; };
 layout(buffer_reference, scalar) readonly buffer PyrRef { PyrRecord e[]; };
@@ -153,8 +153,12 @@ SM_CONST float SM_MAX_SHADOW_STEP = 64.0f;  // shadow_step's largest value
 SM_CONST uint SM_RAY_SAMPLES = 100000u;  // samples a ray may take through the bounds (renderer/frame.h)
 
 SM_CONST uint SM_STAT_LOST_SEGMENTS = 0u;  // segments cut short where the march lost its way
-SM_CONST uint SM_STAT_ELEMENT_STEPS = 1u;  // elements marched; counted by the CPU reference only
-SM_CONST uint SM_STAT_COUNT = 2u;
+SM_CONST uint SM_STAT_ELEMENT_STEPS = 1u;  // elements marched; counted by the CPU reference and the benchmarks' variant
+// Only in the benchmarks' variant of the marcher (SM_COUNT_STEPS):
+SM_CONST uint SM_STAT_SIMD_STEPS = 2u;    // lanes of the SIMD groups that ran element steps, idle or not
+SM_CONST uint SM_STAT_SAMPLES = 3u;       // samples taken
+SM_CONST uint SM_STAT_SIMD_SAMPLES = 4u;  // lanes of the SIMD groups that took samples, idle or not
+SM_CONST uint SM_STAT_COUNT = 5u;
 
 // The list passes of the deep compositor on the device, one shader each, their parameters in
 // push constants. Work items are numbered across a 2D grid of workgroups, row by row.

@@ -29,6 +29,13 @@
 #endif
 #endif
 
+// A SIMD group's pass through a march loop: its lanes (added to stat simd) and those at work in
+// it (stat lanes);
+// counted by the benchmarks' variant only (SM_COUNT_STEPS), which defines it.
+#ifndef SM_NOTE_LANES
+#define SM_NOTE_LANES(lanes, simd)
+#endif
+
 SM_BEGIN
 
 // ---- camera ------------------------------------------------------------------------------------
@@ -808,6 +815,7 @@ SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ray
     SampleTrack track = sm_sample_track(type);
     float t_end = min(t_out, t_hi);
     for (; float(k) * fp.dt < t_end; ++k) {
+        SM_NOTE_LANES(SM_STAT_SAMPLES, SM_STAT_SIMD_SAMPLES);
         vec3 xk = ray.o + (float(k) * fp.dt) * ray.d;
         float value = sm_element_value(type, p, f, to_bary, poly, xk, track);
 #if SM_LIGHTING != 0
@@ -848,6 +856,7 @@ SM_INLINE vec4 sm_march_segment(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ra
     float f_in = 0.0f;
     bool lit = sm_lit(fp);
     for (; step < fp.max_steps && lost; ++step) {
+        SM_NOTE_LANES(SM_STAT_ELEMENT_STEPS, SM_STAT_SIMD_STEPS);
         uint type = sm_element_type(code);
         uint index = sm_element_index(code);
         if (code == SM_NO_ELEMENT || index >= c.element_count[type]) break;
@@ -872,6 +881,7 @@ SM_INLINE vec4 sm_march_segment(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ra
                 float t_end = min(t_out, t_hi);
                 float slope = t_out > t_in ? (out_point.y - f_in) / (t_out - t_in) : 0.0f;
                 for (; float(k) * fp.dt < t_end; ++k) {
+                    SM_NOTE_LANES(SM_STAT_SAMPLES, SM_STAT_SIMD_SAMPLES);
                     acc = sm_shade(fp, acc, f_in + slope * (float(k) * fp.dt - t_in));
                     if (acc.w >= fp.termination) break;
                 }
