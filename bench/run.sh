@@ -114,16 +114,18 @@ if [ -n "$peers" ] && { [ ! -f "$pypath/paraview/simple.py" ] || ! command -v pv
   bash bench/setup_paraview.sh >&2
 fi
 # xvfb-run -a takes the first free X display from -n on; a random start keeps clear of the Xvfb
-# servers that the tests start (:99 first), and an X server that fails to come up is retried.
+# servers that the tests start (:99 first). An X server that fails to come up (a loaded machine
+# can see that several times in a row) is retried on another display, each try waiting longer,
+# with Xvfb's own messages kept in LOG.xvfb.
 xvfb() {
   local try log=$1
   shift
-  for try in 1 2 3; do
-    PYTHONPATH="$pypath" xvfb-run -a -n $((100 + RANDOM % 800)) "$@" >"$log" 2>&1 && return 0
+  for try in 1 2 3 4 5; do
+    PYTHONPATH="$pypath" xvfb-run -a -n $((100 + RANDOM % 800)) -e "$log.xvfb" "$@" >"$log" 2>&1 && return 0
     local rc=$?
     grep -q -e 'bad X server connection' -e '^xvfb-run: error' "$log" || return $rc
-    say "X server failed to start (try $try of 3); again"
-    sleep 2
+    say "X server failed to start (try $try of 5; Xvfb said: $(tail -n 1 "$log.xvfb" 2>/dev/null)); again in $((5 * try)) s"
+    sleep $((5 * try))
   done
   return "$rc"
 }

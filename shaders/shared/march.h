@@ -403,23 +403,14 @@ SM_INLINE vec4 sm_element_gradient(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
         vec3 df = vec3(f[1] - f[0], f[2] - f[0], f[3] - f[0]);
         return vec4(f[0] + dot(to_bary * (x - p[0]), df), transpose(to_bary) * df);
     }
+    IsoPoly m = sm_iso_poly(type, p, f);
     vec3 pc = sm_parametric_centre(type);
-    sm_newton(type, p, x, pc);
-    float w[8];
-    vec3 dw[8];
-    sm_shape(type, pc, w, dw);
-    float value = 0.0f;
-    vec3 dpc = vec3(0.0f), jr = vec3(0.0f), js = vec3(0.0f), jt = vec3(0.0f);
-    for (uint k = 0u; k < SM_VERTEX_COUNT[type]; ++k) {
-        value += w[k] * f[k];
-        dpc += f[k] * dw[k];
-        jr += dw[k].x * p[k];
-        js += dw[k].y * p[k];
-        jt += dw[k].z * p[k];
-    }
-    mat3 J = mat3(jr, js, jt);  // columns: the point's derivatives along r, s, t
-    vec3 g = determinant(J) != 0.0f ? inverse(transpose(J)) * dpc : vec3(0.0f);
-    return vec4(value, g);
+    sm_poly_newton(m, x, pc);
+    vec4 dr, ds, dt;
+    sm_poly_derivatives(m, pc, dr, ds, dt);
+    mat3 J = mat3(vec3(dr), vec3(ds), vec3(dt));  // columns: the point's derivatives along r, s, t
+    vec3 g = determinant(J) != 0.0f ? inverse(transpose(J)) * vec3(dr.w, ds.w, dt.w) : vec3(0.0f);
+    return vec4(sm_poly_at(m, pc).w, g);
 }
 
 // The points and values (less offset) of an element of this type with ids v, zero past its

@@ -218,10 +218,11 @@ TEST(Interpolation, NewtonFindsVtksValueInDistortedCells) {
                 for (uint k = 0; k < n; ++k) expected += weights[k] * f[k];
                 const vec3 xf{float(x[0]), float(x[1]), float(x[2])};
                 const vec3 near = vec3(float(pc[0]), float(pc[1]), float(pc[2])) + 0.05f * vec3(1.0f, -1.0f, 0.5f);
+                const IsoPoly poly = sm_iso_poly(t, p, f);
                 for (vec3 start : {sm_parametric_centre(t), near}) {
                     vec3 q = start;
-                    sm_newton(t, p, xf, q);
-                    const double got = sm_iso_value(t, f, q);
+                    sm_poly_newton(poly, xf, q);
+                    const double got = sm_poly_at(poly, q).w;
                     worst = std::max(worst, std::abs(got - expected));
                     EXPECT_NEAR(got, expected, 2e-5) << names[t] << " trial " << trial << " at pc (" << pc[0] << ", " << pc[1] << ", "
                                                      << pc[2] << "), start (" << start.x << ", " << start.y << ", " << start.z << ")";
