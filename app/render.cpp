@@ -430,8 +430,8 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
     }
     if (lost > 0)
         Progress::warn(o.path + ": " + std::to_string(lost) +
-                       " ray segments lost their way through the mesh and were cut short; its connectivity is broken "
-                       "(cells that share no face with the neighbour their face names)");
+                       " ray segments lost their way through the mesh and were cut short; most likely its connectivity "
+                       "is broken (cells that share no face with the neighbour their face names)");
     if (!o.stats.empty()) {
         MemoryReport memory;
         nlohmann::json j = {{"frames", frames},

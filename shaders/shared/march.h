@@ -177,24 +177,42 @@ SM_INLINE bool sm_is_entry(uint type, uint f, SM_IN_ARRAY(uint, v, 8), SM_IN_ARR
 // The search for the face an element is left by: the face and where the ray meets its plane;
 // while no face has passed the left tests, the nearest miss. K and n: the face as the neighbour
 // behind it sees it, its entry face.
+//
+// A quad that is not planar can be crossed twice: where it bends away from the element, a ray
+// near its diagonal enters by one triangle and leaves by the other, back into the element it came
+// from. So the entry face is tried too, in the same pass: a triangle of it that passes all three
+// left tests (the one the ray entered by cannot: the ray runs the other way through it) is kept
+// in back_face and back_t, and taken only where no other face passes.
 struct ElementExit {
-    uint face;     // SM_NO_ELEMENT until a face passes or misses
-    float t;       // world units along the ray
-    float miss;    // how far left of its edges the nearest miss passed (negative)
-    bool crossed;  // face passed all three left tests of one of its triangles
+    uint face;       // SM_NO_ELEMENT until a face passes or misses
+    float t;         // world units along the ray
+    float miss;      // how far left of its edges the nearest miss passed (negative)
+    bool crossed;    // face passed all three left tests of one of its triangles
+    bool back;       // face is the entry face, left by its other triangle: back into the element before
+    uint back_face;  // the entry face where one of its triangles passed, else SM_NO_ELEMENT
+    float back_t;
     uint K[4];
     uint n;
 };
 
-// Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids.
+// Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids;
+// entry: f is the entry face.
 SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa, vec2 qb, vec2 qc, uint ia, uint ib, uint ic,
-                               uint f, SM_INOUT(ElementExit) x) {
+                               uint f, bool entry, SM_INOUT(ElementExit) x) {
     if (sm_left(qa, qb, ia, ib) && sm_left(qb, qc, ib, ic) && sm_left(qc, qa, ic, ia)) {
-        x.face = f;
-        x.crossed = true;
-        sm_plane_t(ray.o, ray.d, pa, pb, pc, x.t);
+        float t;
+        sm_plane_t(ray.o, ray.d, pa, pb, pc, t);
+        if (!entry) {
+            x.face = f;
+            x.crossed = true;
+            x.t = t;
+        } else if (x.back_face == SM_NO_ELEMENT) {
+            x.back_face = f;
+            x.back_t = t;
+        }
         return;
     }
+    if (entry) return;
     float miss = min(sm_edge_value(qa, qb), min(sm_edge_value(qb, qc), sm_edge_value(qc, qa)));
     if (miss > x.miss) {
         x.miss = miss;
@@ -203,34 +221,36 @@ SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa,
     }
 }
 
-// Tries face f of the element unless a face has passed already or f is the entry face. Called
-// with constant type and f, so that every array index below is a constant: private arrays
-// indexed at run time are spilled to memory (and gathered per lane on a SIMD CPU driver).
+// Tries face f of the element unless a face has passed already. Called with constant type and f,
+// so that every array index below is a constant: private arrays indexed at run time are spilled
+// to memory (and gathered per lane on a SIMD CPU driver).
 SM_INLINE void sm_try_face(uint type, uint f, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_INOUT(ElementExit) x) {
-    if (x.crossed || sm_is_entry(type, f, v, K, n)) return;
+    if (x.crossed) return;
+    bool entry = sm_is_entry(type, f, v, K, n);
     uint a = sm_face_vertex(type, f, 0u), b = sm_face_vertex(type, f, 1u), c = sm_face_vertex(type, f, 2u);
     if (sm_face_size(type, f) == 3u) {
-        sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, x);
+        sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, x);
     } else {
         uint d = sm_face_vertex(type, f, 3u);
         uint g[4] = SM_ARRAY(uint, 4) v[a], v[b], v[c], v[d] SM_ARRAY_END;
         if (sm_quad_split(g) % 2u == 0u) {  // split along a-c
-            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, x);
-            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, x);
+            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, x);
+            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, entry, x);
         } else {
-            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, x);
-            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, x);
+            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, entry, x);
+            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, entry, x);
         }
     }
     if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
 }
 
-// The face the ray leaves the element by, other than its entry face, and where. When no face
-// passes all three tests (crossed is then false), the ray does not cross the element by these
-// tests: the shell query that chose the entry triangle decided an edge-on or through-an-edge hit
-// the other way, or the march has lost its way in a broken mesh. Then the face the ray misses by
-// the least is taken, which leads into the element the tests agree with.
+// The face the ray leaves the element by, and where: a face other than its entry face, or else
+// the other half of an entry quad (back). When no face passes all three tests (crossed is then
+// false), the ray does not cross the element by these tests: the shell query that chose the entry
+// triangle decided an edge-on or through-an-edge hit the other way, or the march has lost its way
+// in a broken mesh. Then the face the ray misses by the least is taken, which leads into the
+// element the tests agree with.
 // face is SM_NO_ELEMENT only for an element with no faces to leave by.
 SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
                                    SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray) {
@@ -239,6 +259,9 @@ SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
     x.t = 0.0f;
     x.miss = -3.0e38f;
     x.crossed = false;
+    x.back = false;
+    x.back_face = SM_NO_ELEMENT;
+    x.back_t = 0.0f;
     for (uint i = 0u; i < 4u; ++i) x.K[i] = SM_NO_ELEMENT;
     x.n = 0u;
     sm_try_face(type, 0u, p, q, v, K, n, ray, x);
@@ -247,6 +270,15 @@ SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
     sm_try_face(type, 3u, p, q, v, K, n, ray, x);
     if (SM_FACE_COUNT[type] > 4u) sm_try_face(type, 4u, p, q, v, K, n, ray, x);
     if (SM_FACE_COUNT[type] > 5u) sm_try_face(type, 5u, p, q, v, K, n, ray, x);
+    if (!x.crossed && x.back_face != SM_NO_ELEMENT) {
+        x.face = x.back_face;
+        x.t = x.back_t;
+        x.crossed = true;
+        x.back = true;
+        // By constant faces, as sm_try_face indexes v.
+        for (uint f = 0u; f < SM_FACE_COUNT[type]; ++f)
+            if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
+    }
     return x;
 }
 
@@ -670,7 +702,7 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
         for (uint i = 0u; i < 4u; ++i) K[i] = x.K[i];
         n = x.n;
         uint next = sm_neighbor(c, type, index * SM_FACE_COUNT[type] + x.face);
-        if (next == SM_NO_ELEMENT || t_out >= t_hi || next == previous) break;
+        if (next == SM_NO_ELEMENT || t_out >= t_hi || (next == previous && !x.back)) break;
         previous = code;
         code = next;
         t_in = t_out;
@@ -793,14 +825,16 @@ SM_INLINE vec4 sm_shade_lit(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint t
 SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterGpu c, RayFrame ray, uint type, uint e,
                                SM_INOUT_ARRAY(uint, K, 4), SM_INOUT(uint) n, float t_in, float t_hi, SM_INOUT(int) k,
                                SM_INOUT(vec4) acc, SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT(uint) exit_face,
-                               SM_OUT(float) t_out) {
+                               SM_OUT(bool) back, SM_OUT(float) t_out) {
     uint v[8];
     vec3 p[8];
     float f[8];
     ElementExit x;
     bool ok = sm_element_exit(c, ray, type, e, K, n, t_in, missed, stalled, v, p, f, x, t_out);
     exit_face = x.face;
+    back = false;
     if (!ok) return false;
+    back = x.back;
     mat3 to_bary = sm_tet_inverse(type, p);
     IsoPoly poly = sm_iso_poly(type, p, f);
     SampleTrack track = sm_sample_track(type);
@@ -853,6 +887,7 @@ SM_INLINE vec4 sm_march_segment(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ra
         if (code == SM_NO_ELEMENT || index >= c.element_count[type]) break;
         float t_out = t_in;
         uint exit_face = SM_NO_ELEMENT;
+        bool back = false;  // left by the entry face, back into the previous element
         bool fast = false;
         // Lit samples need the tet's vertices for their gradient probes: the general step.
         if (type == SM_TET && n == 3u && !lit) {
@@ -885,22 +920,23 @@ SM_INLINE vec4 sm_march_segment(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ra
             // for all types, since the gradient probes it holds would be compiled four times.
             bool ok;
             if (lit)
-                ok = sm_element_step(scene, fp, c, ray, type, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, type, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, back, t_out);
             else if (type == SM_HEX)
-                ok = sm_element_step(scene, fp, c, ray, SM_HEX, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_HEX, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, back, t_out);
             else if (type == SM_WED)
-                ok = sm_element_step(scene, fp, c, ray, SM_WED, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_WED, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, back, t_out);
             else if (type == SM_PYR)
-                ok = sm_element_step(scene, fp, c, ray, SM_PYR, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_PYR, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, back, t_out);
             else
-                ok = sm_element_step(scene, fp, c, ray, SM_TET, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, t_out);
+                ok = sm_element_step(scene, fp, c, ray, SM_TET, index, K, n, t_in, t_hi, k, acc, missed, stalled, exit_face, back, t_out);
             if (!ok) break;
         }
 
         uint next = sm_neighbor(c, type, index * SM_FACE_COUNT[type] + exit_face);
         if (acc.w >= fp.termination || next == SM_NO_ELEMENT || t_out >= t_hi) {
             lost = false;
-        } else if (next != previous) {  // going back to the element it came from is going round
+        } else if (next != previous || back) {  // going back to the element it came from is going round,
+                                                // unless it is left by the other half of its entry quad
             previous = code;
             code = next;
             t_in = t_out;

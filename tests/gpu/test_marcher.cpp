@@ -22,6 +22,20 @@ struct Case {
 
 class AgainstOracle : public testing::TestWithParam<int> {};
 
+// VTK's image of a one-pixel frame s of the file's field under tf.
+glm::vec4 oracle_pixel(const std::string& file, const char* field, const FrameSettings& s, const TransferFunction& tf) {
+    oracle::Params p;
+    p.width = p.height = 1;
+    p.dt = s.dt;
+    p.unit_distance = s.unit_distance;
+    p.field = field;
+    oracle::TransferFunction o;
+    for (const auto& x : tf.rgb) o.rgb.push_back({x.x, x.y, x.z, x.w});
+    for (const auto& x : tf.opacity) o.opacity.push_back({x.x, x.y});
+    std::vector<float> v = oracle::render(file, p, oracle_camera(s.view), o);
+    return {v[0], v[1], v[2], v[3]};
+}
+
 std::vector<Case> oracle_cases() {
     static std::string mixed = write_mixed_mesh(temp_dir());
     return {{"bluntfin_tet", shared + "/bluntfin_tet.vtu", "Density"},
@@ -287,17 +301,40 @@ TEST(Marcher, RayThroughFoldedCellsIsNotCutShort) {
     s.tf = tabulate(tf);
     glm::vec4 reference = composite(render_cpu(l.scene, s))[0];
     glm::vec4 gpu = gpu_image(l.scene, s)[0];
-    oracle::Params p;
-    p.width = p.height = 1;
-    p.dt = s.dt;
-    p.unit_distance = s.unit_distance;
-    p.field = "p";
-    oracle::TransferFunction o;
-    for (const auto& x : tf.rgb) o.rgb.push_back({x.x, x.y, x.z, x.w});
-    for (const auto& x : tf.opacity) o.opacity.push_back({x.x, x.y});
-    std::vector<float> vtk = oracle::render(shared + "/motorBike_100.vtu", p, oracle_camera(s.view), o);
-    EXPECT_GT(vtk[3], 0.3f);
-    EXPECT_NEAR(reference.w, vtk[3], 4.0 / 255) << "reference against VTK";
+    glm::vec4 vtk = oracle_pixel(shared + "/motorBike_100.vtu", "p", s, tf);
+    EXPECT_GT(vtk.w, 0.3f);
+    EXPECT_NEAR(reference.w, vtk.w, 4.0 / 255) << "reference against VTK";
+    EXPECT_NEAR(gpu.w, reference.w, 1.0 / 255) << "GPU against reference";
+}
+
+TEST(Marcher, RayThatCrossesABentQuadTwiceIsFollowed) {
+    // On this ray (the bench's view of the flange at timestep 10, turned 54 degrees, pixel
+    // (222, 208) of 512x512) a hexahedron's quad face is not planar: the ray enters the next
+    // hexahedron by one of the quad's triangles and leaves it by the other, back into the first.
+    // Where only faces other than the entry face were tried, the march took a near miss into a
+    // wrong cell (alpha 0.48 against VTK's 0.93) or lost its way.
+    const std::string file = shared + "/flange/flange_010.vtu";
+    Loaded l = load(file, "T");
+    FrameSettings s;
+    s.width = s.height = 1;
+    s.view.eye = {-0.0555304103f, 0.0400897264f, 0.119841792f};
+    s.view.look = s.view.eye + glm::vec3(0.34747988f, -0.239394128f, -0.906613529f);
+    s.view.fovy_deg = 0.001f;
+    s.dt = 0.000153387643f;
+    s.unit_distance = 0.00429039863f;
+    s.list_mode = SM_LISTS_STORE;
+    TransferFunction tf = default_transfer_function(273.0, 573.0);
+    tf.opacity = {{273.0f, 0.0f}, {573.0f, 0.6f}};
+    s.tf = tabulate(tf);
+    FragmentLists reference_lists = render_cpu(l.scene, s);
+    FragmentLists gpu_lists_ = gpu_lists(l.scene, s, Traversal::Compute);
+    EXPECT_EQ(reference_lists.lost_segments, 0u);
+    EXPECT_EQ(gpu_lists_.lost_segments, 0u);
+    glm::vec4 reference = composite(reference_lists)[0];
+    glm::vec4 gpu = composite(gpu_lists_)[0];
+    glm::vec4 vtk = oracle_pixel(file, "T", s, tf);
+    EXPECT_GT(vtk.w, 0.8f);
+    EXPECT_NEAR(reference.w, vtk.w, 4.0 / 255) << "reference against VTK";
     EXPECT_NEAR(gpu.w, reference.w, 1.0 / 255) << "GPU against reference";
 }
 
