@@ -191,6 +191,8 @@ struct ElementExit {
     bool back;       // face is the entry face, left by its other triangle: back into the element before
     uint back_face;  // the entry face where one of its triangles passed, else SM_NO_ELEMENT
     float back_t;
+    uint back_K[4];  // back_face as the element before sees it
+    uint back_n;
     uint K[4];
     uint n;
 };
@@ -242,7 +244,16 @@ SM_INLINE void sm_try_face(uint type, uint f, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
             if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, entry, x);
         }
     }
-    if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
+    if (x.face == f || (entry && x.back_face == f)) {
+        uint G[4];
+        uint m = sm_entry_face(type, f, v, G);
+        for (uint i = 0u; i < 4u; ++i) {
+            if (x.face == f) x.K[i] = G[i];
+            else x.back_K[i] = G[i];
+        }
+        if (x.face == f) x.n = m;
+        else x.back_n = m;
+    }
 }
 
 // The face the ray leaves the element by, and where: a face other than its entry face, or else
@@ -262,8 +273,12 @@ SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
     x.back = false;
     x.back_face = SM_NO_ELEMENT;
     x.back_t = 0.0f;
-    for (uint i = 0u; i < 4u; ++i) x.K[i] = SM_NO_ELEMENT;
+    for (uint i = 0u; i < 4u; ++i) {
+        x.K[i] = SM_NO_ELEMENT;
+        x.back_K[i] = SM_NO_ELEMENT;
+    }
     x.n = 0u;
+    x.back_n = 0u;
     sm_try_face(type, 0u, p, q, v, K, n, ray, x);
     sm_try_face(type, 1u, p, q, v, K, n, ray, x);
     sm_try_face(type, 2u, p, q, v, K, n, ray, x);
@@ -275,9 +290,8 @@ SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
         x.t = x.back_t;
         x.crossed = true;
         x.back = true;
-        // By constant faces, as sm_try_face indexes v.
-        for (uint f = 0u; f < SM_FACE_COUNT[type]; ++f)
-            if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
+        for (uint i = 0u; i < 4u; ++i) x.K[i] = x.back_K[i];
+        x.n = x.back_n;
     }
     return x;
 }
