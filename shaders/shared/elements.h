@@ -68,11 +68,6 @@ SM_INLINE uint sm_element_index(uint code) { return code >> 2u; }
 //        lets a pyramid be rebuilt from ids alone (a half turn of the base is a symmetry)
 //   wed  dx = {v2 ^ v3, v1 ^ v5}, diag = {v0, v4}
 //   hex  all eight ids
-// A point on the device takes 16 bytes: x, y, z in world units and an unused w, so that it
-// loads as two 64-bit words (shaders/march_device.h). The CPU reference reads the mesh's own
-// 12-byte points.
-SM_CONST uint SM_DEVICE_POINT_BYTES = 16u;
-
 struct TetRecord {
     uint vx;
 };
@@ -88,6 +83,11 @@ struct WedRecord {
 struct HexRecord {
     uint v[8];
 };
+
+// A point on the device takes 16 bytes: x, y, z in world units and an unused w, so that it
+// loads as two 64-bit words (shaders/march_device.h). The CPU reference reads the mesh's own
+// 12-byte points.
+SM_CONST uint SM_DEVICE_POINT_BYTES = 16u;
 
 // Quads are split into two triangles along the diagonal through their smallest vertex id, so
 // both elements that share a face, and the shell, see the same two triangles. Cluster point ids

@@ -30,8 +30,7 @@
 #endif
 
 // A SIMD group's pass through a march loop: its lanes (added to stat simd) and those at work in
-// it (stat lanes);
-// counted by the benchmarks' variant only (SM_COUNT_STEPS), which defines it.
+// it (stat lanes); counted by the benchmarks' variant only (SM_COUNT_STEPS), which defines it.
 #ifndef SM_NOTE_LANES
 #define SM_NOTE_LANES(lanes, simd)
 #endif
