@@ -67,7 +67,7 @@ SM_INLINE bool sm_lit(FrameParams fp) {
 // The table's colour and opacity for a finite value.
 SM_INLINE vec4 sm_tf_sample(FrameParams f, float value) {
     float u = sm_tf_position(f, value);
-    uint i0 = min(uint(u), SM_TF_SIZE - 2u);
+    uint i0 = min(uint(int(u)), SM_TF_SIZE - 2u);  // through int: u >= 0, and x86 vectors convert only floats to signed ints
     return mix(sm_tf_entry(f, i0), sm_tf_entry(f, i0 + 1u), u - float(i0));
 }
 
@@ -395,14 +395,18 @@ SM_INLINE bool sm_element_vertices(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(
     return ok;
 }
 
-// Where Newton starts for each sample of one element: where the previous sample's search ended,
-// moved on by the step between the two before. The samples are evenly spaced on a straight line,
-// so their parametric points are nearly so too, and the first iteration from that guess already
-// takes a step under SM_NEWTON_CONVERGED where one from the previous point would not: one
-// iteration per sample instead of two, on any device.
+// Where Newton starts for each sample of one element: the parabola through the three samples
+// before, continued (3 p1 - 3 p2 + p3: where the previous sample's search ended, moved on by the
+// last step and by how much that step grew), or the line through two where there are only two.
+// The samples are evenly spaced on a straight line, so their parametric points lie on a smooth
+// curve, and from the parabola's guess the first iteration already takes a step under
+// SM_NEWTON_CONVERGED in most samples, where from the line's it did in a third of them. On the
+// flange, 1.65 iterations a sample where the line took 1.97 (the first sample in an element,
+// from the centre, takes three), on any device.
 struct SampleTrack {
     vec3 pc;       // the previous sample's parametric point (VTK's centre before the first)
     vec3 step;     // from the sample before it to that point; zero until there are two
+    vec3 bend;     // how much step grew from the one before; zero until there are three
     uint samples;  // samples taken in this element
 };
 
@@ -410,6 +414,7 @@ SM_INLINE SampleTrack sm_sample_track(uint type) {
     SampleTrack s;
     s.pc = sm_parametric_centre(type);
     s.step = vec3(0.0f);
+    s.bend = vec3(0.0f);
     s.samples = 0u;
     return s;
 }
@@ -425,9 +430,11 @@ SM_INLINE float sm_element_value(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY
         return f[0] + l.x * (f[1] - f[0]) + l.y * (f[2] - f[0]) + l.z * (f[3] - f[0]);
     }
     vec3 from = track.pc;
-    track.pc += track.step;
+    track.pc += track.step + track.bend;
     sm_poly_newton(poly, x, track.pc);
-    track.step = track.samples > 0u ? track.pc - from : vec3(0.0f);
+    vec3 step = track.samples > 0u ? track.pc - from : vec3(0.0f);
+    track.bend = track.samples > 1u ? step - track.step : vec3(0.0f);
+    track.step = step;
     track.samples += 1u;
     return sm_poly_at(poly, track.pc).w;
 }
