@@ -157,10 +157,8 @@ CheckedOptions check_options(const RenderOptions& o) {
         s.shading.ao_radius = float(*o.ao_radius);
     }
     if (o.shadow_step) {
-        if (!(*o.shadow_step >= 1.0 && *o.shadow_step <= SM_MAX_SHADOW_STEP))
-            throw InputError("--shadow-step: expected 1 to " + shortest(SM_MAX_SHADOW_STEP) + " sample spacings, got " + shortest(*o.shadow_step));
+        s.shading.shadow_step = checked_shadow_step(*o.shadow_step, "--shadow-step");
         if (!o.shadows && o.ao == 0) throw InputError("--shadow-step: the shadow and occlusion rays' sample spacing; give --shadows or --ao N too");
-        s.shading.shadow_step = float(*o.shadow_step);
     }
     parse_light(o.light, s.shading, "--light");
     const Shading defaults;

@@ -50,8 +50,16 @@ void check_shading(const Shading& s, const std::string& where) {
         throw InputError(where + ": the light's " + (s.point_light ? "position" : "direction") + " must be finite");
     if (s.ao_rays > SM_MAX_AO_RAYS) throw InputError(where + ": ao_rays must be 0 to " + std::to_string(SM_MAX_AO_RAYS));
     if (!(std::isfinite(s.ao_radius) && s.ao_radius >= 0.0f)) throw InputError(where + ": ao_radius must be a finite length, 0 for the default");
-    if (!(s.shadow_step >= 1.0f && s.shadow_step <= SM_MAX_SHADOW_STEP))
-        throw InputError(where + ": shadow_step must be 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings");
+    checked_shadow_step(s.shadow_step, where + ": shadow_step");
+}
+
+float checked_shadow_step(double f, const std::string& name) {
+    if (!(f >= 1.0 && f <= SM_MAX_SHADOW_STEP)) {
+        std::ostringstream got;
+        got << f;
+        throw InputError(name + ": expected 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings, got " + got.str());
+    }
+    return float(f);
 }
 
 void parse_fragments(const std::string& text, FrameSettings& s) {

@@ -30,6 +30,11 @@ struct ViewState {
 // and the light finite.
 void check_shading(const Shading& s, const std::string& where);
 
+// The shadow and occlusion rays' sample spacing in dt, as each way in gives it (render
+// --shadow-step, a script's shadow-step, a session's shadow_step, named by `name`): f itself, or
+// InputError where it is not 1 to SM_MAX_SHADOW_STEP.
+float checked_shadow_step(double f, const std::string& name);
+
 // two-pass, or fixed:K:drop|merge, into the settings' list mode and capacity. Throws InputError.
 void parse_fragments(const std::string& text, FrameSettings& s);
 

@@ -422,9 +422,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         v.state.shading.ao_radius = float(a.number(0));
         touch(v);
     } else if (verb == "shadow-step") {
-        if (!(a.number(0) >= 1 && a.number(0) <= SM_MAX_SHADOW_STEP))
-            throw InputError(where() + "shadow-step: expected 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings");
-        v.state.shading.shadow_step = float(a.number(0));
+        v.state.shading.shadow_step = checked_shadow_step(a.number(0), where() + "shadow-step");
         touch(v);
     } else if (verb == "shadows") {
         if (a.words[0] == "on" && v.session->job->size > 1) throw InputError(where() + "shadows on: shadows need one rank");
