@@ -243,16 +243,8 @@ SM_INLINE void sm_try_face(uint type, uint f, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
             if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, entry, x);
         }
     }
-    if (x.face == f || (entry && x.back_face == f)) {
-        uint G[4];
-        uint m = sm_entry_face(type, f, v, G);
-        for (uint i = 0u; i < 4u; ++i) {
-            if (x.face == f) x.K[i] = G[i];
-            else x.back_K[i] = G[i];
-        }
-        if (x.face == f) x.n = m;
-        else x.back_n = m;
-    }
+    if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
+    else if (entry && x.back_face == f) x.back_n = sm_entry_face(type, f, v, x.back_K);
 }
 
 // The face the ray leaves the element by, and where: a face other than its entry face, or else

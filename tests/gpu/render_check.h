@@ -69,26 +69,32 @@ inline oracle::Camera oracle_camera(const View& v) {
     return {{v.eye.x, v.eye.y, v.eye.z}, {v.look.x, v.look.y, v.look.z}, {v.up.x, v.up.y, v.up.z}, v.fovy_deg};
 }
 
-inline oracle::TransferFunction oracle_tf(const Field& field) {
-    TransferFunction tf = default_transfer_function(field.range[0], field.range[1]);
+inline oracle::TransferFunction oracle_tf(const TransferFunction& tf) {
     oracle::TransferFunction o;
     for (const auto& p : tf.rgb) o.rgb.push_back({p.x, p.y, p.z, p.w});
     for (const auto& p : tf.opacity) o.opacity.push_back({p.x, p.y});
     return o;
 }
 
-inline std::vector<glm::vec4> oracle_image(const std::string& path, const Field& field, const FrameSettings& s) {
+// VTK's image of frame s of the file's point array under tf.
+inline std::vector<glm::vec4> oracle_image(const std::string& path, const std::string& array, const FrameSettings& s,
+                                           const TransferFunction& tf) {
     oracle::Params p;
     p.width = int(s.width);
     p.height = int(s.height);
     p.dt = s.dt;
     p.unit_distance = s.unit_distance;
     p.termination = s.termination;
-    p.field = field.array;
-    std::vector<float> raw = oracle::render(path, p, oracle_camera(s.view), oracle_tf(field));
+    p.field = array;
+    std::vector<float> raw = oracle::render(path, p, oracle_camera(s.view), oracle_tf(tf));
     std::vector<glm::vec4> image(raw.size() / 4);
     for (size_t i = 0; i < image.size(); ++i) image[i] = {raw[4 * i], raw[4 * i + 1], raw[4 * i + 2], raw[4 * i + 3]};
     return image;
+}
+
+// The same under the field's default transfer function.
+inline std::vector<glm::vec4> oracle_image(const std::string& path, const Field& field, const FrameSettings& s) {
+    return oracle_image(path, field.array, s, default_transfer_function(field.range[0], field.range[1]));
 }
 
 // One Vulkan device for the whole test program, with validation on.

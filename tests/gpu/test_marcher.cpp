@@ -22,20 +22,6 @@ struct Case {
 
 class AgainstOracle : public testing::TestWithParam<int> {};
 
-// VTK's image of a one-pixel frame s of the file's field under tf.
-glm::vec4 oracle_pixel(const std::string& file, const char* field, const FrameSettings& s, const TransferFunction& tf) {
-    oracle::Params p;
-    p.width = p.height = 1;
-    p.dt = s.dt;
-    p.unit_distance = s.unit_distance;
-    p.field = field;
-    oracle::TransferFunction o;
-    for (const auto& x : tf.rgb) o.rgb.push_back({x.x, x.y, x.z, x.w});
-    for (const auto& x : tf.opacity) o.opacity.push_back({x.x, x.y});
-    std::vector<float> v = oracle::render(file, p, oracle_camera(s.view), o);
-    return {v[0], v[1], v[2], v[3]};
-}
-
 std::vector<Case> oracle_cases() {
     static std::string mixed = write_mixed_mesh(temp_dir());
     return {{"bluntfin_tet", shared + "/bluntfin_tet.vtu", "Density"},
@@ -301,7 +287,7 @@ TEST(Marcher, RayThroughFoldedCellsIsNotCutShort) {
     s.tf = tabulate(tf);
     glm::vec4 reference = composite(render_cpu(l.scene, s))[0];
     glm::vec4 gpu = gpu_image(l.scene, s)[0];
-    glm::vec4 vtk = oracle_pixel(shared + "/motorBike_100.vtu", "p", s, tf);
+    glm::vec4 vtk = oracle_image(shared + "/motorBike_100.vtu", "p", s, tf)[0];
     EXPECT_GT(vtk.w, 0.3f);
     EXPECT_NEAR(reference.w, vtk.w, 4.0 / 255) << "reference against VTK";
     EXPECT_NEAR(gpu.w, reference.w, 1.0 / 255) << "GPU against reference";
@@ -332,7 +318,7 @@ TEST(Marcher, RayThatCrossesABentQuadTwiceIsFollowed) {
     EXPECT_EQ(gpu_lists_.lost_segments, 0u);
     glm::vec4 reference = composite(reference_lists)[0];
     glm::vec4 gpu = composite(gpu_lists_)[0];
-    glm::vec4 vtk = oracle_pixel(file, "T", s, tf);
+    glm::vec4 vtk = oracle_image(file, "T", s, tf)[0];
     EXPECT_GT(vtk.w, 0.8f);
     EXPECT_NEAR(reference.w, vtk.w, 4.0 / 255) << "reference against VTK";
     EXPECT_NEAR(gpu.w, reference.w, 1.0 / 255) << "GPU against reference";
