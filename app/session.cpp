@@ -256,10 +256,13 @@ FrameResult serve_render(Session& s, const FrameRequest& r) {
     const bool single = r.compositor == Compositor::Single;
     // A rank with a device composites its region there; one without (--reference, or no
     // clusters of its own) on the CPU.
-    RegionCompositor compositor = composite_region;
+    RegionCompositor compositor = [&](uint senders, uint64_t pixels, const std::vector<uint>& counts,
+                                      const std::vector<Fragment>& fragments) {
+        return composite_region(senders, pixels, counts, fragments, fs.termination);
+    };
     if (s.renderer.ctx)
         compositor = [&](uint senders, uint64_t pixels, const std::vector<uint>& counts, const std::vector<Fragment>& fragments) {
-            return composite_on_device(*s.renderer.ctx, s.renderer.marcher.lists, senders, pixels, counts, fragments);
+            return composite_on_device(*s.renderer.ctx, s.renderer.marcher.lists, senders, pixels, counts, fragments, fs.termination);
         };
     FrameResult out;
     out.width = fs.width;

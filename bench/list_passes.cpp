@@ -45,8 +45,9 @@ int main(int argc, char** argv) {
     std::vector<uint> offsets;
     double scan_cpu = median_ms([&] { prefix_offsets(counts, offsets); });
     double scan_gpu = median_ms([&] { prefix_sum_on_device(ctx, passes, counts); });
-    double comp_cpu = median_ms([&] { composite_region(senders, pixels, counts, fragments); });
-    double comp_gpu = median_ms([&] { composite_on_device(ctx, passes, senders, pixels, counts, fragments); });
+    // Termination 1: every fragment is blended, the most a region's compositing can take.
+    double comp_cpu = median_ms([&] { composite_region(senders, pixels, counts, fragments, 1.0f); });
+    double comp_gpu = median_ms([&] { composite_on_device(ctx, passes, senders, pixels, counts, fragments, 1.0f); });
     std::printf("%s, %llu pixels x %u senders, %zu fragments\n", ctx.device_name.c_str(), (unsigned long long)pixels, senders,
                 fragments.size());
     std::printf("| pass | device | CPU twin | device / CPU |\n|---|---|---|---|\n");

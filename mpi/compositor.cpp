@@ -37,7 +37,7 @@ SendBuffer pack(const FragmentLists& lists, const Regions& regions) {
 }
 
 std::vector<glm::vec4> composite_region(uint senders, uint64_t pixels, const std::vector<uint>& counts,
-                                        const std::vector<Fragment>& fragments) {
+                                        const std::vector<Fragment>& fragments, float termination) {
     if (counts.size() != uint64_t(senders) * pixels) throw std::invalid_argument("composite_region: counts are not senders x pixels");
     std::vector<uint64_t> start(senders, 0);  // where each sender's fragments begin
     for (uint r = 1; r < senders; ++r)
@@ -51,14 +51,17 @@ std::vector<glm::vec4> composite_region(uint senders, uint64_t pixels, const std
             list.insert(list.end(), fragments.begin() + start[r], fragments.begin() + start[r] + n);
             start[r] += n;
         }
-        image[j] = composite_pixel(list);
+        image[j] = composite_pixel(list, termination);
     }
     return image;
 }
 
 std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank, const Regions& regions) {
     std::vector<SendBuffer> sent;
-    for (const FragmentLists& l : per_rank) sent.push_back(pack(l, regions));
+    for (const FragmentLists& l : per_rank) {
+        if (l.termination != per_rank[0].termination) throw std::invalid_argument("deep_composite: the ranks' lists stop at different opacities");
+        sent.push_back(pack(l, regions));
+    }
     std::vector<glm::vec4> image(size_t(regions.width) * regions.height, glm::vec4(0.0f));
     for (uint d = 0; d < regions.ranks(); ++d) {
         // What every rank sends region d: its counts for d's pixels and the fragments behind them.
@@ -70,7 +73,7 @@ std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank
             counts.insert(counts.end(), b.counts.begin() + first, b.counts.begin() + first + n);
             fragments.insert(fragments.end(), b.fragments.begin() + before, b.fragments.begin() + before + b.per_destination[d]);
         }
-        std::vector<glm::vec4> region = composite_region(uint(sent.size()), n, counts, fragments);
+        std::vector<glm::vec4> region = composite_region(uint(sent.size()), n, counts, fragments, per_rank[0].termination);
         std::copy(region.begin(), region.end(), image.begin() + first);
     }
     return image;
@@ -81,6 +84,7 @@ FragmentLists flatten(const FragmentLists& lists) {
     FragmentLists flat;
     flat.width = lists.width;
     flat.height = lists.height;
+    flat.termination = lists.termination;
     flat.counts.assign(lists.counts.size(), 0);
     flat.offsets.assign(lists.counts.size(), 0);
     for (size_t p = 0; p < lists.counts.size(); ++p) {

@@ -37,13 +37,15 @@ SendBuffer pack(const FragmentLists& lists, const Regions& regions);
 // counts[r * pixels + j] fragments from rank r for the region's pixel j, stored rank by rank and
 // within a rank pixel by pixel. Returns the region's premultiplied RGBA, each pixel's fragments
 // from all ranks composited front to back in depth order; equal depths go by rank, then by their
-// order in that rank's list. composite_on_device (renderer/vk/lists.h) is its device twin.
+// order in that rank's list; up to the opacity termination (composite_pixel).
+// composite_on_device (renderer/vk/lists.h) is its device twin.
 std::vector<glm::vec4> composite_region(uint senders, uint64_t pixels, const std::vector<uint>& counts,
-                                        const std::vector<Fragment>& fragments);
+                                        const std::vector<Fragment>& fragments, float termination);
 using RegionCompositor = std::function<std::vector<glm::vec4>(uint senders, uint64_t pixels, const std::vector<uint>& counts,
                                                               const std::vector<Fragment>& fragments)>;
 
-// The whole scheme with every rank in this process: pack, exchange, composite, gather.
+// The whole scheme with every rank in this process: pack, exchange, composite, gather; up to the
+// termination the lists share.
 std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank, const Regions& regions);
 
 // What a single-fragment compositor (IceT) keeps of a rank's lists: per pixel, one fragment, its

@@ -137,10 +137,13 @@ uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offs
     return sum;
 }
 
-glm::vec4 composite_pixel(std::vector<Fragment>& list) {
+glm::vec4 composite_pixel(std::vector<Fragment>& list, float termination) {
     std::stable_sort(list.begin(), list.end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
     glm::vec4 acc(0.0f);
-    for (const Fragment& f : list) acc += (1.0f - acc.w) * f.rgba;
+    for (const Fragment& f : list) {
+        if (acc.w >= termination) break;
+        acc += (1.0f - acc.w) * f.rgba;
+    }
     return acc;
 }
 
@@ -149,7 +152,7 @@ std::vector<glm::vec4> composite(const FragmentLists& lists) {
     std::vector<Fragment> f;
     for (size_t p = 0; p < image.size(); ++p) {
         f.assign(lists.fragments.begin() + lists.offsets[p], lists.fragments.begin() + lists.offsets[p] + lists.counts[p]);
-        image[p] = composite_pixel(f);
+        image[p] = composite_pixel(f, lists.termination);
     }
     return image;
 }

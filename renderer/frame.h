@@ -18,7 +18,7 @@ static_assert(sizeof(FrameParams) == 256, "FrameParams");
 static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
-static_assert(sizeof(CompositeParams) == 40, "CompositeParams: four references, then pixels and lists");
+static_assert(sizeof(CompositeParams) == 48, "CompositeParams: four references, then pixels, lists, termination and pad");
 
 // The clusters a rank renders, with connectivity, shells and one field at one timestep.
 struct Scene {
@@ -97,6 +97,7 @@ struct FragmentLists {
     std::vector<Fragment> fragments;
     uint lost_segments = 0;  // segments cut short where the march lost its way: a broken mesh
     uint element_steps = 0;  // elements marched; the CPU reference counts them, the GPU does not
+    float termination = 1.0f;  // the opacity their rays stopped at (FrameSettings::termination): compositing stops there too
     uint64_t total() const;
 };
 
@@ -112,11 +113,12 @@ std::array<glm::vec4, SM_TF_SIZE> sample_table(const FrameSettings& settings);
 uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets);
 
 // One pixel's fragments, sorted by depth (stably: equal depths keep their order) and blended
-// front to back into premultiplied RGBA. Every CPU compositor blends through this.
-glm::vec4 composite_pixel(std::vector<Fragment>& list);
+// front to back into premultiplied RGBA until the opacity reaches termination, as the ray that
+// made them stops there. Every CPU compositor blends through this.
+glm::vec4 composite_pixel(std::vector<Fragment>& list, float termination);
 
 // Composites each pixel's fragments front to back in depth order (equal depths: the order they
-// are listed in), premultiplied RGBA. The local step of the deep compositor.
+// are listed in) up to lists.termination, premultiplied RGBA. The local step of the deep compositor.
 std::vector<glm::vec4> composite(const FragmentLists& lists);
 
 }  // namespace sm

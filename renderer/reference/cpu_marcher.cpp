@@ -154,6 +154,7 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, cons
     FragmentLists lists;
     lists.width = settings.width;
     lists.height = settings.height;
+    lists.termination = settings.termination;
     lists.counts.assign(pixels, 0);
     FrameParams fp = frame_params(scene, settings);
     fp.clusters = uint64_t(reinterpret_cast<uintptr_t>(table.data()));

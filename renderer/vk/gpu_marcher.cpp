@@ -222,6 +222,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     FragmentLists lists;
     lists.width = settings.width;
     lists.height = settings.height;
+    lists.termination = settings.termination;
     auto run = [&](uint mode) {
         fp.list_mode = mode;
         std::memcpy(t.frame.mapped, &fp, sizeof fp);

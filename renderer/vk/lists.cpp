@@ -56,7 +56,8 @@ std::vector<uint> prefix_sum_on_device(const VulkanContext& ctx, ListPasses& pas
 }
 
 std::vector<glm::vec4> composite_on_device(const VulkanContext& ctx, ListPasses& passes, uint lists, uint64_t pixels,
-                                           const std::vector<uint>& counts, const std::vector<Fragment>& fragments) {
+                                           const std::vector<uint>& counts, const std::vector<Fragment>& fragments,
+                                           float termination) {
     if (counts.size() != uint64_t(lists) * pixels) throw std::invalid_argument("composite_on_device: counts are not lists x pixels");
     if (pixels == 0) return {};
     constexpr VkBufferUsageFlags storage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
@@ -66,7 +67,7 @@ std::vector<glm::vec4> composite_on_device(const VulkanContext& ctx, ListPasses&
     reserve(ctx, passes.image, pixels * sizeof(glm::vec4), storage);
     std::memcpy(passes.counts.mapped, counts.data(), counts.size() * sizeof(uint));
     if (!fragments.empty()) std::memcpy(passes.fragments.mapped, fragments.data(), fragments.size() * sizeof(Fragment));
-    CompositeParams c{passes.counts.address, passes.offsets.address, passes.fragments.address, passes.image.address, uint(pixels), lists};
+    CompositeParams c{passes.counts.address, passes.offsets.address, passes.fragments.address, passes.image.address, uint(pixels), lists, termination, 0};
     submit_and_wait(ctx, [&](VkCommandBuffer cmd) {
         // List-major storage: the scan over every list's counts is where each list's pixel starts.
         record_prefix_sum(ctx, cmd, passes, c.counts, c.offsets, counts.size());

@@ -27,8 +27,10 @@ void record_prefix_sum(const VulkanContext& ctx, VkCommandBuffer cmd, ListPasses
 std::vector<uint> prefix_sum_on_device(const VulkanContext& ctx, ListPasses& passes, const std::vector<uint>& counts);
 
 // Composites `lists` lists of per-pixel fragments as composite_region does: counts[l * pixels + p]
-// fragments of list l for pixel p, stored list by list and in each list pixel by pixel.
+// fragments of list l for pixel p, stored list by list and in each list pixel by pixel, up to the
+// opacity termination.
 std::vector<glm::vec4> composite_on_device(const VulkanContext& ctx, ListPasses& passes, uint lists, uint64_t pixels,
-                                           const std::vector<uint>& counts, const std::vector<Fragment>& fragments);
+                                           const std::vector<uint>& counts, const std::vector<Fragment>& fragments,
+                                           float termination);
 
 }  // namespace sm

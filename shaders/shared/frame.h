@@ -199,6 +199,8 @@ struct CompositeParams {
     SM_REF(ImageRef) image;  // premultiplied RGBA per pixel
     uint pixels;
     uint lists;
+    float termination;  // the opacity compositing stops at (composite_pixel)
+    uint pad;           // to C++'s size: its references align the struct to 8 bytes
 };
 
 SM_END

@@ -1042,6 +1042,9 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
         fr.rgba = sm_march_segment(scene, fp, sm_cluster(fp, cluster), ray, code, K, n, t_entry, t_lo, t_exit);
         fr.depth = t_entry;
         sm_keep_fragment(fp, pixel, stored, limit, fr);
+        // What lies behind an opaque fragment, on this rank or any other, compositing leaves out
+        // (composite_pixel stops there): the ray stops too.
+        if (fr.rgba.w >= fp.termination) break;
     }
     sm_set_count(fp, pixel, stored);
 }

@@ -93,7 +93,8 @@ SM_INLINE void sm_point_query_pixel(SM_SCENE scene, FrameParams fp, uint px, uin
                 fr.rgba = vec4(0.0f);
                 fr.depth = t;
             }
-            if (found && fr.rgba.w < fp.termination) fr.rgba = sm_shade(fp, fr.rgba, value);
+            if (found) fr.rgba = sm_shade(fp, fr.rgba, value);
+            if (fr.rgba.w >= fp.termination) break;  // as sm_render_pixel stops
         }
     }
     if (current != SM_NO_ELEMENT) sm_keep_fragment(fp, pixel, stored, limit, fr);

@@ -91,13 +91,17 @@ TEST(DeviceComposite, EqualsCompositeRegionOnRandomListsWithEqualDepths) {
                 fragments.push_back(Fragment{glm::vec4(colour * a, a), float(rng() % 4)});  // many equal depths
             }
         }
-        // Stored sender by sender, pixel by pixel, as the exchange receives them.
-        std::vector<glm::vec4> expected = composite_region(senders, pixels, counts, fragments);
-        std::vector<glm::vec4> got = composite_on_device(device().ctx, device().passes, senders, pixels, counts, fragments);
-        ASSERT_EQ(got.size(), pixels);
-        for (uint64_t p = 0; p < pixels; ++p)
-            for (int k = 0; k < 4; ++k)
-                ASSERT_NEAR(got[p][k], expected[p][k], 1e-6) << senders << " senders, pixel " << p << ", channel " << k;
+        // Stored sender by sender, pixel by pixel, as the exchange receives them; at 0.9 many
+        // pixels stop before their last fragment.
+        for (float termination : {1.0f, 0.9f}) {
+            std::vector<glm::vec4> expected = composite_region(senders, pixels, counts, fragments, termination);
+            std::vector<glm::vec4> got = composite_on_device(device().ctx, device().passes, senders, pixels, counts, fragments, termination);
+            ASSERT_EQ(got.size(), pixels);
+            for (uint64_t p = 0; p < pixels; ++p)
+                for (int k = 0; k < 4; ++k)
+                    ASSERT_NEAR(got[p][k], expected[p][k], 1e-6)
+                        << senders << " senders, termination " << termination << ", pixel " << p << ", channel " << k;
+        }
     }
     expect_no_validation_errors();
 }
@@ -108,7 +112,8 @@ TEST(DeviceComposite, OneListEqualsTheLocalComposite) {
     FragmentLists lists = render_cpu(l.scene, s);
     std::vector<glm::vec4> expected = composite(lists);
     SendBuffer tight = pack(lists, make_regions(s.width, s.height, 1));  // the reference's two-pass lists have gaps
-    std::vector<glm::vec4> got = composite_on_device(device().ctx, device().passes, 1, tight.counts.size(), tight.counts, tight.fragments);
+    std::vector<glm::vec4> got =
+        composite_on_device(device().ctx, device().passes, 1, tight.counts.size(), tight.counts, tight.fragments, lists.termination);
     Difference d = compare(expected, got);
     EXPECT_GT(d.covered, 0.1);
     EXPECT_LE(d.max, 1e-6) << describe(d, expected, got, s.width);

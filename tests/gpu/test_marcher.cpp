@@ -68,6 +68,32 @@ TEST(Marcher, PartitionedFlangeEqualsTheWholeOne) {
     }
 }
 
+TEST(Marcher, RayStopsAfterAnOpaqueFragment) {
+    // The partitioned flange, seen from outside, is crossed by many rays more than once, and at
+    // a short unit distance many segments are opaque. Both samplers stop a ray after a fragment
+    // that reaches the termination opacity (compositing leaves out what lies behind it) and take
+    // every segment where there is none.
+    Loaded l = load(shared + "/flange/partitioned/flange_p4.pvd", "T", {}, 30);
+    FrameSettings s = settings_for(l.scene, l.field, 40);
+    s.unit_distance /= 8.0f;
+    for (Sampler sampler : {Sampler::March, Sampler::PointQuery}) {
+        SCOPED_TRACE(sampler_name(sampler));
+        FrameSettings all = s;
+        all.termination = 1.0f;
+        FragmentLists stopped = gpu_lists(l.scene, s, Traversal::Auto, sampler), every = gpu_lists(l.scene, all, Traversal::Auto, sampler);
+        uint cut = 0;
+        for (size_t p = 0; p < stopped.counts.size(); ++p) {
+            ASSERT_LE(stopped.counts[p], every.counts[p]) << "pixel " << p;
+            for (uint k = 0; k + 1 < stopped.counts[p]; ++k)
+                EXPECT_LT(stopped.fragments[stopped.offsets[p] + k].rgba.w, s.termination) << "pixel " << p << ", fragment " << k;
+            if (stopped.counts[p] == every.counts[p]) continue;
+            cut += 1;
+            EXPECT_GE(stopped.fragments[stopped.offsets[p] + stopped.counts[p] - 1].rgba.w, s.termination) << "pixel " << p;
+        }
+        EXPECT_GT(cut, 20u) << "rays that should have stopped behind an opaque fragment";
+    }
+}
+
 TEST(Marcher, ConstantFieldInATetBoxGivesBeerLambert) {
     // A 2 x 2 x 1 box of Kuhn tets (cell size 0.5), f = 1, viewed straight down its 1-unit thickness.
     std::string dir = temp_dir();

@@ -116,6 +116,51 @@ TEST(DeepCompositor, RandomListsEqualCompositingEverythingInOnePlace) {
     }
 }
 
+TEST(DeepCompositor, StopsAtTheTerminationOpacityAsTheRayDoes) {
+    const glm::vec4 red = frag(1, 0, 0, 0.995f, 1.0f).rgba, blue = frag(0, 0, 1, 0.5f, 2.0f).rgba;
+    for (float termination : {0.99f, 1.0f}) {
+        FragmentLists l = make_lists(1, 1, {{frag(0, 0, 1, 0.5f, 2.0f), frag(1, 0, 0, 0.995f, 1.0f)}});
+        l.termination = termination;
+        glm::vec4 expected = termination < 1.0f ? red : over(red, blue);
+        expect_near(composite(l)[0], expected, "an opaque fragment in front, termination " + std::to_string(termination));
+        expect_near(deep_composite({l}, make_regions(1, 1, 1))[0], expected, "deep, termination " + std::to_string(termination));
+    }
+    // Opaque together: 0.6, then 0.98 makes 0.992, and the third is left out.
+    FragmentLists l = make_lists(1, 1, {{frag(1, 1, 1, 0.6f, 1.0f), frag(0, 1, 0, 0.98f, 2.0f), frag(0, 0, 1, 0.9f, 3.0f)}});
+    l.termination = 0.99f;
+    expect_near(composite(l)[0], over(frag(1, 1, 1, 0.6f, 1.0f).rgba, frag(0, 1, 0, 0.98f, 2.0f).rgba), "opaque together");
+}
+
+TEST(DeepCompositor, WhatARankLeavesOutBehindAnOpaqueFragmentMakesNoDifference) {
+    // The marcher stops a pixel's ray after a fragment that alone reaches the termination
+    // opacity, on each rank by itself: compositing stops there anyway, so the image is the same
+    // at any rank count.
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const uint w = 9, h = 7;
+    const float termination = 0.9f;
+    for (uint ranks = 1; ranks <= 4; ++ranks) {
+        std::vector<FragmentLists> full, cut;
+        for (uint r = 0; r < ranks; ++r) {
+            std::vector<std::vector<Fragment>> lists(w * h), kept(w * h);
+            for (uint p = 0; p < w * h; ++p) {
+                uint n = rng() % 5;
+                for (uint k = 0; k < n; ++k) lists[p].push_back(frag(u(rng), u(rng), u(rng), u(rng), 10.0f * u(rng)));
+                std::sort(lists[p].begin(), lists[p].end(), [](const Fragment& a, const Fragment& b) { return a.depth < b.depth; });
+                for (const Fragment& f : lists[p]) {
+                    kept[p].push_back(f);
+                    if (f.rgba.w >= termination) break;
+                }
+            }
+            full.push_back(make_lists(w, h, lists));
+            cut.push_back(make_lists(w, h, kept));
+            full.back().termination = cut.back().termination = termination;
+        }
+        std::vector<glm::vec4> a = deep_composite(full, make_regions(w, h, ranks)), b = deep_composite(cut, make_regions(w, h, ranks));
+        for (uint p = 0; p < w * h; ++p) expect_near(a[p], b[p], std::to_string(ranks) + " ranks, pixel " + std::to_string(p));
+    }
+}
+
 TEST(DeepCompositor, FlangeClustersAsVirtualRanksMatchOneRank) {
     // Each of flange_p4's four non-convex clusters rendered alone, as a rank would, then deep
     // composited, equals the four rendered together; the single-fragment compositor does not.
