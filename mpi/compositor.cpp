@@ -57,9 +57,10 @@ std::vector<glm::vec4> composite_region(uint senders, uint64_t pixels, const std
 }
 
 std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank, const Regions& regions) {
+    const float termination = per_rank.empty() ? 1.0f : per_rank[0].termination;
     std::vector<SendBuffer> sent;
     for (const FragmentLists& l : per_rank) {
-        if (l.termination != per_rank[0].termination) throw std::invalid_argument("deep_composite: the ranks' lists stop at different opacities");
+        if (l.termination != termination) throw std::invalid_argument("deep_composite: the ranks' lists stop at different opacities");
         sent.push_back(pack(l, regions));
     }
     std::vector<glm::vec4> image(size_t(regions.width) * regions.height, glm::vec4(0.0f));
@@ -73,7 +74,7 @@ std::vector<glm::vec4> deep_composite(const std::vector<FragmentLists>& per_rank
             counts.insert(counts.end(), b.counts.begin() + first, b.counts.begin() + first + n);
             fragments.insert(fragments.end(), b.fragments.begin() + before, b.fragments.begin() + before + b.per_destination[d]);
         }
-        std::vector<glm::vec4> region = composite_region(uint(sent.size()), n, counts, fragments, per_rank[0].termination);
+        std::vector<glm::vec4> region = composite_region(uint(sent.size()), n, counts, fragments, termination);
         std::copy(region.begin(), region.end(), image.begin() + first);
     }
     return image;

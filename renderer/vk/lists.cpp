@@ -67,7 +67,8 @@ std::vector<glm::vec4> composite_on_device(const VulkanContext& ctx, ListPasses&
     reserve(ctx, passes.image, pixels * sizeof(glm::vec4), storage);
     std::memcpy(passes.counts.mapped, counts.data(), counts.size() * sizeof(uint));
     if (!fragments.empty()) std::memcpy(passes.fragments.mapped, fragments.data(), fragments.size() * sizeof(Fragment));
-    CompositeParams c{passes.counts.address, passes.offsets.address, passes.fragments.address, passes.image.address, uint(pixels), lists, termination, 0};
+    CompositeParams c{passes.counts.address, passes.offsets.address, passes.fragments.address, passes.image.address,
+                      uint(pixels), lists, termination, 0};
     submit_and_wait(ctx, [&](VkCommandBuffer cmd) {
         // List-major storage: the scan over every list's counts is where each list's pixel starts.
         record_prefix_sum(ctx, cmd, passes, c.counts, c.offsets, counts.size());

@@ -95,7 +95,8 @@ TEST(DeviceComposite, EqualsCompositeRegionOnRandomListsWithEqualDepths) {
         // pixels stop before their last fragment.
         for (float termination : {1.0f, 0.9f}) {
             std::vector<glm::vec4> expected = composite_region(senders, pixels, counts, fragments, termination);
-            std::vector<glm::vec4> got = composite_on_device(device().ctx, device().passes, senders, pixels, counts, fragments, termination);
+            std::vector<glm::vec4> got =
+                composite_on_device(device().ctx, device().passes, senders, pixels, counts, fragments, termination);
             ASSERT_EQ(got.size(), pixels);
             for (uint64_t p = 0; p < pixels; ++p)
                 for (int k = 0; k < 4; ++k)

@@ -80,7 +80,8 @@ TEST(Marcher, RayStopsAfterAnOpaqueFragment) {
         SCOPED_TRACE(sampler_name(sampler));
         FrameSettings all = s;
         all.termination = 1.0f;
-        FragmentLists stopped = gpu_lists(l.scene, s, Traversal::Auto, sampler), every = gpu_lists(l.scene, all, Traversal::Auto, sampler);
+        FragmentLists stopped = gpu_lists(l.scene, s, Traversal::Auto, sampler);
+        FragmentLists every = gpu_lists(l.scene, all, Traversal::Auto, sampler);
         uint cut = 0;
         for (size_t p = 0; p < stopped.counts.size(); ++p) {
             ASSERT_LE(stopped.counts[p], every.counts[p]) << "pixel " << p;
