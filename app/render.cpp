@@ -116,13 +116,6 @@ void check_frame_pattern(const std::string& option, const std::string& pattern) 
                          "'frames/frame_%04d.png', got '" + pattern + "'");
 }
 
-// A number as a message shows it: six digits at most.
-std::string shortest(double x) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.6g", x);
-    return text;
-}
-
 CheckedOptions check_options(const RenderOptions& o) {
     CheckedOptions c;
     FrameSettings& s = c.settings;
@@ -133,11 +126,8 @@ CheckedOptions check_options(const RenderOptions& o) {
     s.width = uint(size[0]);
     s.height = uint(size[1]);
     if (o.camera) s.view = parse_camera(*o.camera);
-    // Checked as the floats they are used as: 1e-50 is 0 there, and 1e300 infinite.
-    for (const auto& [option, value] : {std::pair{"--dt", o.dt}, std::pair{"--unit-distance", o.unit_distance}}) {
-        if (value && !(std::isnormal(float(*value)) && *value > 0))
-            throw InputError(std::string(option) + ": must be a positive number of world units that a float holds, got " + shortest(*value));
-    }
+    for (const auto& [option, value] : {std::pair{"--dt", o.dt}, std::pair{"--unit-distance", o.unit_distance}})
+        if (value) checked_length(*value, option);
     parse_fragments(o.fragments, s);
     if (o.shading != "none" && o.shading != "phong") throw InputError("--shading: expected none or phong, got '" + o.shading + "'");
     s.shading.model = o.shading == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
@@ -148,13 +138,10 @@ CheckedOptions check_options(const RenderOptions& o) {
     s.shading.shininess = phong[3];
     check_shading(s.shading, "--phong");
     s.shading.shadows = o.shadows;
-    if (o.ao < 0 || o.ao > int(SM_MAX_AO_RAYS)) throw InputError("--ao: expected 0 to " + std::to_string(SM_MAX_AO_RAYS) + " rays, got " + std::to_string(o.ao));
-    s.shading.ao_rays = uint(o.ao);
+    s.shading.ao_rays = checked_ao_rays(o.ao, "--ao");
     if (o.ao_radius) {
-        if (!(std::isnormal(float(*o.ao_radius)) && *o.ao_radius > 0))
-            throw InputError("--ao-radius: must be a positive number of world units that a float holds, got " + shortest(*o.ao_radius));
+        s.shading.ao_radius = checked_length(*o.ao_radius, "--ao-radius");
         if (o.ao == 0) throw InputError("--ao-radius: the occlusion rays' length; give --ao N too");
-        s.shading.ao_radius = float(*o.ao_radius);
     }
     if (o.shadow_step) {
         s.shading.shadow_step = checked_shadow_step(*o.shadow_step, "--shadow-step");

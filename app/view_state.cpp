@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <type_traits>
 #include <fstream>
@@ -48,17 +49,32 @@ void check_shading(const Shading& s, const std::string& where) {
     if (!(s.shininess >= 0.0f && s.shininess <= 1000.0f)) throw InputError(where + ": shininess must be between 0 and 1000");
     if (!std::isfinite(s.light.x) || !std::isfinite(s.light.y) || !std::isfinite(s.light.z))
         throw InputError(where + ": the light's " + (s.point_light ? "position" : "direction") + " must be finite");
-    if (s.ao_rays > SM_MAX_AO_RAYS) throw InputError(where + ": ao_rays must be 0 to " + std::to_string(SM_MAX_AO_RAYS));
-    if (!(std::isfinite(s.ao_radius) && s.ao_radius >= 0.0f)) throw InputError(where + ": ao_radius must be a finite length, 0 for the default");
+    checked_ao_rays(s.ao_rays, where + ": ao_rays");
+    if (s.ao_radius != 0.0f) checked_length(s.ao_radius, where + ": ao_radius (0: the default)");
     checked_shadow_step(s.shadow_step, where + ": shadow_step");
 }
 
+uint checked_ao_rays(double n, const std::string& name) {
+    if (!(n >= 0.0 && n <= SM_MAX_AO_RAYS && n == std::floor(n)))
+        throw InputError(name + ": expected 0 to " + std::to_string(SM_MAX_AO_RAYS) + " rays, got " + shortest(n));
+    return uint(n);
+}
+
+float checked_length(double x, const std::string& name) {
+    if (!(x > 0.0 && std::isnormal(float(x))))
+        throw InputError(name + ": must be a positive number of world units that a float holds, got " + shortest(x));
+    return float(x);
+}
+
+std::string shortest(double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", x);
+    return text;
+}
+
 float checked_shadow_step(double f, const std::string& name) {
-    if (!(f >= 1.0 && f <= SM_MAX_SHADOW_STEP)) {
-        std::ostringstream got;
-        got << f;
-        throw InputError(name + ": expected 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings, got " + got.str());
-    }
+    if (!(f >= 1.0 && f <= SM_MAX_SHADOW_STEP))
+        throw InputError(name + ": expected 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings, got " + shortest(f));
     return float(f);
 }
 

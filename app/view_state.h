@@ -35,6 +35,18 @@ void check_shading(const Shading& s, const std::string& where);
 // InputError where it is not 1 to SM_MAX_SHADOW_STEP.
 float checked_shadow_step(double f, const std::string& name);
 
+// The occlusion rays a sample sends, as each way in gives them (named by `name`): n itself, or
+// InputError where it is not a whole number from 0 to SM_MAX_AO_RAYS.
+uint checked_ao_rays(double n, const std::string& name);
+
+// A length in world units (--dt, --unit-distance, the occlusion rays' reach), named by `name`:
+// x as a float, or InputError where that float is not positive and normal (1e-50 is 0 there, and
+// 1e300 infinite).
+float checked_length(double x, const std::string& name);
+
+// A number as a message shows it: six digits at most.
+std::string shortest(double x);
+
 // two-pass, or fixed:K:drop|merge, into the settings' list mode and capacity. Throws InputError.
 void parse_fragments(const std::string& text, FrameSettings& s);
 

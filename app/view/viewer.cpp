@@ -412,14 +412,12 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         parse_light(a.words[0], v.state.shading, where() + "light");
         touch(v);
     } else if (verb == "ao") {
-        if (!(a.number(0) >= 0 && a.number(0) <= SM_MAX_AO_RAYS && a.number(0) == std::floor(a.number(0))))
-            throw InputError(where() + "ao: expected 0 to " + std::to_string(SM_MAX_AO_RAYS) + " rays");
-        if (a.number(0) > 0 && v.session->job->size > 1) throw InputError(where() + "ao: ambient occlusion needs one rank");
-        v.state.shading.ao_rays = uint(a.number(0));
+        uint rays = checked_ao_rays(a.number(0), where() + "ao");
+        if (rays > 0 && v.session->job->size > 1) throw InputError(where() + "ao: ambient occlusion needs one rank");
+        v.state.shading.ao_rays = rays;
         touch(v);
     } else if (verb == "ao-radius") {
-        if (!(a.number(0) > 0 && std::isfinite(a.number(0)))) throw InputError(where() + "ao-radius: expected a positive length");
-        v.state.shading.ao_radius = float(a.number(0));
+        v.state.shading.ao_radius = checked_length(a.number(0), where() + "ao-radius");
         touch(v);
     } else if (verb == "shadow-step") {
         v.state.shading.shadow_step = checked_shadow_step(a.number(0), where() + "shadow-step");

@@ -188,7 +188,9 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
              {"\"timestep\": ", "2e47", "'timestep' must be a whole number that fits"},
              {"\"timestep\": ", "1.5", "'timestep' must be a whole number"},
              {"\"dt\": ", "1e300", "'dt' must be a number that fits"},
-             {"\"shadow_step\": ", "0.5", "shadow_step: expected 1 to 64 sample spacings"}}) {
+             {"\"shadow_step\": ", "0.5", "shadow_step: expected 1 to 64 sample spacings"},
+             {"\"ao_rays\": ", "65", "ao_rays: expected 0 to 64 rays, got 65"},
+             {"\"ao_radius\": ", "-1", "ao_radius (0: the default): must be a positive number of world units"}}) {
         SCOPED_TRACE(key + value);
         std::string text = good;
         size_t at = text.find(key);
