@@ -258,12 +258,9 @@ FrameResult serve_render(Session& s, const FrameRequest& r) {
     // clusters of its own) on the CPU.
     RegionCompositor compositor = [&](uint senders, uint64_t pixels, const std::vector<uint>& counts,
                                       const std::vector<Fragment>& fragments) {
-        return composite_region(senders, pixels, counts, fragments, fs.termination);
+        return s.renderer.ctx ? composite_on_device(*s.renderer.ctx, s.renderer.marcher.lists, senders, pixels, counts, fragments, fs.termination)
+                              : composite_region(senders, pixels, counts, fragments, fs.termination);
     };
-    if (s.renderer.ctx)
-        compositor = [&](uint senders, uint64_t pixels, const std::vector<uint>& counts, const std::vector<Fragment>& fragments) {
-            return composite_on_device(*s.renderer.ctx, s.renderer.marcher.lists, senders, pixels, counts, fragments, fs.termination);
-        };
     FrameResult out;
     out.width = fs.width;
     out.height = fs.height;
