@@ -45,15 +45,11 @@ FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettin
     return lists;
 }
 
-void stage_values(RankRenderer& r, std::vector<std::vector<float>> values) {
-    if (r.ctx)
-        for (size_t c = 0; c < values.size(); ++c) stage_scalars(r.marcher, c, values[c]);
-    r.staged = std::move(values);
-}
+void stage_values(RankRenderer& r, std::vector<std::vector<float>> values) { r.staged = std::move(values); }
 
 void swap_values(RankRenderer& r, Scene& scene) {
     if (r.staged.size() != scene.scalars.size()) throw std::logic_error("swap_values: nothing staged for every cluster");
-    if (r.ctx) swap_scalars(r.marcher);
+    if (r.ctx) set_values(r.marcher, r.staged);
     scene.scalars.swap(r.staged);
     r.staged.clear();
 }

@@ -16,7 +16,7 @@ struct RankRenderer {
     ShellBvh reference_bvh;            // the CPU reference's shell queries
     std::string device = "CPU reference";
     // Per cluster, per point: values staged for the next swap_values, on the host (the CPU
-    // reference reads the scene's; the GPU keeps its own copy staged on the device).
+    // reference reads the scene's; swap_values writes them into the GPU's points).
     std::vector<std::vector<float>> staged;
 };
 

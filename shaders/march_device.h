@@ -25,6 +25,10 @@ uvec2 sm_invocation_pixel() {
 layout(binding = SM_BINDING_TLAS) uniform accelerationStructureEXT tlas;
 #endif
 layout(binding = SM_BINDING_FRAME, scalar) readonly buffer Frame { FrameParams frame; };
+// The transfer function, read at every sample, as texels: lavapipe fetches a texel for all lanes
+// at once where it loads a buffer lane by lane (below), and a GPU reads it through its texture
+// cache.
+layout(binding = SM_BINDING_TF) uniform samplerBuffer tf_texels;
 
 #define SM_SCENE uint
 
@@ -37,8 +41,9 @@ layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer Wor
 // The 16 bytes from word i on.
 uvec4 sm_words(Word64Ref r, uint i) { return uvec4(unpackUint2x32(r.w[i]), unpackUint2x32(r.w[i + 1u])); }
 
-vec3 sm_point(ClusterGpu c, uint i) { return uintBitsToFloat(sm_words(Word64Ref(c.points), 2u * i).xyz); }
-float sm_scalar(ClusterGpu c, uint i) { return c.scalars.f[i]; }
+// A point and its value share 16 bytes: one load where two buffers took two.
+vec4 sm_vertex(ClusterGpu c, uint i) { return uintBitsToFloat(sm_words(Word64Ref(c.points), 2u * i)); }
+vec3 sm_point(ClusterGpu c, uint i) { return vec3(sm_vertex(c, i)); }
 TetRecord sm_tet(ClusterGpu c, uint i) { return c.tets.e[i]; }
 PyrRecord sm_pyr(ClusterGpu c, uint i) {
     uvec4 a = sm_words(Word64Ref(c.pyramids), 2u * i);
@@ -71,7 +76,7 @@ ShellTriangle sm_shell(ClusterGpu c, uint i) {
     return t;
 }
 ClusterGpu sm_cluster(FrameParams f, uint i) { return f.clusters.c[i]; }
-vec4 sm_tf_entry(FrameParams f, uint i) { return uintBitsToFloat(sm_words(Word64Ref(f.tf), 2u * i)); }
+vec4 sm_tf_entry(FrameParams f, uint i) { return texelFetch(tf_texels, int(i)); }
 Fragment sm_fragment(FrameParams f, uint i) { return f.fragments.f[i]; }
 void sm_set_fragment(FrameParams f, uint i, Fragment fr) { f.fragments.f[i] = fr; }
 uint sm_count(FrameParams f, uint pixel) { return f.counts.u[pixel]; }

@@ -273,8 +273,8 @@ MemoryReport& MemoryReport::operator+=(const MemoryReport& o) {
 
 MemoryReport memory_report(const Cluster& cluster, const ClusterTopology& topo) {
     MemoryReport m;
-    m.vertices = cluster.points.size() * SM_DEVICE_POINT_BYTES;
-    m.scalars = cluster.points.size() * sizeof(float);
+    m.scalars = cluster.points.size() * sizeof(float);  // in the points' fourth words
+    m.vertices = cluster.points.size() * SM_DEVICE_POINT_BYTES - m.scalars;
     for (const auto& n : topo.neighbors) m.connectivity += n.size() * sizeof(uint);
     m.shell = topo.shell.size() * sizeof(ShellTriangle);
     m.elements_compact = topo.tets.size() * sizeof(TetRecord) + topo.pyramids.size() * sizeof(PyrRecord) +

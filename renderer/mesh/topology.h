@@ -39,7 +39,8 @@ PyrRecord pyr_record(const uint* v);
 WedRecord wed_record(const uint* v);
 HexRecord hex_record(const uint* v);
 
-// Bytes each structure takes on the device; scalars are one field at one timestep.
+// Bytes each structure takes on the device; scalars are one field at one timestep, which the
+// device keeps in the fourth word of each point's SM_DEVICE_POINT_BYTES (vertices: the rest).
 struct MemoryReport {
     uint64_t vertices = 0;
     uint64_t scalars = 0;

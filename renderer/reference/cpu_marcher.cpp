@@ -16,7 +16,7 @@ const T* host(uint64_t address) {
 }
 
 inline vec3 sm_point(ClusterGpu c, uint i) { return host<vec3>(c.points)[i]; }
-inline float sm_scalar(ClusterGpu c, uint i) { return host<float>(c.scalars)[i]; }
+inline vec4 sm_vertex(ClusterGpu c, uint i) { return vec4(sm_point(c, i), host<float>(c.scalars)[i]); }
 inline TetRecord sm_tet(ClusterGpu c, uint i) { return host<TetRecord>(c.tets)[i]; }
 inline PyrRecord sm_pyr(ClusterGpu c, uint i) { return host<PyrRecord>(c.pyramids)[i]; }
 inline WedRecord sm_wed(ClusterGpu c, uint i) { return host<WedRecord>(c.wedges)[i]; }

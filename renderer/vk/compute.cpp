@@ -33,18 +33,22 @@ VkPipeline create_pipeline(const VulkanContext& ctx, VkShaderModule module, VkPi
     return pipeline;
 }
 
-// The frame's binding, and the TLAS's when tlas, for the given stages; one set.
+// The frame's binding, the transfer function's texels, and the TLAS's when tlas, for the given
+// stages; one set.
 void create_march_descriptors(const VulkanContext& ctx, MarchPipeline& p, VkShaderStageFlags stages) {
-    VkDescriptorSetLayoutBinding bindings[2] = {};
-    bindings[0].binding = SM_BINDING_FRAME;
-    bindings[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-    bindings[0].descriptorCount = 1;
-    bindings[0].stageFlags = stages;
-    bindings[1].binding = SM_BINDING_TLAS;
-    bindings[1].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
-    bindings[1].descriptorCount = 1;
-    bindings[1].stageFlags = stages;
-    const uint32_t count = p.tlas ? 2 : 1;
+    const VkDescriptorType types[3] = {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER,
+                                       VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR};
+    const uint32_t slots[3] = {SM_BINDING_FRAME, SM_BINDING_TF, SM_BINDING_TLAS};
+    VkDescriptorSetLayoutBinding bindings[3] = {};
+    VkDescriptorPoolSize sizes[3] = {};
+    for (int i = 0; i < 3; ++i) {
+        bindings[i].binding = slots[i];
+        bindings[i].descriptorType = types[i];
+        bindings[i].descriptorCount = 1;
+        bindings[i].stageFlags = stages;
+        sizes[i] = {types[i], 1};
+    }
+    const uint32_t count = p.tlas ? 3 : 2;
     VkDescriptorSetLayoutCreateInfo dl{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
     dl.bindingCount = count;
     dl.pBindings = bindings;
@@ -53,7 +57,6 @@ void create_march_descriptors(const VulkanContext& ctx, MarchPipeline& p, VkShad
     pl.setLayoutCount = 1;
     pl.pSetLayouts = &p.set_layout;
     VK_CHECK(vkCreatePipelineLayout(ctx.device, &pl, nullptr, &p.layout));
-    VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1}, {VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 1}};
     VkDescriptorPoolCreateInfo dp{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
     dp.maxSets = 1;
     dp.poolSizeCount = count;
@@ -134,23 +137,27 @@ MarchPipeline create_trace_pipeline(const VulkanContext& ctx) {
     return p;
 }
 
-void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame) {
+void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame, VkBufferView tf) {
     VkDescriptorBufferInfo bi{frame.buffer, 0, VK_WHOLE_SIZE};
     VkWriteDescriptorSetAccelerationStructureKHR as{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
     as.accelerationStructureCount = 1;
     as.pAccelerationStructures = &tlas.handle;
-    VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-    w[0].dstSet = p.set;
+    VkWriteDescriptorSet w[3] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET},
+                                 {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+    for (VkWriteDescriptorSet& x : w) {
+        x.dstSet = p.set;
+        x.descriptorCount = 1;
+    }
     w[0].dstBinding = SM_BINDING_FRAME;
-    w[0].descriptorCount = 1;
     w[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
     w[0].pBufferInfo = &bi;
-    w[1].pNext = &as;
-    w[1].dstSet = p.set;
-    w[1].dstBinding = SM_BINDING_TLAS;
-    w[1].descriptorCount = 1;
-    w[1].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
-    vkUpdateDescriptorSets(ctx.device, p.tlas ? 2 : 1, w, 0, nullptr);
+    w[1].dstBinding = SM_BINDING_TF;
+    w[1].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    w[1].pTexelBufferView = &tf;
+    w[2].pNext = &as;
+    w[2].dstBinding = SM_BINDING_TLAS;
+    w[2].descriptorType = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR;
+    vkUpdateDescriptorSets(ctx.device, p.tlas ? 3 : 2, w, 0, nullptr);
 }
 
 void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p) {

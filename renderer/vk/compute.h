@@ -27,8 +27,8 @@ MarchPipeline create_march_pipeline(const VulkanContext& ctx, const uint32_t* sp
 // The pipeline traversal's: march.rgen, with shell_hit.rchit and .rahit in one hit group and
 // shell_hit.rmiss. Needs ctx.ray_tracing_pipeline.
 MarchPipeline create_trace_pipeline(const VulkanContext& ctx);
-// tlas is not read by a pipeline without one.
-void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame);
+// tlas is not read by a pipeline without one; tf: the transfer function's texels (SM_BINDING_TF).
+void bind_march_resources(const VulkanContext& ctx, MarchPipeline& p, const AccelStructure& tlas, const Buffer& frame, VkBufferView tf);
 void destroy_pipeline(const VulkanContext& ctx, MarchPipeline& p);
 
 // A pass whose buffers all hang off its push constants: no descriptors.

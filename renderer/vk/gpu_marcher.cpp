@@ -63,12 +63,11 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
         const Cluster& c = scene.clusters[i];
         const ClusterTopology& t = scene.topology[i];
         GpuCluster g;
+        if (scene.scalars[i].size() != c.points.size()) throw std::invalid_argument("create_gpu_marcher: not one value per point");
         std::vector<glm::vec4> points(c.points.size());
-        std::transform(c.points.begin(), c.points.end(), points.begin(), [](glm::vec3 p) { return glm::vec4(p, 0.0f); });
+        for (size_t k = 0; k < points.size(); ++k) points[k] = glm::vec4(c.points[k], scene.scalars[i][k]);
         static_assert(sizeof(glm::vec4) == SM_DEVICE_POINT_BYTES);
         g.points = upload(ctx, m.resident_bytes, points, input);
-        g.scalars[0] = upload(ctx, m.resident_bytes, scene.scalars[i]);
-        g.scalars[1] = upload(ctx, m.resident_bytes, scene.scalars[i]);
         if (sampler == Sampler::March) {  // the point-query sampler reads only points, scalars and its BVH
             g.tets = upload(ctx, m.resident_bytes, t.tets);
             g.pyramids = upload(ctx, m.resident_bytes, t.pyramids);
@@ -90,7 +89,6 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
 
         ClusterGpu cg = cluster_gpu(c, t);
         cg.points = g.points.address;
-        cg.scalars = g.scalars[0].address;
         cg.tets = g.tets.address;
         cg.pyramids = g.pyramids.address;
         cg.wedges = g.wedges.address;
@@ -125,6 +123,12 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
     }
     m.cluster_table = upload(ctx, m.resident_bytes, table);
     m.march_stats = create_buffer(ctx, SM_STAT_COUNT * sizeof(uint), storage);
+    m.targets.tf = create_buffer(ctx, SM_TF_SIZE * sizeof(glm::vec4), storage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+    VkBufferViewCreateInfo view{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+    view.buffer = m.targets.tf.buffer;
+    view.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    view.range = VK_WHOLE_SIZE;
+    VK_CHECK(vkCreateBufferView(ctx.device, &view, nullptr, &m.targets.tf_texels));
     m.lists = create_list_passes(ctx);
     m.sampler = sampler;
     return m;
@@ -164,6 +168,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     if (m.lit_pipeline.pipeline) destroy_pipeline(ctx, m.lit_pipeline);
     destroy_list_passes(ctx, m.lists);
     FrameTargets& t = m.targets;
+    vkDestroyBufferView(ctx.device, t.tf_texels, nullptr);
     for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed}) destroy_buffer(ctx, *b);
     destroy_accel(ctx, m.tlas);
     destroy_buffer(ctx, m.bvh_nodes);
@@ -176,21 +181,18 @@ void destroy_gpu_marcher(GpuMarcher& m) {
         destroy_accel(ctx, g.blas);
         for (Buffer* b : {&g.points, &g.tets, &g.pyramids, &g.wedges, &g.hexes, &g.shell, &g.indices}) destroy_buffer(ctx, *b);
         for (Buffer& b : g.neighbors) destroy_buffer(ctx, b);
-        for (Buffer& b : g.scalars) destroy_buffer(ctx, b);
     }
     m.clusters.clear();
 }
 
-void stage_scalars(GpuMarcher& m, size_t cluster, const std::vector<float>& values) {
-    Buffer& spare = m.clusters.at(cluster).scalars[1 - m.shown];
-    if (values.size() * sizeof(float) > spare.size) throw std::invalid_argument("stage_scalars: more values than the cluster has points");
-    std::memcpy(spare.mapped, values.data(), values.size() * sizeof(float));
-}
-
-void swap_scalars(GpuMarcher& m) {
-    m.shown = 1 - m.shown;
-    auto* table = static_cast<ClusterGpu*>(m.cluster_table.mapped);
-    for (size_t i = 0; i < m.clusters.size(); ++i) table[i].scalars = m.clusters[i].scalars[m.shown].address;
+void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values) {
+    if (values.size() != m.clusters.size()) throw std::invalid_argument("set_values: not one list of values per cluster");
+    for (size_t i = 0; i < values.size(); ++i) {
+        const Buffer& b = m.clusters[i].points;
+        if (values[i].size() * SM_DEVICE_POINT_BYTES != b.size) throw std::invalid_argument("set_values: not one value per point");
+        auto* points = static_cast<glm::vec4*>(b.mapped);
+        for (size_t k = 0; k < values[i].size(); ++k) points[k].w = values[i][k];
+    }
 }
 
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
@@ -202,7 +204,6 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     MarchPipeline& pipeline = lit(settings.shading) ? lit_pipeline(m, scene) : m.pipeline;  // before the BVH's addresses
     reserve(ctx, t.frame, sizeof(FrameParams), storage);
     const std::array<glm::vec4, SM_TF_SIZE> table = sample_table(settings);
-    reserve(ctx, t.tf, sizeof table, storage);
     std::memcpy(t.tf.mapped, table.data(), sizeof table);
     reserve(ctx, t.counts, pixels * sizeof(uint), storage);
     reserve(ctx, t.offsets, pixels * sizeof(uint), storage);
@@ -226,7 +227,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     auto run = [&](uint mode) {
         fp.list_mode = mode;
         std::memcpy(t.frame.mapped, &fp, sizeof fp);
-        bind_march_resources(ctx, pipeline, m.tlas, t.frame);
+        bind_march_resources(ctx, pipeline, m.tlas, t.frame, t.tf_texels);
         auto t0 = std::chrono::steady_clock::now();
         submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_pixels(ctx, cmd, pipeline, fp.width, fp.height, SM_LOCAL_SIZE); });
         double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

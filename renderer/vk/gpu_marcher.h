@@ -8,11 +8,9 @@
 namespace sm {
 
 struct GpuCluster {
-    Buffer points, tets, pyramids, wedges, hexes, shell, indices;
+    Buffer tets, pyramids, wedges, hexes, shell, indices;
     Buffer neighbors[4];
-    // Per point: the shown values in scalars[shown], the next timestep's staged in the other, so
-    // that a timestep change swaps them between frames instead of stalling on the upload.
-    Buffer scalars[2];
+    Buffer points;  // per point x, y, z and the shown timestep's value (SM_DEVICE_POINT_BYTES)
     AccelStructure blas;  // ray-query traversal only
 };
 
@@ -20,6 +18,7 @@ struct GpuCluster {
 // size, more fragments): never allocated per frame.
 struct FrameTargets {
     Buffer frame, tf;                     // FrameParams, TransferTable::entries
+    VkBufferView tf_texels = VK_NULL_HANDLE;  // tf as RGBA32F texels, as the marcher reads it (SM_BINDING_TF)
     Buffer counts, offsets, fragments;    // per pixel; fragments as the list mode stores them
     Buffer packed_offsets, packed;        // compacted: the lists as the compositor reads them
 };
@@ -32,7 +31,6 @@ struct GpuMarcher {
     std::vector<GpuCluster> clusters;
     Buffer cluster_table;                // ClusterGpu[], host-visible: a timestep swap rewrites its scalars
     Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible
-    uint shown = 0;                      // which of GpuCluster::scalars the cluster table points at
     AccelStructure tlas;                 // ray-query traversal
     Buffer bvh_nodes, bvh_triangles;     // compute traversal; bvh_nodes the element BVH for point queries
     Buffer bvh_elements, element_ids;    // point-query sampler
@@ -58,11 +56,10 @@ struct GpuFrameTimes {
 
 // The frame's fragment lists, compacted on the device: pixel by pixel in one buffer, offsets the
 // prefix sum of the counts, as the deep compositor sends them.
-// Writes a cluster's values into its spare scalar buffer. Safe while a frame renders (it reads
-// the other one); not while another stage or swap runs.
-void stage_scalars(GpuMarcher& m, size_t cluster, const std::vector<float>& values);
-// Shows the staged values: between frames only.
-void swap_scalars(GpuMarcher& m);
+// Writes one value per point of each cluster into its points' w, where the marcher reads them:
+// between frames only. A strided write of 4 bytes per point (a read-ahead keeps the next
+// timestep's values on the host until then, rather than a second copy of the points here).
+void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values);
 
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
 

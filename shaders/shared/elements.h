@@ -84,9 +84,9 @@ struct HexRecord {
     uint v[8];
 };
 
-// A point on the device takes 16 bytes: x, y, z in world units and an unused w, so that it
-// loads as two 64-bit words (shaders/march_device.h). The CPU reference reads the mesh's own
-// 12-byte points.
+// A point on the device takes 16 bytes: x, y, z in world units and in w the field's value there,
+// so that the point and its value load together as two 64-bit words (shaders/march_device.h).
+// The CPU reference reads the mesh's own 12-byte points and its values.
 SM_CONST uint SM_DEVICE_POINT_BYTES = 16u;
 
 // Quads are split into two triangles along the diagonal through their smallest vertex id, so

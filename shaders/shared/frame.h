@@ -10,7 +10,7 @@
 // Cluster buffers are reached through device addresses, so one descriptor set serves any number
 // of clusters.
 layout(buffer_reference, scalar) readonly buffer PointRef { vec4 p[]; };  // SM_DEVICE_POINT_BYTES each
-layout(buffer_reference, scalar) readonly buffer ScalarRef { float f[]; };
+layout(buffer_reference, scalar) readonly buffer ScalarRef { float f[]; };  // the CPU reference's values only
 layout(buffer_reference, scalar) readonly buffer TetRef { TetRecord e[]; };
 layout(buffer_reference, scalar) readonly buffer PyrRef { PyrRecord e[]; };
 layout(buffer_reference, scalar) readonly buffer WedRef { WedRecord e[]; };
@@ -31,6 +31,7 @@ SM_BEGIN
 
 SM_CONST uint SM_BINDING_TLAS = 0u;       // accelerationStructureEXT: one instance per cluster; ray-query traversal only
 SM_CONST uint SM_BINDING_FRAME = 1u;      // FrameParams; every other buffer hangs off it
+SM_CONST uint SM_BINDING_TF = 2u;         // samplerBuffer, RGBA32F: FrameParams::tf's table as texels (march_device.h)
 
 SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels (sm_invocation_pixel: 8)
 SM_CONST uint SM_BLOCK_SIZE = 256u;       // list passes (scan, compact, composite): invocations per workgroup
@@ -56,8 +57,8 @@ struct Camera {
 
 // One cluster's buffers (device addresses on the GPU, host pointers in the CPU reference).
 struct ClusterGpu {
-    SM_REF(PointRef) points;
-    SM_REF(ScalarRef) scalars;     // current field and timestep
+    SM_REF(PointRef) points;       // GPU: x, y, z and the current field's value at its timestep (SM_DEVICE_POINT_BYTES)
+    SM_REF(ScalarRef) scalars;     // CPU reference: the current field's values at its timestep (the GPU's are in points)
     SM_REF(TetRef) tets;
     SM_REF(PyrRef) pyramids;
     SM_REF(WedRef) wedges;

@@ -1,6 +1,7 @@
 // The marcher (thesis 3.2-3.3) under the rendering contract of DESIGN.md, written once for the
 // GPU (shaders/march.comp) and the CPU reference (renderer/reference/). Before including this
-// file each side defines the buffer accessors and the two shell queries:
+// file each side defines the buffer accessors (among them sm_vertex: a point's x, y, z and its
+// value in w, read together) and the two shell queries:
 //   bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim,
 //                     out uint entry)
 //     the nearest shell triangle at t >= tmin that the ray leaves through (front faces culled);
@@ -297,10 +298,11 @@ struct RayVertex {
 };
 
 SM_INLINE RayVertex sm_ray_vertex(ClusterGpu c, RayFrame r, uint id) {
-    vec3 x = sm_point(c, id) - r.o;
+    vec4 pf = sm_vertex(c, id);
+    vec3 x = vec3(pf) - r.o;
     RayVertex rv;
     rv.q = vec3(dot(x, r.u), dot(x, r.w), dot(x, r.d));
-    rv.f = sm_scalar(c, id);
+    rv.f = pf.w;
     return rv;
 }
 
@@ -463,8 +465,9 @@ SM_INLINE void sm_load_element(ClusterGpu c, uint type, SM_IN_ARRAY(uint, v, 8),
                                SM_OUT_ARRAY(float, f, 8)) {
     for (uint i = 0u; i < 8u; ++i) {
         bool used = i < SM_VERTEX_COUNT[type];
-        p[i] = used ? sm_point(c, v[i]) : vec3(0.0f);
-        f[i] = used ? sm_scalar(c, v[i]) - offset : 0.0f;
+        vec4 pf = used ? sm_vertex(c, v[i]) : vec4(0.0f, 0.0f, 0.0f, offset);
+        p[i] = vec3(pf);
+        f[i] = pf.w - offset;
     }
 }
 
@@ -485,7 +488,7 @@ SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 
                          SM_OUT(float) reached) {
     RayFrame ray = sm_ray_frame(x, dir);
     uint start_type = type;
-    float offset = sm_scalar(c, v0[0]);
+    float offset = sm_vertex(c, v0[0]).w;
     uint v[8];
     for (uint i = 0u; i < 8u; ++i) v[i] = i < SM_VERTEX_COUNT[type] ? v0[i] : 0u;
     uint K[4] = SM_ARRAY(uint, 4) SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT SM_ARRAY_END;
@@ -578,8 +581,9 @@ SM_INLINE bool sm_exit_through(ClusterGpu c, RayFrame ray, uint type, SM_IN_ARRA
     }
     x.face = SM_NO_ELEMENT;
     for (uint i = 0u; i < SM_VERTEX_COUNT[type]; ++i) {
-        p[i] = sm_point(c, v[i]);
-        f[i] = sm_scalar(c, v[i]);
+        vec4 pf = sm_vertex(c, v[i]);
+        p[i] = vec3(pf);
+        f[i] = pf.w;
         q[i] = sm_project(ray, p[i]);
     }
     x = sm_exit_face(type, p, q, v, K, n, ray);

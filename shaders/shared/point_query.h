@@ -27,8 +27,9 @@ SM_INLINE bool sm_element_value(SM_SCENE scene, FrameParams fp, BvhElement el, v
     for (uint i = 0u; i < n; ++i) {
         uint id = sm_element_id(scene, el.first + i);
         if (id >= c.point_count) return false;
-        p[i] = sm_point(c, id);
-        f[i] = sm_scalar(c, id);
+        vec4 pf = sm_vertex(c, id);
+        p[i] = vec3(pf);
+        f[i] = pf.w;
     }
     return sm_inside_value(el.type, p, f, x, value);
 }

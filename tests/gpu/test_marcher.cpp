@@ -1,6 +1,7 @@
 // The marcher's images: the CPU reference against VTK's own interpolation (tests/oracle), the GPU
 // (lavapipe, validation on) against the CPU reference, a partitioned mesh against the whole one,
 // and analytic cases.
+#include "renderer/rank_renderer.h"
 #include "tests/gpu/render_check.h"
 
 #include <gtest/gtest.h>
@@ -380,19 +381,21 @@ TEST(Marcher, FrameBuffersAreMadeOnceAndGrowOnlyForLargerFrames) {
     destroy_gpu_marcher(m);
 }
 
-// Read-ahead: values staged in the spare scalar buffers do not show until the swap, and then the
-// frame is the one a marcher built on those values makes.
+// Read-ahead: values staged while frames render do not show until the swap, and then the frame
+// is the one a marcher built on those values makes.
 TEST(Marcher, StagedValuesShowOnlyAfterTheSwap) {
     Loaded last = load(shared + "/flange/flange.pvd", "T", {}, 10), first = load(shared + "/flange/flange.pvd", "T", {}, 0);
     FrameSettings s = settings_for(last.scene, last.field, 48);
-    GpuMarcher m = create_gpu_marcher(vulkan(), last.scene);
-    std::vector<glm::vec4> before = composite(render_gpu(m, last.scene, s));
-    for (size_t c = 0; c < first.scene.scalars.size(); ++c) stage_scalars(m, c, first.scene.scalars[c]);
-    EXPECT_EQ(compare(before, composite(render_gpu(m, last.scene, s))).max, 0.0) << "staged values must not show yet";
-    swap_scalars(m);
-    std::vector<glm::vec4> after = composite(render_gpu(m, last.scene, s)), expected = gpu_image(first.scene, s);
+    RankRenderer r;
+    create_rank_renderer(r, last.scene, false, Traversal::Auto, Sampler::March);
+    RankFrameTimes times;
+    std::vector<glm::vec4> before = composite(render_rank(r, last.scene, s, times));
+    stage_values(r, first.scene.scalars);
+    EXPECT_EQ(compare(before, composite(render_rank(r, last.scene, s, times))).max, 0.0) << "staged values must not show yet";
+    swap_values(r, last.scene);
+    std::vector<glm::vec4> after = composite(render_rank(r, last.scene, s, times)), expected = gpu_image(first.scene, s);
     Difference d = compare(expected, after);
     EXPECT_EQ(d.max, 0.0) << describe(d, expected, after, s.width);
     EXPECT_GT(compare(before, after).max, 10.0 / 255) << "timesteps 0 and 10 differ";
-    destroy_gpu_marcher(m);
+    destroy_rank_renderer(r);
 }

@@ -144,7 +144,7 @@ TEST(Memory, ReportCountsEveryBuffer) {
     Cluster c = make_cluster(unit_cube, {{SM_WED, {0, 3, 1, 4, 7, 5}}, {SM_WED, {1, 3, 2, 5, 7, 6}}});
     ClusterTopology topo = build_topology(c);
     MemoryReport m = memory_report(c, topo);
-    EXPECT_EQ(m.vertices, 8u * SM_DEVICE_POINT_BYTES);
+    EXPECT_EQ(m.vertices + m.scalars, 8u * SM_DEVICE_POINT_BYTES);  // a point and its value share 16 bytes
     EXPECT_EQ(m.scalars, 8u * 4u);
     EXPECT_EQ(m.connectivity, 2u * 5u * 4u);
     EXPECT_EQ(m.shell, topo.shell.size() * 16u);
