@@ -178,7 +178,7 @@ std::vector<std::vector<float>> exchange_shipped(Session& s, const std::string& 
 }
 
 // Reads ahead on a thread of its own. A rank whose clusters are all its own stages them
-// straight into the renderer's spare buffers; one with received clusters stages at SetValues,
+// straight into the renderer (stage_values); one with received clusters stages at SetValues,
 // when rank 0 sends their values.
 void start_prefetch(Session& s, const std::string& field, int timestep) {
     Prefetch& p = s.prefetch;
