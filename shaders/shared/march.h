@@ -68,7 +68,10 @@ SM_INLINE bool sm_lit(FrameParams fp) {
 // The table's colour and opacity for a finite value.
 SM_INLINE vec4 sm_tf_sample(FrameParams f, float value) {
     float u = sm_tf_position(f, value);
-    uint i0 = min(uint(int(u)), SM_TF_SIZE - 2u);  // through int: u >= 0, and x86 vectors convert only floats to signed ints
+    // The entry below u from the float's bits: for 0 <= u < 2^23, 2^23 + floor(u) holds floor(u)
+    // in its low mantissa bits. Three vector operations, where lavapipe converts a float to an int
+    // lane by lane (a saturating conversion, with a NaN and a range check per lane).
+    uint i0 = min(floatBitsToUint(floor(u) + 8388608.0f) - 0x4B000000u, SM_TF_SIZE - 2u);
     return mix(sm_tf_entry(f, i0), sm_tf_entry(f, i0 + 1u), u - float(i0));
 }
 
