@@ -68,7 +68,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
         for (size_t k = 0; k < points.size(); ++k) points[k] = glm::vec4(c.points[k], scene.scalars[i][k]);
         static_assert(sizeof(glm::vec4) == SM_DEVICE_POINT_BYTES);
         g.points = upload(ctx, m.resident_bytes, points, input);
-        if (sampler == Sampler::March) {  // the point-query sampler reads only points, scalars and its BVH
+        if (sampler == Sampler::March) {  // the point-query sampler reads only points (with their values) and its BVH
             g.tets = upload(ctx, m.resident_bytes, t.tets);
             g.pyramids = upload(ctx, m.resident_bytes, t.pyramids);
             g.wedges = upload(ctx, m.resident_bytes, t.wedges);
@@ -188,9 +188,9 @@ void destroy_gpu_marcher(GpuMarcher& m) {
 void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values) {
     if (values.size() != m.clusters.size()) throw std::invalid_argument("set_values: not one list of values per cluster");
     for (size_t i = 0; i < values.size(); ++i) {
-        const Buffer& b = m.clusters[i].points;
-        if (values[i].size() * SM_DEVICE_POINT_BYTES != b.size) throw std::invalid_argument("set_values: not one value per point");
-        auto* points = static_cast<glm::vec4*>(b.mapped);
+        if (values[i].size() != static_cast<const ClusterGpu*>(m.cluster_table.mapped)[i].point_count)
+            throw std::invalid_argument("set_values: not one value per point");
+        auto* points = static_cast<glm::vec4*>(m.clusters[i].points.mapped);
         for (size_t k = 0; k < values[i].size(); ++k) points[k].w = values[i][k];
     }
 }

@@ -29,7 +29,7 @@ struct GpuMarcher {
     uint64_t traversal_bytes = 0;        // the BLAS, their index buffers and the TLAS, or the BVH's nodes and triangles
     uint64_t resident_bytes = 0;         // every buffer made with the marcher, the traversal's among them
     std::vector<GpuCluster> clusters;
-    Buffer cluster_table;                // ClusterGpu[], host-visible: a timestep swap rewrites its scalars
+    Buffer cluster_table;                // ClusterGpu[], host-visible
     Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible
     AccelStructure tlas;                 // ray-query traversal
     Buffer bvh_nodes, bvh_triangles;     // compute traversal; bvh_nodes the element BVH for point queries
@@ -54,12 +54,13 @@ struct GpuFrameTimes {
     double compact_ms = 0.0;    // prefix sum and compaction on the device, and reading the lists back
 };
 
-// The frame's fragment lists, compacted on the device: pixel by pixel in one buffer, offsets the
-// prefix sum of the counts, as the deep compositor sends them.
 // Writes one value per point of each cluster into its points' w, where the marcher reads them:
 // between frames only. A strided write of 4 bytes per point (a read-ahead keeps the next
 // timestep's values on the host until then, rather than a second copy of the points here).
 void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values);
+
+// The frame's fragment lists, compacted on the device: pixel by pixel in one buffer, offsets the
+// prefix sum of the counts, as the deep compositor sends them.
 
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
 
