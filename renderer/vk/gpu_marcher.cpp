@@ -123,7 +123,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
     }
     m.cluster_table = upload(ctx, m.resident_bytes, table);
     m.march_stats = create_buffer(ctx, SM_STAT_COUNT * sizeof(uint), storage);
-    m.targets.tf = create_buffer(ctx, SM_TF_SIZE * sizeof(glm::vec4), storage | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
+    m.targets.tf = create_buffer(ctx, SM_TF_SIZE * sizeof(glm::vec4), VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT);
     VkBufferViewCreateInfo view{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
     view.buffer = m.targets.tf.buffer;
     view.format = VK_FORMAT_R32G32B32A32_SFLOAT;
@@ -209,7 +209,6 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     reserve(ctx, t.offsets, pixels * sizeof(uint), storage);
     reserve(ctx, t.packed_offsets, pixels * sizeof(uint), storage);
     fp.clusters = m.cluster_table.address;
-    fp.tf = t.tf.address;
     fp.counts = t.counts.address;
     fp.offsets = t.offsets.address;
     fp.march_stats = m.march_stats.address;

@@ -17,7 +17,8 @@ struct GpuCluster {
 // What a frame writes, made at the first frame and grown only when a frame needs more (a larger
 // size, more fragments): never allocated per frame.
 struct FrameTargets {
-    Buffer frame, tf;                     // FrameParams, TransferTable::entries
+    Buffer frame;                         // FrameParams
+    Buffer tf;                            // TransferTable::entries, made with the marcher: it has a view
     VkBufferView tf_texels = VK_NULL_HANDLE;  // tf as RGBA32F texels, as the marcher reads it (SM_BINDING_TF)
     Buffer counts, offsets, fragments;    // per pixel; fragments as the list mode stores them
     Buffer packed_offsets, packed;        // compacted: the lists as the compositor reads them

@@ -105,7 +105,8 @@ struct FrameParams {
     uint max_steps;       // per segment; bounds the element march
     uint cluster_count;
     SM_REF(ClusterRef) clusters;    // ClusterGpu[cluster_count], by instance custom index
-    SM_REF(Vec4Ref) tf;             // SM_TF_SIZE entries: r, g, b, opacity of one sample (sample_table)
+    SM_REF(Vec4Ref) tf;             // CPU reference: SM_TF_SIZE entries, r, g, b, opacity of one sample (sample_table);
+                                    // the GPU reads the same table as texels (SM_BINDING_TF)
     SM_REF(CountRef) counts;        // per pixel: fragments stored (or, counting, segments)
     SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
