@@ -7,6 +7,7 @@
 #extension GL_EXT_ray_query : require
 #endif
 #extension GL_EXT_buffer_reference : require
+#extension GL_EXT_control_flow_attributes : require
 #extension GL_EXT_scalar_block_layout : require
 #extension GL_EXT_shader_explicit_arithmetic_types_int64 : require
 #ifdef SM_COUNT_STEPS

@@ -22,6 +22,7 @@ using namespace glm;  // vec3, dot, min, clamp...: the GLSL names
 #define SM_REF(T) uint64_t  // a buffer reference: a device address, or a host pointer on the CPU
 #define SM_OUT_ARRAY(T, name, N) T(&name)[N]
 #define SM_INOUT_ARRAY(T, name, N) T(&name)[N]
+#define SM_DONT_UNROLL
 #else
 #define SM_BEGIN
 #define SM_END
@@ -35,6 +36,9 @@ using namespace glm;  // vec3, dot, min, clamp...: the GLSL names
 #define SM_REF(T) T
 #define SM_OUT_ARRAY(T, name, N) out T name[N]
 #define SM_INOUT_ARRAY(T, name, N) inout T name[N]
+// A loop the compiler keeps a loop (GL_EXT_control_flow_attributes), for code that is not to be
+// compiled once per iteration.
+#define SM_DONT_UNROLL [[dont_unroll]]
 #endif
 
 #endif

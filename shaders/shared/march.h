@@ -200,11 +200,19 @@ struct ElementExit {
     uint n;
 };
 
-// Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids;
-// entry: f is the entry face.
+// The search's two passes over the faces: crossings, then, only where none passed, the nearest
+// miss (which most steps never need), so that the misses' square roots and divisions are spared
+// wherever no lane of a SIMD group (or a GPU's warp) needs them: a flange frame about 6% faster on
+// lavapipe. A loop over the passes, kept a loop, so that the faces' code is compiled once: unrolled,
+// it made lavapipe compile the marcher twice as long.
+SM_CONST uint SM_PASS_CROSSINGS = 0u;
+SM_CONST uint SM_PASS_MISSES = 1u;
+
+// Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids,
+// in that pass; entry: f is the entry face.
 SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa, vec2 qb, vec2 qc, uint ia, uint ib, uint ic,
-                               uint f, bool entry, SM_INOUT(ElementExit) x) {
-    if (sm_left(qa, qb, ia, ib) && sm_left(qb, qc, ib, ic) && sm_left(qc, qa, ic, ia)) {
+                               uint f, bool entry, uint pass, SM_INOUT(ElementExit) x) {
+    if (pass == SM_PASS_CROSSINGS && sm_left(qa, qb, ia, ib) && sm_left(qb, qc, ib, ic) && sm_left(qc, qa, ic, ia)) {
         float t;
         sm_plane_t(ray.o, ray.d, pa, pb, pc, t);
         if (!entry) {
@@ -217,7 +225,7 @@ SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa,
         }
         return;
     }
-    if (entry) return;
+    if (entry || pass == SM_PASS_CROSSINGS) return;
     float miss = min(sm_edge_value(qa, qb), min(sm_edge_value(qb, qc), sm_edge_value(qc, qa)));
     if (miss > x.miss) {
         x.miss = miss;
@@ -226,29 +234,41 @@ SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa,
     }
 }
 
-// Tries face f of the element unless a face has passed already. Called with constant type and f,
-// so that every array index below is a constant: private arrays indexed at run time are spilled
-// to memory (and gathered per lane on a SIMD CPU driver).
-SM_INLINE void sm_try_face(uint type, uint f, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
+// Tries face f of the element in that pass unless a face has passed already. Called with constant
+// f (and, unlit, type), so that every array index below is a constant: private arrays indexed at
+// run time are spilled to memory (and gathered per lane on a SIMD CPU driver).
+SM_INLINE void sm_try_face(uint type, uint f, uint pass, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_INOUT(ElementExit) x) {
     if (x.crossed) return;
     bool entry = sm_is_entry(type, f, v, K, n);
+    if (entry && pass == SM_PASS_MISSES) return;
     uint a = sm_face_vertex(type, f, 0u), b = sm_face_vertex(type, f, 1u), c = sm_face_vertex(type, f, 2u);
     if (sm_face_size(type, f) == 3u) {
-        sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, x);
+        sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, pass, x);
     } else {
         uint d = sm_face_vertex(type, f, 3u);
         uint g[4] = SM_ARRAY(uint, 4) v[a], v[b], v[c], v[d] SM_ARRAY_END;
         if (sm_quad_split(g) % 2u == 0u) {  // split along a-c
-            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, x);
-            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, entry, x);
+            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, pass, x);
+            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, entry, pass, x);
         } else {
-            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, entry, x);
-            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, entry, x);
+            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, entry, pass, x);
+            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, entry, pass, x);
         }
     }
     if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
     else if (entry && x.back_face == f) x.back_n = sm_entry_face(type, f, v, x.back_K);
+}
+
+// One pass over the element's faces.
+SM_INLINE void sm_try_faces(uint type, uint pass, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
+                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_INOUT(ElementExit) x) {
+    sm_try_face(type, 0u, pass, p, q, v, K, n, ray, x);
+    sm_try_face(type, 1u, pass, p, q, v, K, n, ray, x);
+    sm_try_face(type, 2u, pass, p, q, v, K, n, ray, x);
+    sm_try_face(type, 3u, pass, p, q, v, K, n, ray, x);
+    if (SM_FACE_COUNT[type] > 4u) sm_try_face(type, 4u, pass, p, q, v, K, n, ray, x);
+    if (SM_FACE_COUNT[type] > 5u) sm_try_face(type, 5u, pass, p, q, v, K, n, ray, x);
 }
 
 // The face the ray leaves the element by, and where: a face other than its entry face, or else
@@ -274,12 +294,10 @@ SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
     }
     x.n = 0u;
     x.back_n = 0u;
-    sm_try_face(type, 0u, p, q, v, K, n, ray, x);
-    sm_try_face(type, 1u, p, q, v, K, n, ray, x);
-    sm_try_face(type, 2u, p, q, v, K, n, ray, x);
-    sm_try_face(type, 3u, p, q, v, K, n, ray, x);
-    if (SM_FACE_COUNT[type] > 4u) sm_try_face(type, 4u, p, q, v, K, n, ray, x);
-    if (SM_FACE_COUNT[type] > 5u) sm_try_face(type, 5u, p, q, v, K, n, ray, x);
+    SM_DONT_UNROLL for (uint pass = SM_PASS_CROSSINGS; pass <= SM_PASS_MISSES; ++pass) {
+        if (pass == SM_PASS_MISSES && (x.crossed || x.back_face != SM_NO_ELEMENT)) break;
+        sm_try_faces(type, pass, p, q, v, K, n, ray, x);
+    }
     if (!x.crossed && x.back_face != SM_NO_ELEMENT) {
         x.face = x.back_face;
         x.t = x.back_t;
