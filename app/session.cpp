@@ -229,8 +229,43 @@ std::vector<ValuesReport> serve_values(Session& s, const FrameRequest& r) {
     return gather(mine);
 }
 
+void note_times(RankStats& stats, const RankFrameTimes& times) {
+    stats.integrate_ms = times.integrate_ms;
+    stats.segment_search_ms = times.segment_search_ms;
+    stats.compact_ms = times.compact_ms;
+}
+
+FrameResult frame_result(const FrameRequest& r) {
+    FrameResult out;
+    out.width = r.settings.width;
+    out.height = r.settings.height;
+    out.level = r.level;
+    return out;
+}
+
+// A job of one rank, whose own lists are the whole frame: composited on its device where the
+// marcher left them (render_rank_image), with nothing to exchange.
+FrameResult serve_render_alone(Session& s, const FrameRequest& r) {
+    RankStats mine = s.base;
+    auto t0 = std::chrono::steady_clock::now();
+    RankFrameTimes times;
+    GpuImage image = render_rank_image(s.renderer, s.scene, r.settings, times);
+    note_times(mine, times);
+    mine.exchange.composite_ms = times.composite_ms;
+    mine.fragments = std::accumulate(image.counts.begin(), image.counts.end(), uint64_t(0));
+    mine.lost_segments = image.lost_segments;
+    FrameResult out = frame_result(r);
+    out.image = std::move(image.rgba);
+    out.frame_ms = ms_since(t0);
+    if (r.extras & SM_EXTRA_COUNTS) out.counts = gather_counts(*s.job, image.counts);
+    out.ranks = gather(mine);
+    return out;
+}
+
 FrameResult serve_render(Session& s, const FrameRequest& r) {
     const MpiJob& job = *s.job;
+    if (job.size == 1 && s.renderer.ctx && !s.scene.clusters.empty() && r.compositor == Compositor::Deep && !(r.extras & SM_EXTRA_OTHER))
+        return serve_render_alone(s, r);
     const bool timed = (r.extras & SM_EXTRA_TIMED) && job.size > 1;
     const FrameSettings& fs = r.settings;
     RankStats mine = s.base;
@@ -240,9 +275,7 @@ FrameResult serve_render(Session& s, const FrameRequest& r) {
     if (!s.scene.clusters.empty()) {
         RankFrameTimes times;
         lists = render_rank(s.renderer, s.scene, fs, times);
-        mine.integrate_ms = times.integrate_ms;
-        mine.segment_search_ms = times.segment_search_ms;
-        mine.compact_ms = times.compact_ms;
+        note_times(mine, times);
     } else {
         lists.width = fs.width;
         lists.height = fs.height;
@@ -261,10 +294,7 @@ FrameResult serve_render(Session& s, const FrameRequest& r) {
         return s.renderer.ctx ? composite_on_device(*s.renderer.ctx, s.renderer.marcher.lists, senders, pixels, counts, fragments, fs.termination)
                               : composite_region(senders, pixels, counts, fragments, fs.termination);
     };
-    FrameResult out;
-    out.width = fs.width;
-    out.height = fs.height;
-    out.level = r.level;
+    FrameResult out = frame_result(r);
     out.image = deep_composite(job, single ? flatten(lists) : lists, regions, compositor, &mine.exchange);
     out.frame_ms = ms_since(t0);
     if (r.extras & SM_EXTRA_OTHER) out.other = deep_composite(job, single ? lists : flatten(lists), regions, compositor, nullptr);

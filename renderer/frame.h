@@ -18,7 +18,7 @@ static_assert(sizeof(FrameParams) == 256, "FrameParams");
 static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
-static_assert(sizeof(CompositeParams) == 48, "CompositeParams: four references, then pixels, lists, termination and pad");
+static_assert(sizeof(CompositeParams) == 48, "CompositeParams: four references, then pixels, lists, termination and capacity");
 
 // The clusters a rank renders, with connectivity, shells and one field at one timestep.
 struct Scene {

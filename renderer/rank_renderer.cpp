@@ -3,6 +3,7 @@
 #include "renderer/reference/cpu_marcher.h"
 
 #include <chrono>
+#include <stdexcept>
 
 namespace sm {
 
@@ -29,6 +30,19 @@ void destroy_rank_renderer(RankRenderer& r) {
     if (errors) throw VulkanError(std::to_string(errors) + " Vulkan validation errors (printed above)");
 }
 
+namespace {
+
+RankFrameTimes rank_times(const GpuFrameTimes& gpu, const FrameSettings& s) {
+    RankFrameTimes times;
+    times.integrate_ms = gpu.integrate_ms;
+    if (s.list_mode == SM_LISTS_STORE) times.segment_search_ms = gpu.count_ms;
+    times.compact_ms = gpu.compact_ms;
+    times.composite_ms = gpu.composite_ms;
+    return times;
+}
+
+}  // namespace
+
 FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times) {
     times = RankFrameTimes{};
     if (!r.ctx) {
@@ -39,10 +53,16 @@ FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettin
     }
     GpuFrameTimes gpu;
     FragmentLists lists = render_gpu(r.marcher, scene, s, &gpu);
-    times.integrate_ms = gpu.integrate_ms;
-    if (s.list_mode == SM_LISTS_STORE) times.segment_search_ms = gpu.count_ms;
-    times.compact_ms = gpu.compact_ms;
+    times = rank_times(gpu, s);
     return lists;
+}
+
+GpuImage render_rank_image(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times) {
+    if (!r.ctx) throw std::logic_error("render_rank_image: the CPU reference composites its lists");
+    GpuFrameTimes gpu;
+    GpuImage image = render_gpu_image(r.marcher, scene, s, &gpu);
+    times = rank_times(gpu, s);
+    return image;
 }
 
 void stage_values(RankRenderer& r, std::vector<std::vector<float>> values) { r.staged = std::move(values); }

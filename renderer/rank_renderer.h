@@ -33,9 +33,12 @@ struct RankFrameTimes {
     double integrate_ms = 0.0;
     double segment_search_ms = 0.0;  // two-pass mode on the GPU: the shell traversal alone
     double compact_ms = 0.0;         // prefix sum and compaction on the device
+    double composite_ms = 0.0;       // render_rank_image: compositing on the device
 };
 
 FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times);
+// The frame composited on r's device (render_gpu_image), for a job of one rank; r has a device.
+GpuImage render_rank_image(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times);
 
 // Values for every cluster of the scene, for the frames after swap_values. May run on another
 // thread while a frame renders; not beside another stage_values or swap_values.

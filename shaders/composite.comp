@@ -25,7 +25,7 @@ void main() {
         float best_depth = 0.0;
         uint best = NONE;
         for (uint l = 0u; l < p.lists; ++l) {
-            uint at = p.offsets.u[l * p.pixels + pixel], n = p.counts.u[l * p.pixels + pixel];
+            uint at = p.capacity > 0u ? pixel * p.capacity : p.offsets.u[l * p.pixels + pixel], n = p.counts.u[l * p.pixels + pixel];
             for (uint i = at; i < at + n; ++i) {
                 float d = p.fragments.f[i].depth;
                 bool after = last == NONE || d > last_depth || (d == last_depth && i > last);

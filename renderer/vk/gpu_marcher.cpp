@@ -169,7 +169,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     destroy_list_passes(ctx, m.lists);
     FrameTargets& t = m.targets;
     vkDestroyBufferView(ctx.device, t.tf_texels, nullptr);
-    for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed}) destroy_buffer(ctx, *b);
+    for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed, &t.image}) destroy_buffer(ctx, *b);
     destroy_accel(ctx, m.tlas);
     destroy_buffer(ctx, m.bvh_nodes);
     destroy_buffer(ctx, m.bvh_triangles);
@@ -195,7 +195,24 @@ void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values) {
     }
 }
 
-FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Scans the frame's counts into `into` on the device, adding the time to compact_ms; returns the total.
+uint64_t prefix_sum(GpuMarcher& m, const Buffer& into, uint64_t pixels, double& compact_ms) {
+    const FrameTargets& t = m.targets;
+    auto t0 = Clock::now();
+    submit_and_wait(*m.ctx, [&](VkCommandBuffer cmd) { record_prefix_sum(*m.ctx, cmd, m.lists, t.counts.address, into.address, pixels); });
+    compact_ms += ms_since(t0);
+    return uint64_t(static_cast<const uint*>(into.mapped)[pixels - 1]) + static_cast<const uint*>(t.counts.mapped)[pixels - 1];
+}
+
+// Marches the frame, leaving its lists on the device: per pixel t.counts fragments, from
+// lists.from_offsets (two-pass) or at pixel * lists.capacity (fixed) in lists.from.
+void march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes& times, CompactParams& lists) {
     const VulkanContext& ctx = *m.ctx;
     FrameTargets& t = m.targets;
     const size_t pixels = size_t(settings.width) * settings.height;
@@ -207,7 +224,6 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     std::memcpy(t.tf.mapped, table.data(), sizeof table);
     reserve(ctx, t.counts, pixels * sizeof(uint), storage);
     reserve(ctx, t.offsets, pixels * sizeof(uint), storage);
-    reserve(ctx, t.packed_offsets, pixels * sizeof(uint), storage);
     fp.clusters = m.cluster_table.address;
     fp.counts = t.counts.address;
     fp.offsets = t.offsets.address;
@@ -218,64 +234,88 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     fp.element_ids = m.element_ids.address;
     fp.bvh_node_count = m.bvh_node_count;
     std::memset(m.march_stats.mapped, 0, SM_STAT_COUNT * sizeof(uint));
-
-    FragmentLists lists;
-    lists.width = settings.width;
-    lists.height = settings.height;
-    lists.termination = settings.termination;
     auto run = [&](uint mode) {
         fp.list_mode = mode;
         std::memcpy(t.frame.mapped, &fp, sizeof fp);
         bind_march_resources(ctx, pipeline, m.tlas, t.frame, t.tf_texels);
-        auto t0 = std::chrono::steady_clock::now();
+        auto t0 = Clock::now();
         submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_pixels(ctx, cmd, pipeline, fp.width, fp.height, SM_LOCAL_SIZE); });
-        double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        if (times) {
-            times->integrate_ms += ms;
-            if (mode == SM_LISTS_COUNT) times->count_ms = ms;
-        }
+        double ms = ms_since(t0);
+        times.integrate_ms += ms;
+        if (mode == SM_LISTS_COUNT) times.count_ms = ms;
     };
-    double compact_ms = 0.0;
-    // Scans the counts into `into` on the device; returns the total.
-    auto prefix_sum = [&](const Buffer& into) {
-        auto t0 = std::chrono::steady_clock::now();
-        submit_and_wait(ctx, [&](VkCommandBuffer cmd) { record_prefix_sum(ctx, cmd, m.lists, t.counts.address, into.address, pixels); });
-        compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        return uint64_t(static_cast<const uint*>(into.mapped)[pixels - 1]) + static_cast<const uint*>(t.counts.mapped)[pixels - 1];
-    };
-    if (times) *times = GpuFrameTimes{};
-    CompactParams c{};
-    c.counts = t.counts.address;
-    c.pixels = uint(pixels);
+    lists = CompactParams{};
+    lists.counts = t.counts.address;
+    lists.pixels = uint(pixels);
     if (settings.list_mode == SM_LISTS_COUNT || settings.list_mode == SM_LISTS_STORE) {
         run(SM_LISTS_COUNT);
-        reserve(ctx, t.fragments, prefix_sum(t.offsets) * sizeof(Fragment), storage);
+        reserve(ctx, t.fragments, prefix_sum(m, t.offsets, pixels, times.compact_ms) * sizeof(Fragment), storage);
         fp.fragments = t.fragments.address;
         run(SM_LISTS_STORE);
-        c.from_offsets = t.offsets.address;
+        lists.from_offsets = t.offsets.address;
     } else {
         reserve(ctx, t.fragments, pixels * settings.capacity * sizeof(Fragment), storage);
         fp.fragments = t.fragments.address;
         run(settings.list_mode);
-        c.capacity = settings.capacity;
+        lists.capacity = settings.capacity;
     }
-    uint64_t total = prefix_sum(t.packed_offsets);
-    auto t0 = std::chrono::steady_clock::now();
+    lists.from = t.fragments.address;
+}
+
+}  // namespace
+
+FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
+    const VulkanContext& ctx = *m.ctx;
+    FrameTargets& t = m.targets;
+    GpuFrameTimes own;
+    GpuFrameTimes& tm = times ? *times : own;
+    tm = GpuFrameTimes{};
+    CompactParams c;
+    march_frame(m, scene, settings, tm, c);
+    const size_t pixels = c.pixels;
+    reserve(ctx, t.packed_offsets, pixels * sizeof(uint), storage);
+    uint64_t total = prefix_sum(m, t.packed_offsets, pixels, tm.compact_ms);
+    auto t0 = Clock::now();
     reserve(ctx, t.packed, total * sizeof(Fragment), storage);
-    c.from = t.fragments.address;
     c.to = t.packed.address;
     c.to_offsets = t.packed_offsets.address;
     submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_blocks(ctx, cmd, m.lists.compact, pixels, &c, sizeof c); });
+    FragmentLists lists;
+    lists.width = settings.width;
+    lists.height = settings.height;
+    lists.termination = settings.termination;
     lists.counts.resize(pixels);
     lists.offsets.resize(pixels);
     std::memcpy(lists.counts.data(), t.counts.mapped, pixels * sizeof(uint));
     std::memcpy(lists.offsets.data(), t.packed_offsets.mapped, pixels * sizeof(uint));
     lists.fragments.resize(total);
     if (total > 0) std::memcpy(lists.fragments.data(), t.packed.mapped, total * sizeof(Fragment));
-    compact_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    if (times) times->compact_ms = compact_ms;
+    tm.compact_ms += ms_since(t0);
     lists.lost_segments = static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_LOST_SEGMENTS];
     return lists;
+}
+
+GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
+    const VulkanContext& ctx = *m.ctx;
+    FrameTargets& t = m.targets;
+    GpuFrameTimes own;
+    GpuFrameTimes& tm = times ? *times : own;
+    tm = GpuFrameTimes{};
+    CompactParams lists;
+    march_frame(m, scene, settings, tm, lists);
+    const size_t pixels = lists.pixels;
+    auto t0 = Clock::now();
+    reserve(ctx, t.image, pixels * sizeof(glm::vec4), storage);
+    CompositeParams c{lists.counts, lists.from_offsets, lists.from, t.image.address, lists.pixels, 1, settings.termination, lists.capacity};
+    submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_blocks(ctx, cmd, m.lists.composite, pixels, &c, sizeof c); });
+    GpuImage out;
+    out.rgba.resize(pixels);
+    std::memcpy(out.rgba.data(), t.image.mapped, pixels * sizeof(glm::vec4));
+    out.counts.resize(pixels);
+    std::memcpy(out.counts.data(), t.counts.mapped, pixels * sizeof(uint));
+    out.lost_segments = static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_LOST_SEGMENTS];
+    tm.composite_ms = ms_since(t0);
+    return out;
 }
 
 }  // namespace sm

@@ -22,6 +22,7 @@ struct FrameTargets {
     VkBufferView tf_texels = VK_NULL_HANDLE;  // tf as RGBA32F texels, as the marcher reads it (SM_BINDING_TF)
     Buffer counts, offsets, fragments;    // per pixel; fragments as the list mode stores them
     Buffer packed_offsets, packed;        // compacted: the lists as the compositor reads them
+    Buffer image;                         // render_gpu_image: premultiplied RGBA per pixel
 };
 
 struct GpuMarcher {
@@ -53,6 +54,7 @@ struct GpuFrameTimes {
     double integrate_ms = 0.0;  // both passes in two-pass mode
     double count_ms = 0.0;      // two-pass mode: the first pass, shell traversal without marching
     double compact_ms = 0.0;    // prefix sum and compaction on the device, and reading the lists back
+    double composite_ms = 0.0;  // render_gpu_image: compositing on the device, and reading the image back
 };
 
 // Writes one value per point of each cluster into its points' w, where the marcher reads them:
@@ -64,5 +66,15 @@ void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values);
 // prefix sum of the counts, as the deep compositor sends them.
 
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
+
+// A frame for a job of one rank, whose lists hold the whole image: composited where the marcher
+// left them, as composite_on_device composites what it is sent, with no compaction and no copy of
+// the lists (about 8 ms of a 512x512 flange frame on lavapipe).
+struct GpuImage {
+    std::vector<glm::vec4> rgba;  // premultiplied, per pixel
+    std::vector<uint> counts;     // fragments per pixel
+    uint lost_segments = 0;       // as FragmentLists::lost_segments
+};
+GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
 
 }  // namespace sm

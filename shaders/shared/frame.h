@@ -193,16 +193,17 @@ struct CompactParams {
 
 // Each pixel's fragments from `lists` lists (a rank's own, or those every rank sent a region's
 // owner), composited front to back in depth order, ties in the order they are stored: list l's
-// fragments for pixel p are counts[l * pixels + p] at offsets[l * pixels + p].
+// fragments for pixel p are counts[l * pixels + p] at offsets[l * pixels + p], or, where capacity
+// is not 0 (one rank's own fixed-capacity lists, as the marcher left them), at p * capacity.
 struct CompositeParams {
     SM_REF(CountRef) counts;
-    SM_REF(CountRef) offsets;
+    SM_REF(CountRef) offsets;  // unread where capacity is not 0
     SM_REF(FragmentRef) fragments;
     SM_REF(ImageRef) image;  // premultiplied RGBA per pixel
     uint pixels;
     uint lists;
     float termination;  // the opacity compositing stops at (composite_pixel)
-    uint pad;           // to C++'s size: its references align the struct to 8 bytes
+    uint capacity;      // fragments per pixel of fixed-capacity lists (one list only), else 0
 };
 
 SM_END
