@@ -210,9 +210,17 @@ uint64_t prefix_sum(GpuMarcher& m, const Buffer& into, uint64_t pixels, double& 
     return uint64_t(static_cast<const uint*>(into.mapped)[pixels - 1]) + static_cast<const uint*>(t.counts.mapped)[pixels - 1];
 }
 
-// Marches the frame, leaving its lists on the device: per pixel t.counts fragments, from
+// A frame marched, its lists left on the device: per pixel t.counts fragments, from
 // lists.from_offsets (two-pass) or at pixel * lists.capacity (fixed) in lists.from.
-void march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes& times, CompactParams& lists) {
+struct MarchedFrame {
+    CompactParams lists{};  // what compact.comp and composite.comp read: unset fields zero
+    GpuFrameTimes times;
+};
+
+MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& settings) {
+    MarchedFrame marched;
+    GpuFrameTimes& times = marched.times;
+    CompactParams& lists = marched.lists;
     const VulkanContext& ctx = *m.ctx;
     FrameTargets& t = m.targets;
     const size_t pixels = size_t(settings.width) * settings.height;
@@ -244,7 +252,6 @@ void march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& setting
         times.integrate_ms += ms;
         if (mode == SM_LISTS_COUNT) times.count_ms = ms;
     };
-    lists = CompactParams{};
     lists.counts = t.counts.address;
     lists.pixels = uint(pixels);
     if (settings.list_mode == SM_LISTS_COUNT || settings.list_mode == SM_LISTS_STORE) {
@@ -260,6 +267,7 @@ void march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& setting
         lists.capacity = settings.capacity;
     }
     lists.from = t.fragments.address;
+    return marched;
 }
 
 }  // namespace
@@ -267,11 +275,9 @@ void march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& setting
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
     FrameTargets& t = m.targets;
-    GpuFrameTimes own;
-    GpuFrameTimes& tm = times ? *times : own;
-    tm = GpuFrameTimes{};
-    CompactParams c;
-    march_frame(m, scene, settings, tm, c);
+    MarchedFrame marched = march_frame(m, scene, settings);
+    CompactParams& c = marched.lists;
+    GpuFrameTimes& tm = marched.times;
     const size_t pixels = c.pixels;
     reserve(ctx, t.packed_offsets, pixels * sizeof(uint), storage);
     uint64_t total = prefix_sum(m, t.packed_offsets, pixels, tm.compact_ms);
@@ -292,17 +298,15 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     if (total > 0) std::memcpy(lists.fragments.data(), t.packed.mapped, total * sizeof(Fragment));
     tm.compact_ms += ms_since(t0);
     lists.lost_segments = static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_LOST_SEGMENTS];
+    if (times) *times = tm;
     return lists;
 }
 
 GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
     FrameTargets& t = m.targets;
-    GpuFrameTimes own;
-    GpuFrameTimes& tm = times ? *times : own;
-    tm = GpuFrameTimes{};
-    CompactParams lists;
-    march_frame(m, scene, settings, tm, lists);
+    MarchedFrame marched = march_frame(m, scene, settings);
+    const CompactParams& lists = marched.lists;
     const size_t pixels = lists.pixels;
     auto t0 = Clock::now();
     reserve(ctx, t.image, pixels * sizeof(glm::vec4), storage);
@@ -314,7 +318,8 @@ GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings
     out.counts.resize(pixels);
     std::memcpy(out.counts.data(), t.counts.mapped, pixels * sizeof(uint));
     out.lost_segments = static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_LOST_SEGMENTS];
-    tm.composite_ms = ms_since(t0);
+    marched.times.composite_ms = ms_since(t0);
+    if (times) *times = marched.times;
     return out;
 }
 
