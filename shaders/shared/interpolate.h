@@ -82,21 +82,20 @@ SM_INLINE void sm_poly_derivatives(IsoPoly m, vec3 pc, SM_OUT(vec4) dr, SM_OUT(v
     dt = m.c[3] + r * m.c[5] + s * m.c[6] + (r * s) * m.c[7];
 }
 
-SM_INLINE mat3 sm_poly_jacobian(IsoPoly m, vec3 pc) {
-    vec4 dr, ds, dt;
-    sm_poly_derivatives(m, pc, dr, ds, dt);
-    return mat3(vec3(dr), vec3(ds), vec3(dt));
-}
-
 // Parametric coordinates of x in the element of m by Newton's method, as
 // vtkCell::EvaluatePosition finds them; pc holds the starting point and the result.
 SM_INLINE void sm_poly_newton(IsoPoly m, vec3 x, SM_INOUT(vec3) pc) {
     vec3 target = x - m.origin;
     for (uint it = 0u; it < SM_NEWTON_ITERATIONS; ++it) {
-        mat3 J = sm_poly_jacobian(m, pc);
-        float det = determinant(J);
+        vec4 dr, ds, dt;
+        sm_poly_derivatives(m, pc, dr, ds, dt);
+        // J delta = residual by Cramer's rule: three triple products, a third fewer products
+        // than the inverse and its product with the residual.
+        vec3 a = vec3(dr), b = vec3(ds), c = vec3(dt), residual = target - vec3(sm_poly_at(m, pc));
+        vec3 bc = cross(b, c);
+        float det = dot(a, bc);
         if (det == 0.0f) return;
-        vec3 delta = inverse(J) * (target - vec3(sm_poly_at(m, pc)));
+        vec3 delta = vec3(dot(residual, bc), dot(a, cross(residual, c)), dot(a, cross(b, residual))) * (1.0f / det);
         pc += delta;
         if (max(abs(delta.x), max(abs(delta.y), abs(delta.z))) < SM_NEWTON_CONVERGED) return;
     }
