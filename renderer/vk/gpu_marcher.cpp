@@ -169,7 +169,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     destroy_list_passes(ctx, m.lists);
     FrameTargets& t = m.targets;
     vkDestroyBufferView(ctx.device, t.tf_texels, nullptr);
-    for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed, &t.image}) destroy_buffer(ctx, *b);
+    for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed}) destroy_buffer(ctx, *b);
     destroy_accel(ctx, m.tlas);
     destroy_buffer(ctx, m.bvh_nodes);
     destroy_buffer(ctx, m.bvh_triangles);
@@ -309,12 +309,14 @@ GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings
     const CompactParams& lists = marched.lists;
     const size_t pixels = lists.pixels;
     auto t0 = Clock::now();
-    reserve(ctx, t.image, pixels * sizeof(glm::vec4), storage);
-    CompositeParams c{lists.counts, lists.from_offsets, lists.from, t.image.address, lists.pixels, 1, settings.termination, lists.capacity};
+    // The compositor's own output buffer (composite_on_device's), which a one-rank job has no other use for.
+    Buffer& image = m.lists.image;
+    reserve(ctx, image, pixels * sizeof(glm::vec4), storage);
+    CompositeParams c{lists.counts, lists.from_offsets, lists.from, image.address, lists.pixels, 1, settings.termination, lists.capacity};
     submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_blocks(ctx, cmd, m.lists.composite, pixels, &c, sizeof c); });
     GpuImage out;
     out.rgba.resize(pixels);
-    std::memcpy(out.rgba.data(), t.image.mapped, pixels * sizeof(glm::vec4));
+    std::memcpy(out.rgba.data(), image.mapped, pixels * sizeof(glm::vec4));
     out.counts.resize(pixels);
     std::memcpy(out.counts.data(), t.counts.mapped, pixels * sizeof(uint));
     out.lost_segments = static_cast<const uint*>(m.march_stats.mapped)[SM_STAT_LOST_SEGMENTS];

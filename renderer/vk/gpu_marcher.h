@@ -22,7 +22,6 @@ struct FrameTargets {
     VkBufferView tf_texels = VK_NULL_HANDLE;  // tf as RGBA32F texels, as the marcher reads it (SM_BINDING_TF)
     Buffer counts, offsets, fragments;    // per pixel; fragments as the list mode stores them
     Buffer packed_offsets, packed;        // compacted: the lists as the compositor reads them
-    Buffer image;                         // render_gpu_image: premultiplied RGBA per pixel
 };
 
 struct GpuMarcher {

@@ -12,7 +12,7 @@ struct ListPasses {
     ComputePipeline scan, compact, composite;
     // Made at the first frame and grown when a frame needs more, never per frame.
     std::vector<Buffer> scan_totals;  // per level of the recursive scan: its block totals
-    Buffer counts, offsets, fragments, image;  // composite_on_device's inputs and output
+    Buffer counts, offsets, fragments, image;  // composite_on_device's inputs and output; image also render_gpu_image's
 };
 
 ListPasses create_list_passes(const VulkanContext& ctx);
