@@ -16,9 +16,25 @@ const uint NONE = 0xffffffffu;
 void main() {
     uint pixel = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * SM_BLOCK_SIZE + gl_LocalInvocationID.x;
     if (pixel >= p.pixels) return;
+    vec4 acc = vec4(0.0);
+    // One rank's fixed-capacity list is in depth order as sm_insert_fixed kept it, the order the
+    // selection below takes (equal depths as stored): blended as it lies, in one pass where the
+    // selection takes one per fragment, unless a NaN depth left it out of order.
+    if (p.capacity > 0u) {
+        uint at = pixel * p.capacity, end = at + p.counts.u[pixel];
+        bool in_order = true;
+        for (uint i = at; i < end && in_order; ++i) {
+            float d = p.fragments.f[i].depth;
+            in_order = i == at ? !isnan(d) : d >= p.fragments.f[i - 1u].depth;
+        }
+        if (in_order) {
+            for (uint i = at; i < end && acc.w < p.termination; ++i) acc += (1.0 - acc.w) * p.fragments.f[i].rgba;
+            p.image.v[pixel] = acc;
+            return;
+        }
+    }
     uint total = 0u;
     for (uint l = 0u; l < p.lists; ++l) total += p.counts.u[l * p.pixels + pixel];
-    vec4 acc = vec4(0.0);
     float last_depth = 0.0;
     uint last = NONE;
     for (uint step = 0u; step < total; ++step) {

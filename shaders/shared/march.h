@@ -169,11 +169,24 @@ SM_INLINE bool sm_in_entry(SM_IN_ARRAY(uint, K, 4), uint n, uint id) {
     return K[0] == id || K[1] == id || K[2] == id || (n == 4u && K[3] == id);
 }
 
-// Whether face f of the element is the one it was entered by (the same ids as K).
+// Whether face f of the element is the one it was entered by (the same ids as K). A quad face is
+// known by one diagonal: no other face of a pyramid, wedge or hexahedron holds both ends of it, so
+// the face that holds K[0] and K[2] is K, in 8 comparisons where matching every id takes 16 (and
+// each step tests every face). Where K is no face of the element, which only a broken mesh gives,
+// this may name a face that the full match would not; the march's bounds hold either way.
 SM_INLINE bool sm_is_entry(uint type, uint f, SM_IN_ARRAY(uint, v, 8), SM_IN_ARRAY(uint, K, 4), uint n) {
     if (sm_face_size(type, f) != n) return false;
+    if (n == 4u) {
+        bool a = false, c = false;
+        for (uint k = 0u; k < 4u; ++k) {
+            uint id = v[sm_face_vertex(type, f, k)];
+            a = a || id == K[0];
+            c = c || id == K[2];
+        }
+        return a && c;
+    }
     bool all = true;
-    for (uint k = 0u; k < sm_face_size(type, f); ++k) all = all && sm_in_entry(K, n, v[sm_face_vertex(type, f, k)]);
+    for (uint k = 0u; k < 3u; ++k) all = all && sm_in_entry(K, n, v[sm_face_vertex(type, f, k)]);
     return all;
 }
 
