@@ -225,7 +225,11 @@ SM_CONST uint SM_PASS_MISSES = 1u;
 // in that pass; entry: f is the entry face.
 SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa, vec2 qb, vec2 qc, uint ia, uint ib, uint ic,
                                uint f, bool entry, uint pass, SM_INOUT(ElementExit) x) {
-    if (pass == SM_PASS_CROSSINGS && sm_left(qa, qb, ia, ib) && sm_left(qb, qc, ib, ic) && sm_left(qc, qa, ic, ia)) {
+    // The three tests taken together, not one after another: a chain of && over calls compiles to
+    // a chain of branches, which a SIMD driver runs under masks, testing at each whether any lane
+    // is left (4% of a flange frame on lavapipe).
+    bool ab = sm_left(qa, qb, ia, ib), bc = sm_left(qb, qc, ib, ic), ca = sm_left(qc, qa, ic, ia);
+    if (pass == SM_PASS_CROSSINGS && ab && bc && ca) {
         float t;
         sm_plane_t(ray.o, ray.d, pa, pb, pc, t);
         if (!entry) {
@@ -261,13 +265,18 @@ SM_INLINE void sm_try_face(uint type, uint f, uint pass, SM_IN_ARRAY(vec3, p, 8)
     } else {
         uint d = sm_face_vertex(type, f, 3u);
         uint g[4] = SM_ARRAY(uint, 4) v[a], v[b], v[c], v[d] SM_ARRAY_END;
-        if (sm_quad_split(g) % 2u == 0u) {  // split along a-c
-            sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, pass, x);
-            if (!x.crossed) sm_try_triangle(ray, p[a], p[c], p[d], q[a], q[c], q[d], v[a], v[c], v[d], f, entry, pass, x);
-        } else {
-            sm_try_triangle(ray, p[b], p[c], p[d], q[b], q[c], q[d], v[b], v[c], v[d], f, entry, pass, x);
-            if (!x.crossed) sm_try_triangle(ray, p[b], p[d], p[a], q[b], q[d], q[a], v[b], v[d], v[a], f, entry, pass, x);
-        }
+        // Split along a-c, or else along b-d, which is the quad turned by one vertex: either way
+        // the halves are (r0, r1, r2) and (r0, r2, r3), so each is tried once, where a branch per
+        // split had a SIMD group (or a GPU's warp), whose lanes split faces both ways, try four.
+        bool ac = sm_quad_split(g) % 2u == 0u;
+        vec3 pa = p[a], pb = p[b], pc = p[c], pd = p[d];
+        vec2 qa = q[a], qb = q[b], qc = q[c], qd = q[d];
+        uint ia = v[a], ib = v[b], ic = v[c], id = v[d];
+        vec3 p0 = ac ? pa : pb, p1 = ac ? pb : pc, p2 = ac ? pc : pd, p3 = ac ? pd : pa;
+        vec2 q0 = ac ? qa : qb, q1 = ac ? qb : qc, q2 = ac ? qc : qd, q3 = ac ? qd : qa;
+        uint r0 = ac ? ia : ib, r1 = ac ? ib : ic, r2 = ac ? ic : id, r3 = ac ? id : ia;
+        sm_try_triangle(ray, p0, p1, p2, q0, q1, q2, r0, r1, r2, f, entry, pass, x);
+        if (!x.crossed) sm_try_triangle(ray, p0, p2, p3, q0, q2, q3, r0, r2, r3, f, entry, pass, x);
     }
     if (x.face == f) x.n = sm_entry_face(type, f, v, x.K);
     else if (entry && x.back_face == f) x.back_n = sm_entry_face(type, f, v, x.back_K);
