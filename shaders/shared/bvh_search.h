@@ -71,13 +71,13 @@ SM_INLINE vec3 sm_inverse_direction(vec3 d) {
     return vec3(1.0f) / vec3(abs(d.x) > 1e-30f ? d.x : 1e-30f, abs(d.y) > 1e-30f ? d.y : 1e-30f, abs(d.z) > 1e-30f ? d.z : 1e-30f);
 }
 
-// Where the ray's line enters and leaves a box, through the slabs (inv: sm_inverse_direction).
 // min and max for values that are never NaN. lavapipe gives GLSL's min and max a NaN check and
 // a blend each, a GPU's compiler makes one instruction of either form; the slabs' distances have
 // no NaN, since inv is finite and never zero. On lavapipe the flange's frames are 2.6% faster.
 SM_INLINE float sm_lesser(float a, float b) { return a < b ? a : b; }
 SM_INLINE float sm_greater(float a, float b) { return a > b ? a : b; }
 
+// Where the ray's line enters and leaves a box, through the slabs (inv: sm_inverse_direction).
 SM_INLINE void sm_box_span(vec3 lo, vec3 hi, vec3 o, vec3 inv, SM_OUT(float) t_near, SM_OUT(float) t_far) {
     vec3 t0 = (lo - o) * inv, t1 = (hi - o) * inv;
     t_near = sm_greater(sm_greater(sm_lesser(t0.x, t1.x), sm_lesser(t0.y, t1.y)), sm_lesser(t0.z, t1.z));
