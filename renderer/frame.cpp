@@ -1,5 +1,7 @@
 #include "renderer/frame.h"
 
+#include "renderer/hull.h"
+
 #include <glm/geometric.hpp>
 
 #include <algorithm>
@@ -18,6 +20,7 @@ Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> 
         }
         s.topology.push_back(build_topology(c));
     }
+    s.hull = hull_triangles(clusters, s.topology);
     s.clusters = std::move(clusters);
     s.scalars = std::move(scalars);
     return s;

@@ -12,7 +12,7 @@ namespace sm {
 
 // The GPU ABI as scalar block layout lays it out (offsets of 8-byte references stay 8-aligned).
 static_assert(sizeof(Camera) == 64, "Camera");
-static_assert(sizeof(ClusterGpu) == 128, "ClusterGpu: 11 buffer references, then 10 uints");
+static_assert(sizeof(ClusterGpu) == 136, "ClusterGpu: 12 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
 static_assert(sizeof(FrameParams) == 256, "FrameParams");
 static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
@@ -25,6 +25,7 @@ struct Scene {
     std::vector<Cluster> clusters;
     std::vector<ClusterTopology> topology;
     std::vector<std::vector<float>> scalars;  // per cluster, per point
+    std::vector<std::vector<uint>> hull;      // per cluster: its shell triangles on the hull of every shell (hull.h)
     glm::vec3 lo{0.0f}, hi{0.0f};             // bounds of every point, world units
 };
 

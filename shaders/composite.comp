@@ -23,9 +23,11 @@ void main() {
     if (p.capacity > 0u) {
         uint at = pixel * p.capacity, end = at + p.counts.u[pixel];
         bool in_order = true;
+        float previous = 0.0;
         for (uint i = at; i < end && in_order; ++i) {
             float d = p.fragments.f[i].depth;
-            in_order = i == at ? !isnan(d) : d >= p.fragments.f[i - 1u].depth;
+            in_order = i == at ? !isnan(d) : d >= previous;
+            previous = d;
         }
         if (in_order) {
             for (uint i = at; i < end && acc.w < p.termination; ++i) acc += (1.0 - acc.w) * p.fragments.f[i].rgba;

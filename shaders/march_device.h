@@ -75,6 +75,7 @@ ShellTriangle sm_shell(ClusterGpu c, uint i) {
     t.element = a.w;
     return t;
 }
+uint sm_hull_word(ClusterGpu c, uint i) { return c.hull.u[i]; }
 ClusterGpu sm_cluster(FrameParams f, uint i) { return f.clusters.c[i]; }
 vec4 sm_tf_entry(FrameParams f, uint i) { return texelFetch(tf_texels, int(i)); }
 Fragment sm_fragment(FrameParams f, uint i) { return f.fragments.f[i]; }

@@ -1,6 +1,6 @@
 #version 460
 // The traversal floor, for benchmarks: the marcher's shell queries of this frame (the same TLAS,
-// or with SM_TRAVERSAL_COMPUTE the same shell BVH, rays, flags, Δ and cluster filter) and no
+// or with SM_TRAVERSAL_COMPUTE the same shell BVH, rays, flags, Δ, cluster filter and hull) and no
 // marching. Stores no fragments; adds each pixel's
 // segments to march_stats[SM_STAT_ELEMENT_STEPS].
 #extension GL_GOOGLE_include_directive : require
@@ -28,6 +28,7 @@ void main() {
         if (entry != SM_NO_ELEMENT ||
             sm_find_entry(0u, frame.camera.eye + t_exit * d, -d, sm_cluster(frame, cluster).min_segment, cluster, entry))
             ++segments;
+        if (sm_on_hull(sm_cluster(frame, cluster), prim)) break;  // as the marcher: nothing lies beyond
     }
     sm_set_count(frame, px.y * frame.width + px.x, 0u);
     atomicAdd(frame.march_stats.u[SM_STAT_ELEMENT_STEPS], segments);

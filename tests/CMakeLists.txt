@@ -17,6 +17,7 @@ endfunction()
 
 shellmarch_test(test_elements unit unit/test_elements.cpp)
 shellmarch_test(test_topology unit unit/test_topology.cpp unit/mesh_builder.cpp)
+shellmarch_test(test_hull unit unit/test_hull.cpp unit/mesh_builder.cpp)
 shellmarch_test(test_xor_real_meshes unit unit/test_xor_real_meshes.cpp)
 shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cpp)
 shellmarch_test(test_assignment unit unit/test_assignment.cpp)

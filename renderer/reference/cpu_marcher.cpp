@@ -23,6 +23,7 @@ inline WedRecord sm_wed(ClusterGpu c, uint i) { return host<WedRecord>(c.wedges)
 inline HexRecord sm_hex(ClusterGpu c, uint i) { return host<HexRecord>(c.hexes)[i]; }
 inline uint sm_neighbor(ClusterGpu c, uint type, uint slot) { return host<uint>(c.neighbors[type])[slot]; }
 inline ShellTriangle sm_shell(ClusterGpu c, uint i) { return host<ShellTriangle>(c.shell)[i]; }
+inline uint sm_hull_word(ClusterGpu c, uint i) { return host<uint>(c.hull)[i]; }
 inline ClusterGpu sm_cluster(FrameParams f, uint i) { return host<ClusterGpu>(f.clusters)[i]; }
 inline vec4 sm_tf_entry(FrameParams f, uint i) { return host<vec4>(f.tf)[i]; }
 inline Fragment sm_fragment(FrameParams f, uint i) { return host<Fragment>(f.fragments)[i]; }
@@ -71,6 +72,7 @@ std::vector<ClusterGpu> host_clusters(const Scene& scene) {
         g.hexes = addr(t.hexes);
         for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.neighbors[k] = addr(t.neighbors[k]);
         g.shell = addr(t.shell);
+        g.hull = addr(scene.hull[i]);
         table.push_back(g);
     }
     return table;

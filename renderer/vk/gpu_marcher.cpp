@@ -75,6 +75,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
             g.hexes = upload(ctx, m.resident_bytes, t.hexes);
             for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) g.neighbors[k] = upload(ctx, m.resident_bytes, t.neighbors[k]);
             g.shell = upload(ctx, m.resident_bytes, t.shell);
+            g.hull = upload(ctx, m.resident_bytes, scene.hull[i]);
         }
         if (rq) {
             std::vector<uint> indices;
@@ -95,6 +96,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
         cg.hexes = g.hexes.address;
         for (uint k = 0; k < SM_ELEMENT_TYPES; ++k) cg.neighbors[k] = g.neighbors[k].address;
         cg.shell = g.shell.address;
+        cg.hull = g.hull.address;
         table.push_back(cg);
         m.clusters.push_back(g);
     }
@@ -179,7 +181,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     destroy_buffer(ctx, m.march_stats);
     for (GpuCluster& g : m.clusters) {
         destroy_accel(ctx, g.blas);
-        for (Buffer* b : {&g.points, &g.tets, &g.pyramids, &g.wedges, &g.hexes, &g.shell, &g.indices}) destroy_buffer(ctx, *b);
+        for (Buffer* b : {&g.points, &g.tets, &g.pyramids, &g.wedges, &g.hexes, &g.shell, &g.hull, &g.indices}) destroy_buffer(ctx, *b);
         for (Buffer& b : g.neighbors) destroy_buffer(ctx, b);
     }
     m.clusters.clear();

@@ -8,7 +8,7 @@
 namespace sm {
 
 struct GpuCluster {
-    Buffer tets, pyramids, wedges, hexes, shell, indices;
+    Buffer tets, pyramids, wedges, hexes, shell, hull, indices;
     Buffer neighbors[4];
     Buffer points;  // per point x, y, z and the shown timestep's value (SM_DEVICE_POINT_BYTES)
     AccelStructure blas;  // ray-query traversal only

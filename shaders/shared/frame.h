@@ -65,6 +65,7 @@ struct ClusterGpu {
     SM_REF(HexRef) hexes;
     SM_REF(UintRef) neighbors[4];  // per type: SM_FACE_COUNT[type] encoded ids per element
     SM_REF(ShellRef) shell;        // quad halves first, in pairs
+    SM_REF(UintRef) hull;          // bit i % 32 of word i / 32: shell triangle i is on the hull of the rank's shells
     uint shell_quad_triangles;
     float min_segment;             // Δ of thesis 3.2, world units, scaled to the cluster's size
     // Sizes, so that a broken mesh reads nothing out of bounds.

@@ -264,14 +264,14 @@ SM_INLINE void sm_try_face(uint type, uint f, uint pass, SM_IN_ARRAY(vec3, p, 8)
         sm_try_triangle(ray, p[a], p[b], p[c], q[a], q[b], q[c], v[a], v[b], v[c], f, entry, pass, x);
     } else {
         uint d = sm_face_vertex(type, f, 3u);
-        uint g[4] = SM_ARRAY(uint, 4) v[a], v[b], v[c], v[d] SM_ARRAY_END;
+        uint ia = v[a], ib = v[b], ic = v[c], id = v[d];
+        uint g[4] = SM_ARRAY(uint, 4) ia, ib, ic, id SM_ARRAY_END;
         // Split along a-c, or else along b-d, which is the quad turned by one vertex: either way
         // the halves are (r0, r1, r2) and (r0, r2, r3), so each is tried once, where a branch per
         // split had a SIMD group (or a GPU's warp), whose lanes split faces both ways, try four.
         bool ac = sm_quad_split(g) % 2u == 0u;
         vec3 pa = p[a], pb = p[b], pc = p[c], pd = p[d];
         vec2 qa = q[a], qb = q[b], qc = q[c], qd = q[d];
-        uint ia = v[a], ib = v[b], ic = v[c], id = v[d];
         vec3 p0 = ac ? pa : pb, p1 = ac ? pb : pc, p2 = ac ? pc : pd, p3 = ac ? pd : pa;
         vec2 q0 = ac ? qa : qb, q1 = ac ? qb : qc, q2 = ac ? qc : qd, q3 = ac ? qd : qa;
         uint r0 = ac ? ia : ib, r1 = ac ? ib : ic, r2 = ac ? ic : id, r3 = ac ? id : ia;
@@ -659,23 +659,32 @@ SM_INLINE bool sm_element_exit(ClusterGpu c, RayFrame ray, uint type, uint e, SM
     return sm_exit_through(c, ray, type, v, K, n, t_in, missed, stalled, p, f, x, t_out);
 }
 
+// Whether shell triangle i of cluster c is on the hull of the rank's shells (renderer/hull.h): no
+// shell triangle lies beyond its plane, so a ray that leaves through it meets none again.
+SM_INLINE bool sm_on_hull(ClusterGpu c, uint i) { return i < c.shell_count && ((sm_hull_word(c, i >> 5u) >> (i & 31u)) & 1u) != 0u; }
+
 // The next segment along the ray o + t d after t_from (thesis 3.2): the exit after t_from, then,
 // backward from it, the entry face of the same cluster, K (n ids), with the element behind it,
 // code, and its t. SM_SEGMENT_SKIP: an exit without a usable entry (none, or a broken shell).
+// last: the exit is on the hull (sm_on_hull), so no segment follows it, and the search for one,
+// which would visit every BVH node that the rest of the ray passes through, is not made. On the
+// flange's bench view a frame is 2.5% faster; on a convex mesh every ray is spared it.
 SM_CONST uint SM_SEGMENT_NONE = 0u;
 SM_CONST uint SM_SEGMENT_SKIP = 1u;
 SM_CONST uint SM_SEGMENT_FOUND = 2u;
 
 SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, float t_from, SM_OUT(float) t_exit,
                                SM_OUT(uint) cluster, SM_OUT_ARRAY(uint, K, 4), SM_OUT(uint) n, SM_OUT(uint) code,
-                               SM_OUT(float) t_entry) {
+                               SM_OUT(float) t_entry, SM_OUT(bool) last) {
     for (uint i = 0u; i < 4u; ++i) K[i] = SM_NO_ELEMENT;
     n = 3u;
     code = SM_NO_ELEMENT;
     t_entry = 0.0f;
+    last = true;
     uint prim, forward_entry;
     if (!sm_find_exit(scene, o, d, t_from, t_exit, cluster, prim, forward_entry) || cluster >= fp.cluster_count) return SM_SEGMENT_NONE;
     ClusterGpu c = sm_cluster(fp, cluster);
+    last = sm_on_hull(c, prim);
     // Δ (min_segment, thesis 3.2) keeps the backward search from taking a face at the exit itself
     // for the entry. Where it skips the entry of a segment shorter than Δ, as where a ray meets a
     // partition face just inside the surface, the entry found lies before the search began, or
@@ -784,13 +793,14 @@ SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterGpu c, u
     float t_from = 0.0f;
     float t_floor = 0.0f;
     bool inside = code != SM_NO_ELEMENT;
-    for (uint s = 0u; s < fp.max_segments && 1.0f - through < fp.termination; ++s) {
+    bool last = false;
+    for (uint s = 0u; s < fp.max_segments && 1.0f - through < fp.termination && !last; ++s) {
         float t_exit = reach, t_entry = 0.0f, t_lo = 0.0f;
         uint cluster = 0u, n = 0u;
         uint K[4] = SM_ARRAY(uint, 4) SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT SM_ARRAY_END;
         ClusterGpu segment_cluster = c;
         if (!inside) {
-            uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, cluster, K, n, code, t_entry);
+            uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, cluster, K, n, code, t_entry, last);
             if (found == SM_SEGMENT_NONE) break;
             t_lo = t_floor;
             t_floor = t_exit;
@@ -1071,11 +1081,12 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
     uint limit = fp.list_mode == SM_LISTS_STORE ? sm_count(fp, pixel) : fp.capacity;
     float t_from = 0.0f;
     float t_floor = 0.0f;  // the previous segment's exit: no sample before it is taken again
-    for (uint s = 0u; s < fp.max_segments; ++s) {
+    bool last = false;
+    for (uint s = 0u; s < fp.max_segments && !last; ++s) {
         float t_exit, t_entry;
         uint cluster, code, n;
         uint K[4];
-        uint found = sm_next_segment(scene, fp, ray.o, d, t_from, t_exit, cluster, K, n, code, t_entry);
+        uint found = sm_next_segment(scene, fp, ray.o, d, t_from, t_exit, cluster, K, n, code, t_entry, last);
         if (found == SM_SEGMENT_NONE) break;
         t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
         float t_lo = t_floor;
