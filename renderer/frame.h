@@ -14,11 +14,11 @@ namespace sm {
 static_assert(sizeof(Camera) == 64, "Camera");
 static_assert(sizeof(ClusterGpu) == 136, "ClusterGpu: 12 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
-static_assert(sizeof(FrameParams) == 256, "FrameParams");
+static_assert(sizeof(FrameParams) == 264, "FrameParams");
 static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
 static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n and phase");
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
-static_assert(sizeof(CompositeParams) == 48, "CompositeParams: four references, then pixels, lists, termination and capacity");
+static_assert(sizeof(CompositeParams) == 48, "CompositeParams: four references, then pixels, lists and termination");
 
 // The clusters a rank renders, with connectivity, shells and one field at one timestep.
 struct Scene {

@@ -17,24 +17,6 @@ void main() {
     uint pixel = (gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * SM_BLOCK_SIZE + gl_LocalInvocationID.x;
     if (pixel >= p.pixels) return;
     vec4 acc = vec4(0.0);
-    // One rank's fixed-capacity list is in depth order as sm_insert_fixed kept it, the order the
-    // selection below takes (equal depths as stored): blended as it lies, in one pass where the
-    // selection takes one per fragment, unless a NaN depth left it out of order.
-    if (p.capacity > 0u) {
-        uint at = pixel * p.capacity, end = at + p.counts.u[pixel];
-        bool in_order = true;
-        float previous = 0.0;
-        for (uint i = at; i < end && in_order; ++i) {
-            float d = p.fragments.f[i].depth;
-            in_order = i == at ? !isnan(d) : d >= previous;
-            previous = d;
-        }
-        if (in_order) {
-            for (uint i = at; i < end && acc.w < p.termination; ++i) acc += (1.0 - acc.w) * p.fragments.f[i].rgba;
-            p.image.v[pixel] = acc;
-            return;
-        }
-    }
     uint total = 0u;
     for (uint l = 0u; l < p.lists; ++l) total += p.counts.u[l * p.pixels + pixel];
     float last_depth = 0.0;
@@ -43,7 +25,7 @@ void main() {
         float best_depth = 0.0;
         uint best = NONE;
         for (uint l = 0u; l < p.lists; ++l) {
-            uint at = p.capacity > 0u ? pixel * p.capacity : p.offsets.u[l * p.pixels + pixel], n = p.counts.u[l * p.pixels + pixel];
+            uint at = p.offsets.u[l * p.pixels + pixel], n = p.counts.u[l * p.pixels + pixel];
             for (uint i = at; i < at + n; ++i) {
                 float d = p.fragments.f[i].depth;
                 bool after = last == NONE || d > last_depth || (d == last_depth && i > last);

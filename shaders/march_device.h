@@ -80,6 +80,7 @@ ClusterGpu sm_cluster(FrameParams f, uint i) { return f.clusters.c[i]; }
 vec4 sm_tf_entry(FrameParams f, uint i) { return texelFetch(tf_texels, int(i)); }
 Fragment sm_fragment(FrameParams f, uint i) { return f.fragments.f[i]; }
 void sm_set_fragment(FrameParams f, uint i, Fragment fr) { f.fragments.f[i] = fr; }
+void sm_set_image(FrameParams f, uint pixel, vec4 rgba) { f.image.v[pixel] = rgba; }
 uint sm_count(FrameParams f, uint pixel) { return f.counts.u[pixel]; }
 void sm_set_count(FrameParams f, uint pixel, uint n) { f.counts.u[pixel] = n; }
 uint sm_offset(FrameParams f, uint pixel) { return f.offsets.u[pixel]; }

@@ -28,6 +28,7 @@ inline ClusterGpu sm_cluster(FrameParams f, uint i) { return host<ClusterGpu>(f.
 inline vec4 sm_tf_entry(FrameParams f, uint i) { return host<vec4>(f.tf)[i]; }
 inline Fragment sm_fragment(FrameParams f, uint i) { return host<Fragment>(f.fragments)[i]; }
 inline void sm_set_fragment(FrameParams f, uint i, Fragment fr) { reinterpret_cast<Fragment*>(f.fragments)[i] = fr; }
+inline void sm_set_image(FrameParams f, uint pixel, vec4 rgba) { reinterpret_cast<vec4*>(f.image)[pixel] = rgba; }
 inline uint sm_count(FrameParams f, uint pixel) { return host<uint>(f.counts)[pixel]; }
 inline void sm_set_count(FrameParams f, uint pixel, uint n) { reinterpret_cast<uint*>(f.counts)[pixel] = n; }
 inline uint sm_offset(FrameParams f, uint pixel) { return host<uint>(f.offsets)[pixel]; }

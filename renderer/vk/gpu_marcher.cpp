@@ -213,13 +213,14 @@ uint64_t prefix_sum(GpuMarcher& m, const Buffer& into, uint64_t pixels, double& 
 }
 
 // A frame marched, its lists left on the device: per pixel t.counts fragments, from
-// lists.from_offsets (two-pass) or at pixel * lists.capacity (fixed) in lists.from.
+// lists.from_offsets (two-pass) or at pixel * lists.capacity (fixed) in lists.from. With an
+// image, fixed lists are also composited into it by the marcher (FrameParams::composite).
 struct MarchedFrame {
     CompactParams lists{};  // what compact.comp and composite.comp read: unset fields zero
     GpuFrameTimes times;
 };
 
-MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& settings) {
+MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, VkDeviceAddress image = 0) {
     MarchedFrame marched;
     GpuFrameTimes& times = marched.times;
     CompactParams& lists = marched.lists;
@@ -243,6 +244,7 @@ MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings&
     fp.bvh_elements = m.bvh_elements.address;
     fp.element_ids = m.element_ids.address;
     fp.bvh_node_count = m.bvh_node_count;
+    fp.image = image;
     std::memset(m.march_stats.mapped, 0, SM_STAT_COUNT * sizeof(uint));
     auto run = [&](uint mode) {
         fp.list_mode = mode;
@@ -265,6 +267,7 @@ MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings&
     } else {
         reserve(ctx, t.fragments, pixels * settings.capacity * sizeof(Fragment), storage);
         fp.fragments = t.fragments.address;
+        fp.composite = image != 0 ? 1u : 0u;
         run(settings.list_mode);
         lists.capacity = settings.capacity;
     }
@@ -307,15 +310,17 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
 GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
     FrameTargets& t = m.targets;
-    MarchedFrame marched = march_frame(m, scene, settings);
-    const CompactParams& lists = marched.lists;
-    const size_t pixels = lists.pixels;
-    auto t0 = Clock::now();
+    const size_t pixels = size_t(settings.width) * settings.height;
     // The compositor's own output buffer (composite_on_device's), which a one-rank job has no other use for.
     Buffer& image = m.lists.image;
     reserve(ctx, image, pixels * sizeof(glm::vec4), storage);
-    CompositeParams c{lists.counts, lists.from_offsets, lists.from, image.address, lists.pixels, 1, settings.termination, lists.capacity};
-    submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_blocks(ctx, cmd, m.lists.composite, pixels, &c, sizeof c); });
+    MarchedFrame marched = march_frame(m, scene, settings, image.address);
+    const CompactParams& lists = marched.lists;
+    auto t0 = Clock::now();
+    if (lists.capacity == 0) {  // two-pass lists, in the order their segments were found
+        CompositeParams c{lists.counts, lists.from_offsets, lists.from, image.address, lists.pixels, 1, settings.termination, 0};
+        submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_blocks(ctx, cmd, m.lists.composite, pixels, &c, sizeof c); });
+    }
     GpuImage out;
     out.rgba.resize(pixels);
     std::memcpy(out.rgba.data(), image.mapped, pixels * sizeof(glm::vec4));

@@ -53,7 +53,7 @@ struct GpuFrameTimes {
     double integrate_ms = 0.0;  // both passes in two-pass mode
     double count_ms = 0.0;      // two-pass mode: the first pass, shell traversal without marching
     double compact_ms = 0.0;    // prefix sum and compaction on the device, and reading the lists back
-    double composite_ms = 0.0;  // render_gpu_image: compositing on the device, and reading the image back
+    double composite_ms = 0.0;  // render_gpu_image: compositing two-pass lists on the device, and reading the image back
 };
 
 // Writes one value per point of each cluster into its points' w, where the marcher reads them:
@@ -66,9 +66,10 @@ void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values);
 
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
 
-// A frame for a job of one rank, whose lists hold the whole image: composited where the marcher
-// left them, as composite_on_device composites what it is sent, with no compaction and no copy of
-// the lists (about 8 ms of a 512x512 flange frame on lavapipe).
+// A frame for a job of one rank, whose lists hold the whole image: fixed lists composited by the
+// marcher as it leaves them, two-pass lists where it left them, as composite_on_device composites
+// what it is sent; no compaction and no copy of the lists (about 8 ms of a 512x512 flange frame
+// on lavapipe, and the compositing pass 3% more).
 struct GpuImage {
     std::vector<glm::vec4> rgba;  // premultiplied, per pixel
     std::vector<uint> counts;     // fragments per pixel

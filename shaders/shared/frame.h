@@ -96,7 +96,8 @@ struct FrameParams {
     uint width;           // pixels
     uint height;
     float dt;             // sample spacing, world units
-    uint pad0;            // keeps the references 8-byte aligned, as C++ aligns them
+    uint composite;       // 1: the marcher composites each pixel's fixed list into image itself (one rank's whole
+                          // frame, render_gpu_image); where it stands, it keeps the references 8-byte aligned
     float tf_lo;          // scalar value of the first and last table entries
     float tf_hi;
     float termination;    // early ray termination above this opacity
@@ -112,6 +113,7 @@ struct FrameParams {
     SM_REF(CountRef) offsets;       // per pixel, two-pass: where its list starts
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
     SM_REF(CountRef) march_stats;   // SM_STAT_*: counters for the frame, zeroed before it
+    SM_REF(ImageRef) image;         // where composite is 1: premultiplied RGBA per pixel
     // Compute traversal (shared/bvh.h): the rank's shell BVH, node 0 its top level's root.
     // Point-query sampler: bvh_nodes is the element BVH, over bvh_elements and element_ids.
     SM_REF(BvhNodeRef) bvh_nodes;
@@ -192,19 +194,18 @@ struct CompactParams {
     uint capacity;
 };
 
-// Each pixel's fragments from `lists` lists (a rank's own, or those every rank sent a region's
-// owner), composited front to back in depth order, ties in the order they are stored: list l's
-// fragments for pixel p are counts[l * pixels + p] at offsets[l * pixels + p], or, where capacity
-// is not 0 (one rank's own fixed-capacity lists, as the marcher left them), at p * capacity.
+// Each pixel's fragments from `lists` lists (a rank's own two-pass lists, or those every rank sent
+// a region's owner), composited front to back in depth order, ties in the order they are stored:
+// list l's fragments for pixel p are counts[l * pixels + p] at offsets[l * pixels + p].
 struct CompositeParams {
     SM_REF(CountRef) counts;
-    SM_REF(CountRef) offsets;  // unread where capacity is not 0
+    SM_REF(CountRef) offsets;
     SM_REF(FragmentRef) fragments;
     SM_REF(ImageRef) image;  // premultiplied RGBA per pixel
     uint pixels;
     uint lists;
     float termination;  // the opacity compositing stops at (composite_pixel)
-    uint capacity;      // fragments per pixel of fixed-capacity lists (one list only), else 0
+    uint pad;
 };
 
 SM_END

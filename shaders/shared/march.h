@@ -1058,9 +1058,11 @@ SM_INLINE void sm_insert_fixed(FrameParams fp, uint base, SM_INOUT(uint) count, 
 }
 
 // Adds a fragment to the pixel's list as fp.list_mode says (stored: how many it holds; limit:
-// the room a two-pass list has); one that shows nothing is not kept.
+// the room a two-pass list has); one that shows nothing is not kept, nor one without a depth (a
+// NaN, from coordinates near the loader's limit of 1e18), which has no place in depth order: so
+// fixed lists stay sorted, as sm_render_pixel's compositing needs.
 SM_INLINE void sm_keep_fragment(FrameParams fp, uint pixel, SM_INOUT(uint) stored, uint limit, Fragment fr) {
-    if (fr.rgba.w <= 0.0f) return;
+    if (fr.rgba.w <= 0.0f || isnan(fr.depth)) return;
     if (fp.list_mode == SM_LISTS_COUNT) {
         stored += 1u;
     } else if (fp.list_mode == SM_LISTS_STORE) {
@@ -1105,6 +1107,15 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
         if (fr.rgba.w >= fp.termination) break;
     }
     sm_set_count(fp, pixel, stored);
+    // One rank's whole frame: the pixel's list is its only one and in depth order, equal depths
+    // as they came (sm_insert_fixed), which is the order composite_pixel takes. So it is blended
+    // here, front to back up to termination as composite_pixel does, and the frame needs no
+    // compositing pass (3% of a flange frame on lavapipe: a dispatch, and a read of every list).
+    if (fp.composite != 0u) {
+        vec4 acc = vec4(0.0f);
+        for (uint i = 0u; i < stored && acc.w < fp.termination; ++i) acc += (1.0f - acc.w) * sm_fragment(fp, pixel * fp.capacity + i).rgba;
+        sm_set_image(fp, pixel, acc);
+    }
 }
 
 SM_END
