@@ -111,48 +111,55 @@ SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float t
     BvhNode n = sm_bvh_node(scene, root);
     if (!sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near)) return false;
     const uint bound = sm_bvh_size(scene);
-    for (uint visited = 0u; visited <= bound; ++visited) {
-        bool next = true;  // take the next node from the stack
-        if (n.count == SM_BVH_LINK) {
-            n = sm_bvh_node(scene, n.first);
-            next = !sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near);
-        } else if (n.count == SM_BVH_INNER) {
-            BvhNode l = sm_bvh_node(scene, n.first), r = sm_bvh_node(scene, n.first + 1u);
-            float tl, tr;
-            bool hl = sm_box_hit(l.lo, l.hi, o, inv, tmin, best, tl), hr = sm_box_hit(r.lo, r.hi, o, inv, tmin, best, tr);
-            if (hl && hr) {
-                bool left_first = tl <= tr;
-                if (depth < SM_BVH_STACK) stack[depth++] = left_first ? n.first + 1u : n.first;
-                n = left_first ? l : r;
-                next = false;
-            } else if (hl || hr) {
-                n = hl ? l : r;
-                next = false;
-            }
-        } else {
-            for (uint i = n.first; i < n.first + min(n.count, SM_BVH_LEAF); ++i) {
-                BvhTriangle tri = sm_bvh_triangle(scene, i);
-                float t;
-                uint hit = sm_triangle_hit(s, o, tri.a, tri.b, tri.c, t);
-                if (hit == SM_HIT_NONE || t < tmin || t >= best) continue;
-                if (hit == SM_HIT_LEAVING) {
-                    best = t;
-                    cluster = tri.cluster;
-                    prim = tri.prim;
-                    found = true;
-                } else if (entries && !(t < entry_t)) {
-                    entry_t = t;
-                    entry_cluster = tri.cluster;
-                    entry_prim = tri.prim;
+    uint visited = 0u;
+    bool tested = false;  // n is a leaf whose triangles are tested: take the next node from the stack
+    while (visited <= bound) {
+        // Down through inner nodes and links to a leaf: a lane that has reached one waits there
+        // while the others of its SIMD group (or a GPU's warp) go on, so that their leaves'
+        // triangles are tested together (Aila and Laine 2009, "while-while").
+        for (; visited <= bound; ++visited) {
+            if (n.count < SM_BVH_INNER && !tested) break;
+            bool next = tested;
+            tested = false;
+            if (!next && n.count == SM_BVH_LINK) {
+                n = sm_bvh_node(scene, n.first);
+                next = !sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near);
+            } else if (!next) {
+                BvhNode l = sm_bvh_node(scene, n.first), r = sm_bvh_node(scene, n.first + 1u);
+                float tl, tr;
+                bool hl = sm_box_hit(l.lo, l.hi, o, inv, tmin, best, tl), hr = sm_box_hit(r.lo, r.hi, o, inv, tmin, best, tr);
+                if (hl && hr) {
+                    bool left_first = tl <= tr;
+                    if (depth < SM_BVH_STACK) stack[depth++] = left_first ? n.first + 1u : n.first;
                 }
+                n = hl && (!hr || tl <= tr) ? l : r;
+                next = !hl && !hr;
+            }
+            if (!next) continue;
+            // A node pushed before `best` shrank may now be beyond it.
+            do {
+                if (depth == 0u) return found;
+                n = sm_bvh_node(scene, stack[--depth]);
+            } while (!sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near));
+        }
+        if (visited > bound) break;
+        for (uint i = n.first; i < n.first + min(n.count, SM_BVH_LEAF); ++i) {
+            BvhTriangle tri = sm_bvh_triangle(scene, i);
+            float t;
+            uint hit = sm_triangle_hit(s, o, tri.a, tri.b, tri.c, t);
+            if (hit == SM_HIT_NONE || t < tmin || t >= best) continue;
+            if (hit == SM_HIT_LEAVING) {
+                best = t;
+                cluster = tri.cluster;
+                prim = tri.prim;
+                found = true;
+            } else if (entries && !(t < entry_t)) {
+                entry_t = t;
+                entry_cluster = tri.cluster;
+                entry_prim = tri.prim;
             }
         }
-        if (!next) continue;
-        // A node pushed before `best` shrank may now be beyond it.
-        do {
-            if (depth == 0u) return found;
-            n = sm_bvh_node(scene, stack[--depth]);
-        } while (!sm_box_hit(n.lo, n.hi, o, inv, tmin, best, t_near));
+        tested = true;
     }
     return found;
 }
