@@ -145,7 +145,7 @@ glm::vec4 composite_pixel(std::vector<Fragment>& list, float termination) {
     glm::vec4 acc(0.0f);
     for (const Fragment& f : list) {
         if (acc.w >= termination) break;
-        acc += (1.0f - acc.w) * f.rgba;
+        acc = sm_blend_under(acc, f.rgba);
     }
     return acc;
 }

@@ -9,6 +9,7 @@ namespace sm {
 namespace {
 
 constexpr uint LEAF_POINTS = 8;
+constexpr size_t HULL_VISITS = 1024;  // per triangle: bounds the load's time on any mesh
 
 // A k-d tree over points, each node with its points' bounds.
 struct PointTree {

@@ -12,9 +12,8 @@
 namespace sm {
 
 // Per cluster, bit i % 32 of word i / 32 set where shell triangle i is on the hull of every
-// cluster's shell. Each triangle's test visits at most HULL_VISITS nodes of a tree over the shell
-// vertices; one that needs more is left off the hull, which only costs its rays the search.
-constexpr size_t HULL_VISITS = 1024;
+// cluster's shell. Each triangle's test visits at most 1,024 nodes (HULL_VISITS) of a tree over
+// the shell vertices; one that needs more is left off the hull, which only costs its rays the search.
 std::vector<std::vector<uint>> hull_triangles(const std::vector<Cluster>& clusters, const std::vector<ClusterTopology>& topology);
 
 }  // namespace sm

@@ -37,7 +37,7 @@ void main() {
             }
         }
         if (best == NONE || acc.w >= p.termination) break;  // only NaN depths left, or the ray stopped
-        acc += (1.0 - acc.w) * p.fragments.f[best].rgba;
+        acc = sm_blend_under(acc, p.fragments.f[best].rgba);
         last = best;
         last_depth = best_depth;
     }

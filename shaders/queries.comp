@@ -25,10 +25,11 @@ void main() {
         uint cluster, prim, entry;
         if (!sm_find_exit(0u, frame.camera.eye, d, t_from, t_exit, cluster, prim, entry) || cluster >= frame.cluster_count) break;
         t_from = t_exit + max(1e-6 * abs(t_exit), 1e-12);
+        ClusterGpu c = sm_cluster(frame, cluster);
         if (entry != SM_NO_ELEMENT ||
-            sm_find_entry(0u, frame.camera.eye + t_exit * d, -d, sm_cluster(frame, cluster).min_segment, cluster, entry))
+            sm_find_entry(0u, frame.camera.eye + t_exit * d, -d, c.min_segment, cluster, entry))
             ++segments;
-        if (sm_on_hull(sm_cluster(frame, cluster), prim)) break;  // as the marcher: nothing lies beyond
+        if (sm_on_hull(c, prim)) break;  // as the marcher: nothing lies beyond
     }
     sm_set_count(frame, px.y * frame.width + px.x, 0u);
     atomicAdd(frame.march_stats.u[SM_STAT_ELEMENT_STEPS], segments);

@@ -1113,7 +1113,8 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
     // compositing pass (3% of a flange frame on lavapipe: a dispatch, and a read of every list).
     if (fp.composite != 0u) {
         vec4 acc = vec4(0.0f);
-        for (uint i = 0u; i < stored && acc.w < fp.termination; ++i) acc += (1.0f - acc.w) * sm_fragment(fp, pixel * fp.capacity + i).rgba;
+        for (uint i = 0u; i < stored && acc.w < fp.termination; ++i)
+            acc = sm_blend_under(acc, sm_fragment(fp, pixel * fp.capacity + i).rgba);
         sm_set_image(fp, pixel, acc);
     }
 }
