@@ -128,11 +128,9 @@ SM_INLINE bool sm_bvh_nearest(SM_SCENE scene, uint root, vec3 o, vec3 d, float t
                 BvhNode l = sm_bvh_node(scene, n.first), r = sm_bvh_node(scene, n.first + 1u);
                 float tl, tr;
                 bool hl = sm_box_hit(l.lo, l.hi, o, inv, tmin, best, tl), hr = sm_box_hit(r.lo, r.hi, o, inv, tmin, best, tr);
-                if (hl && hr) {
-                    bool left_first = tl <= tr;
-                    if (depth < SM_BVH_STACK) stack[depth++] = left_first ? n.first + 1u : n.first;
-                }
-                n = hl && (!hr || tl <= tr) ? l : r;
+                bool left_first = hl && (!hr || tl <= tr);
+                if (hl && hr && depth < SM_BVH_STACK) stack[depth++] = left_first ? n.first + 1u : n.first;
+                n = left_first ? l : r;
                 next = !hl && !hr;
             }
             if (!next) continue;
