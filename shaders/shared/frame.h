@@ -36,7 +36,7 @@ SM_CONST uint SM_BINDING_TF = 2u;         // samplerBuffer, RGBA32F: FrameParams
 SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels (sm_invocation_pixel: 8)
 SM_CONST uint SM_BLOCK_SIZE = 256u;       // list passes (scan, compact, composite): invocations per workgroup
 SM_CONST uint SM_SCAN_PER_INVOCATION = 8u;  // scan.comp: consecutive counts each invocation sums alone
-SM_CONST uint SM_TF_SIZE = 1024u;         // transfer function table entries over [tf_lo, tf_hi]
+SM_CONST uint SM_TF_SIZE = 4096u;         // transfer function table entries over [tf_lo, tf_hi], read nearest (sm_tf_sample)
 
 // Fragment list modes (thesis 4.2).
 SM_CONST uint SM_LISTS_COUNT = 0u;        // two-pass, first pass: count segments only

@@ -65,14 +65,15 @@ SM_INLINE bool sm_lit(FrameParams fp) {
     return SM_LIGHTING == 1 || (SM_LIGHTING == 2 && (fp.shading != SM_SHADING_NONE || fp.shadows != 0u || fp.ao_rays != 0u));
 }
 
-// The table's colour and opacity for a finite value.
+// The table's colour and opacity for a finite value: its nearest entry, one fetch where blending
+// the two entries around u took two (a flange frame 4% faster on lavapipe; on a GPU one texel
+// fetch for two). With SM_TF_SIZE entries the entry's x is within half a spacing, 1/8190 of the
+// table's range, of the value. The index from the float's bits: for 0 <= u < 2^22, u + 2^23
+// holds u rounded to the nearest integer in its low mantissa bits. Two vector operations, where
+// lavapipe converts a float to an int lane by lane (a saturating conversion, with a NaN and a
+// range check per lane).
 SM_INLINE vec4 sm_tf_sample(FrameParams f, float value) {
-    float u = sm_tf_position(f, value);
-    // The entry below u from the float's bits: for 0 <= u < 2^23, 2^23 + floor(u) holds floor(u)
-    // in its low mantissa bits. Three vector operations, where lavapipe converts a float to an int
-    // lane by lane (a saturating conversion, with a NaN and a range check per lane).
-    uint i0 = min(floatBitsToUint(floor(u) + 8388608.0f) - 0x4B000000u, SM_TF_SIZE - 2u);
-    return mix(sm_tf_entry(f, i0), sm_tf_entry(f, i0 + 1u), u - float(i0));
+    return sm_tf_entry(f, floatBitsToUint(sm_tf_position(f, value) + 8388608.0f) - 0x4B000000u);
 }
 
 // One sample of value blended in behind acc. A NaN or infinite value (the data's, or one
