@@ -666,7 +666,8 @@ SM_INLINE bool sm_on_hull(ClusterGpu c, uint i) { return i < c.shell_count && ((
 
 // The next segment along the ray o + t d after t_from (thesis 3.2): the exit after t_from, then,
 // backward from it, the entry face of the same cluster, K (n ids), with the element behind it,
-// code, and its t. SM_SEGMENT_SKIP: an exit without a usable entry (none, or a broken shell).
+// code, and its t; c: that cluster's record, read once a segment for the search and the march
+// both. SM_SEGMENT_SKIP: an exit without a usable entry (none, or a broken shell).
 // last: the exit is on the hull (sm_on_hull), so no segment follows it, and the search for one,
 // which would visit every BVH node that the rest of the ray passes through, is not made. On the
 // flange's bench view a frame is 2.5% faster; on a convex mesh every ray is spared it.
@@ -675,16 +676,16 @@ SM_CONST uint SM_SEGMENT_SKIP = 1u;
 SM_CONST uint SM_SEGMENT_FOUND = 2u;
 
 SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, float t_from, SM_OUT(float) t_exit,
-                               SM_OUT(uint) cluster, SM_OUT_ARRAY(uint, K, 4), SM_OUT(uint) n, SM_OUT(uint) code,
+                               SM_OUT(ClusterGpu) c, SM_OUT_ARRAY(uint, K, 4), SM_OUT(uint) n, SM_OUT(uint) code,
                                SM_OUT(float) t_entry, SM_OUT(bool) last) {
     for (uint i = 0u; i < 4u; ++i) K[i] = SM_NO_ELEMENT;
     n = 3u;
     code = SM_NO_ELEMENT;
     t_entry = 0.0f;
     last = true;
-    uint prim, forward_entry;
+    uint cluster, prim, forward_entry;
     if (!sm_find_exit(scene, o, d, t_from, t_exit, cluster, prim, forward_entry) || cluster >= fp.cluster_count) return SM_SEGMENT_NONE;
-    ClusterGpu c = sm_cluster(fp, cluster);
+    c = sm_cluster(fp, cluster);
     last = sm_on_hull(c, prim);
     // Δ (min_segment, thesis 3.2) keeps the backward search from taking a face at the exit itself
     // for the entry. Where it skips the entry of a segment shorter than Δ, as where a ray meets a
@@ -797,18 +798,17 @@ SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterGpu c, u
     bool last = false;
     for (uint s = 0u; s < fp.max_segments && 1.0f - through < fp.termination && !last; ++s) {
         float t_exit = reach, t_entry = 0.0f, t_lo = 0.0f;
-        uint cluster = 0u, n = 0u;
+        uint n = 0u;
         uint K[4] = SM_ARRAY(uint, 4) SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT SM_ARRAY_END;
         ClusterGpu segment_cluster = c;
         if (!inside) {
-            uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, cluster, K, n, code, t_entry, last);
+            uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, segment_cluster, K, n, code, t_entry, last);
             if (found == SM_SEGMENT_NONE) break;
             t_lo = t_floor;
             t_floor = t_exit;
             t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
             if (found == SM_SEGMENT_SKIP) continue;
             if (t_entry >= reach) break;
-            segment_cluster = sm_cluster(fp, cluster);
         }
         float t_end;
         through *= sm_segment_transmittance(fp, segment_cluster, ray, code, K, n, v, t_entry, t_lo, min(t_exit, reach), t_end);
@@ -1087,9 +1087,10 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
     bool last = false;
     for (uint s = 0u; s < fp.max_segments && !last; ++s) {
         float t_exit, t_entry;
-        uint cluster, code, n;
+        uint code, n;
         uint K[4];
-        uint found = sm_next_segment(scene, fp, ray.o, d, t_from, t_exit, cluster, K, n, code, t_entry, last);
+        ClusterGpu c;
+        uint found = sm_next_segment(scene, fp, ray.o, d, t_from, t_exit, c, K, n, code, t_entry, last);
         if (found == SM_SEGMENT_NONE) break;
         t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);
         float t_lo = t_floor;
@@ -1100,7 +1101,7 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
             continue;
         }
         Fragment fr;
-        fr.rgba = sm_march_segment(scene, fp, sm_cluster(fp, cluster), ray, code, K, n, t_entry, t_lo, t_exit);
+        fr.rgba = sm_march_segment(scene, fp, c, ray, code, K, n, t_entry, t_lo, t_exit);
         fr.depth = t_entry;
         sm_keep_fragment(fp, pixel, stored, limit, fr);
         // What lies behind an opaque fragment, on this rank or any other, compositing leaves out
