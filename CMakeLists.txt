@@ -85,6 +85,7 @@ add_library(shellmarch_renderer STATIC
   renderer/vk/buffer.cpp
   renderer/vk/compute.cpp
   renderer/vk/context.cpp
+  renderer/vk/device_choice.cpp
   renderer/vk/gpu_marcher.cpp
   renderer/vk/lists.cpp
   renderer/mesh/cells.cpp

@@ -5,11 +5,14 @@
 #include "renderer/mesh/dataset.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/mesh/topology.h"
+#include "renderer/vk/context.h"
+#include "mpi/exchange.h"
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 
 namespace sm {
@@ -161,6 +164,52 @@ int run_info(const InfoOptions& options) {
                 saved, bytes_text(total.elements_uncompacted).c_str());
     std::printf("\npreprocessing: read %.2f s, connectivity+shell+compaction %.2f s (%.0f cells/s)\n", load_s, topology_s,
                 topology_s > 0 ? double(cell_total) / topology_s : 0.0);
+    return 0;
+}
+
+namespace {
+
+// One rank's choice, gathered on rank 0.
+struct RankDevice {
+    char host[64] = {};
+    int32_t local_rank = 0;
+    uint32_t index = 0;
+    char name[256] = {};
+    char traversal[16] = {};  // what --traversal auto takes there
+};
+
+nlohmann::json device_json(const DeviceDescription& d) {
+    return {{"index", d.index},     {"name", d.name},           {"type", kind_name(d.kind)},
+            {"memory_bytes", d.memory}, {"traversals", traversals_text(d)}, {"lacks", d.missing}};
+}
+
+}  // namespace
+
+int run_device_list(const std::string& wanted, bool json, const MpiJob& job) {
+    std::vector<DeviceDescription> devices = describe_devices();
+    const DeviceDescription& mine = devices[choose_device(devices, job.local_rank, wanted)];
+    RankDevice r;
+    std::snprintf(r.host, sizeof r.host, "%s", job.host.c_str());
+    r.local_rank = job.local_rank;
+    r.index = mine.index;
+    std::snprintf(r.name, sizeof r.name, "%s", mine.name.c_str());
+    std::snprintf(r.traversal, sizeof r.traversal, "%s", traversal_name(auto_traversal(mine)));
+    std::vector<RankDevice> ranks = gather(r);
+    if (job.rank != 0) return 0;
+    if (json) {
+        nlohmann::json j = {{"host", job.host}, {"devices", nlohmann::json::array()}, {"ranks", nlohmann::json::array()}};
+        for (const DeviceDescription& d : devices) j["devices"].push_back(device_json(d));
+        for (size_t k = 0; k < ranks.size(); ++k)
+            j["ranks"].push_back({{"rank", k}, {"host", ranks[k].host}, {"local_rank", ranks[k].local_rank},
+                                  {"device", ranks[k].index}, {"name", ranks[k].name}, {"auto_traversal", ranks[k].traversal}});
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::printf("Vulkan devices on %s:\n%s", job.host.c_str(), devices_text(devices).c_str());
+    for (size_t k = 0; k < ranks.size(); ++k)
+        std::printf("rank %zu (%s, node-local rank %d) takes device %u, %s; --traversal auto is %s there\n", k, ranks[k].host,
+                    ranks[k].local_rank, ranks[k].index, ranks[k].name, ranks[k].traversal);
+    if (ranks.size() > 1) std::printf("(render and view: rank 0 displays and renders nothing; ranks 1 and up render)\n");
     return 0;
 }
 

@@ -78,8 +78,11 @@ int main(int argc, char** argv) {
     CLI::App* info_cmd = app.add_subcommand(
         "info", "Print clusters, cell counts per type, points, fields and their ranges, timesteps, shell faces,\n"
                 "non-manifold and degenerate counts, and the memory report.");
-    info_cmd->add_option("FILE", info.path, "mesh file")->required();
+    info_cmd->add_option("FILE", info.path, "mesh file (not with --devices)");
     info_cmd->add_flag("--json", info.json, "print one JSON object instead of text");
+    info_cmd->add_flag("--devices", info.devices,
+                       "list the Vulkan devices (type, traversals, memory) and the one each rank of this job takes "
+                       "(run it under mpirun to see a job's ranks)");
     info_cmd->add_option("--field", info.load.field, "report only this field; an error if the file lacks it");
     info_cmd->add_option("--cluster-array", info.load.cluster_array,
                          "cell array of partition ids: each piece splits into one cluster per value");
@@ -101,13 +104,24 @@ int main(int argc, char** argv) {
                 "no --reference)")
             ->check(CLI::IsMember({"march", "point-query"}));
     };
+    auto add_device = [](CLI::App* command, std::string& into) {
+        command
+            ->add_option("--device", into,
+                         "INDEX or NAME: the Vulkan device to render on, as info --devices lists them (a NAME is any part of "
+                         "one, case-insensitive; ranks on a node share the devices it matches). Default: the node-local "
+                         "rank's GPU, best first (discrete, integrated, virtual; ray queries, pipelines; memory), a CPU "
+                         "device only on a node without a GPU")
+            ->envname("SHELLMARCH_DEVICE");
+    };
+    add_device(info_cmd, info.device);
     auto add_traversal = [&](CLI::App* command, sm::Traversal& into) {
         command
             ->add_option_function<std::string>(
                 "--traversal", [&traversals, &into](const std::string& name) { into = traversals.at(name); },
                 "how shell entries and exits are found: ray-query (VK_KHR_ray_query), pipeline (the same queries traced "
                 "from a ray-generation shader, VK_KHR_ray_tracing_pipeline), compute (a BVH searched in a compute shader: "
-                "any Vulkan 1.2 device), or auto (the first of these the device has); default auto")
+                "any Vulkan 1.2 device), or auto: compute on a CPU device such as lavapipe, ray-query on a GPU that has "
+                "ray queries, compute on one with pipelines only (A100, H100); default auto")
             ->check(CLI::IsMember({"auto", "ray-query", "pipeline", "compute"}));
     };
     sm::RenderOptions render;
@@ -180,6 +194,7 @@ int main(int argc, char** argv) {
                           "--shadow-step"})
         session->excludes(render_cmd->get_option(o));
     add_traversal(render_cmd, render.traversal);
+    add_device(render_cmd, render.device);
     add_sampler(render_cmd, render.sampler);
     render_cmd->add_flag("--reference", render.reference, "use the CPU reference marcher (slow; for testing)");
     render_cmd->add_flag("-q,--quiet", render.quiet, "no progress on stderr");
@@ -205,6 +220,7 @@ int main(int argc, char** argv) {
         ->check(whole_from(1));
     view_cmd->add_flag("--no-prefetch", view.no_prefetch, "read each timestep only when it is shown");
     add_traversal(view_cmd, view.traversal);
+    add_device(view_cmd, view.device);
     add_sampler(view_cmd, view.sampler);
     view_cmd->add_flag("--reference", view.reference, "use the CPU reference marcher (slow; for testing)");
     view_cmd->add_flag("-q,--quiet", view.quiet, "no progress on stderr");
@@ -223,6 +239,12 @@ int main(int argc, char** argv) {
     }
     if (*render_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_render(render, job); }, argc, argv);
     if (*view_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_view(view, job); }, argc, argv);
+    if (info.devices != info.path.empty()) {
+        std::fprintf(stderr, "shellmarch: error: info takes a FILE or --devices%s\n", info.devices ? ", not both" : "");
+        return 1;
+    }
+    if (info.devices)
+        return run_job([&](const sm::MpiJob& job) { return sm::run_device_list(info.device, info.json, job); }, argc, argv);
     try {
         return sm::run_info(info);
     } catch (...) {

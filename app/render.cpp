@@ -317,7 +317,10 @@ nlohmann::json ranks_json(const std::vector<RankStats>& ranks, MemoryReport& mem
                             {"exchange_ms", x.exchange.exchange_ms},
                             {"composite_ms", x.exchange.composite_ms},
                             {"gather_ms", x.exchange.gather_ms},
-                            {"bytes_sent", x.exchange.bytes_sent}});
+                            {"bytes_sent", x.exchange.bytes_sent},
+                            {"device", x.device},
+                            {"traversal", x.traversal},
+                            {"host", x.host}});
     }
     return per_rank;
 }
@@ -477,6 +480,7 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
     so.reference = o.reference;
     so.traversal = o.traversal;
     so.sampler = o.sampler;
+    so.device = o.device;
     so.quiet = o.quiet;
     Session session;
     if (!start_session(session, so, job, progress)) return 0;

@@ -40,6 +40,7 @@ struct RenderOptions {
     bool reference = false;         // the CPU reference marcher instead of the GPU
     Traversal traversal = Traversal::Auto;
     Sampler sampler = Sampler::March;
+    std::string device;             // --device: an index or part of a name; "" chooses (device_choice.h)
     bool quiet = false;
 };
 

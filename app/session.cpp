@@ -14,6 +14,14 @@
 namespace sm {
 namespace {
 
+// Into a NUL-terminated field of a struct that ranks gather, cut to fit.
+template <size_t N>
+void copy_text(const std::string& text, char (&to)[N]) {
+    size_t n = std::min(text.size(), N - 1);
+    std::memcpy(to, text.data(), n);
+    to[n] = '\0';
+}
+
 double ms_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -321,6 +329,9 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     s.job = &job;
     s.options = options;
     s.timestep = int(options.load.values_timestep);
+    // Before loading, so that a device that is not there costs no wait.
+    std::optional<DeviceDescription> device;
+    if ((job.size == 1 || job.rank != 0) && !options.reference) device = pick_device(job.local_rank, options.device);
     RankPart part = load_rank_part(s, options.load, progress);
     // A worker given only clusters rank 0 cut has read no file: the field is rank 0's word.
     std::vector<char> field(part.field.begin(), part.field.end());
@@ -360,11 +371,26 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     broadcast_value(s.data.hi);
     broadcast_value(s.data.cells);
     broadcast_value(s.data.timesteps);
-    if (!s.scene.clusters.empty()) create_rank_renderer(s.renderer, s.scene, options.reference, options.traversal, options.sampler);
+    if (!s.scene.clusters.empty()) {
+        create_rank_renderer(s.renderer, s.scene, device ? &*device : nullptr, options.traversal, options.sampler);
+        copy_text(s.renderer.device, s.base.device);
+        copy_text(traversal_in_use(s.renderer), s.base.traversal);
+    }
+    copy_text(job.host, s.base.host);
     s.base.memory.traversal = traversal_bytes(s.renderer);
     s.device = whole ? s.renderer.device : options.reference ? "CPU reference" : "Vulkan on each worker";
-    s.traversal = whole || options.reference ? traversal_in_use(s.renderer) : traversal_name(options.traversal);
-    if (job.rank == 0 && !s.owner_lines.empty()) s.owner_lines.front() += ", shell traversal " + s.traversal;
+    // Rank 0 names what renders on each rank, in the line that says what the rank renders; the
+    // traversal is the ranks' one, or "mixed" where their devices differ in it.
+    std::vector<RankStats> ranks = gather(s.base);
+    s.traversal = whole || options.reference ? traversal_in_use(s.renderer) : "";
+    for (size_t r = 0; r < ranks.size(); ++r) {
+        size_t line = whole ? 0 : r;
+        if (!ranks[r].device[0] || line >= s.owner_lines.size()) continue;
+        if (!whole) s.traversal = s.traversal.empty() || s.traversal == ranks[r].traversal ? ranks[r].traversal : "mixed";
+        s.owner_lines[line] += std::string(" on ") + ranks[r].device + (whole ? "" : std::string(" (") + ranks[r].host + ")") +
+                               ", shell traversal " + ranks[r].traversal;
+    }
+    if (s.traversal.empty()) s.traversal = traversal_name(options.traversal);  // no rank renders
 }
 
 bool start_session(Session& s, const SessionOptions& options, const MpiJob& job, Progress& progress) {

@@ -55,6 +55,9 @@ struct RankStats {
     double compact_ms = 0.0;         // prefix sum and compaction on the device
     ExchangeStats exchange;
     MemoryReport memory;
+    char device[256] = {};    // what renders this rank's clusters, NUL-terminated; "" on a rank with none
+    char traversal[16] = {};  // how it finds shell entries and exits, as --traversal names it
+    char host[64] = {};       // the node it runs on
 };
 
 struct FieldRange {
@@ -76,6 +79,7 @@ struct SessionOptions {
     bool reference = false;  // the CPU reference marcher instead of the GPU
     Traversal traversal = Traversal::Auto;
     Sampler sampler = Sampler::March;  // point-query: the baseline; GPU only
+    std::string device;                // --device or SHELLMARCH_DEVICE: an index or part of a name; "" chooses
     bool quiet = false;
 };
 
@@ -97,7 +101,7 @@ struct Session {
     Scene scene;
     RankRenderer renderer;
     std::string device;        // rank 0: the renderer of one rank, or a word for several
-    std::string traversal;     // rank 0: how that renderer finds shell entries and exits (as --traversal names it)
+    std::string traversal;     // rank 0: how the ranks find shell entries and exits (as --traversal names it), or "mixed"
     TimestepSource own;        // the clusters this rank read itself: the scene's first own.piece.size()
     TimestepSource shipped;    // rank 0: clusters it cut from shared pieces; received by shipped_owner
     std::vector<int> shipped_owner;

@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
     uint64_t pixels = argc > 1 ? std::stoull(argv[1]) : 262144;
     uint senders = argc > 2 ? uint(std::stoul(argv[2])) : 4;
     double mean = argc > 3 ? std::stod(argv[3]) : 1.0;
-    VulkanContext ctx = create_context(false);
+    VulkanContext ctx = create_context(false, pick_device(0, "").index);
     ListPasses passes = create_list_passes(ctx);
     std::mt19937 rng(1);
     std::poisson_distribution<uint> per_pixel(mean / senders);

@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
     FrameSettings s = default_settings(scene.lo, scene.hi, cells, field.range[0], field.range[1]);
     s.width = s.height = size;
 
-    VulkanContext ctx = create_context(false);
+    VulkanContext ctx = create_context(false, pick_device(0, "").index);
     GpuMarcher m = create_gpu_marcher(ctx, scene, compute ? Traversal::Compute : Traversal::RayQuery);
     double frame_ms = median_integrate_ms(m, scene, s, runs);
     FrameSettings coarse = s;

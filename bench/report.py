@@ -19,7 +19,8 @@ import sys
 
 # shellmarch itself, once per traversal: (key, label, file prefix in each case's folder).
 OURS = [("shellmarch", "shellmarch ray-query", "sm"), ("shellmarch_pipeline", "shellmarch pipeline", "smp"),
-        ("shellmarch_compute", "shellmarch compute", "smc"), ("shellmarch_point_query", "shellmarch point-query", "smq")]
+        ("shellmarch_compute", "shellmarch compute", "smc"), ("shellmarch_point_query", "shellmarch point-query", "smq"),
+        ("shellmarch_auto", "shellmarch default (no --traversal)", "sma")]
 PEERS = [("projected", "Projected Tetra"), ("resample", "Resample To Image"), ("bunyk", "Bunyk ray cast")]
 
 

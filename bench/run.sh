@@ -12,7 +12,8 @@
 #   SIZES         square sizes (N) or WxH (default: 256 512 1024)
 #   FRAMES        orbit frames per (dataset, size), the first a warm-up (default: 5)
 #   TRAVERSALS    how shellmarch runs, each a column, from ray-query pipeline compute (the marcher
-#                 with that --traversal) and point-query (--sampler point-query, the baseline)
+#                 with that --traversal), auto (no --traversal: the default's choice) and point-query
+#                 (--sampler point-query, the baseline)
 #                 (default: ray-query compute)
 #   PEERS         from: projected resample bunyk (default: all three; "" for none)
 #   PEER_LIMIT_S  seconds each ParaView process (one per dataset, size, peer) may take (default: 300)
@@ -189,7 +190,8 @@ for d in "${names[@]}"; do
         pipeline) k=smp; how=(--traversal pipeline) ;;
         compute) k=smc; how=(--traversal compute) ;;
         point-query) k=smq; how=(--sampler point-query) ;;
-        *) die "TRAVERSALS: ray-query, pipeline, compute or point-query, not '$t'" ;;
+        auto) k=sma; how=() ;;
+        *) die "TRAVERSALS: auto, ray-query, pipeline, compute or point-query, not '$t'" ;;
       esac
       say "$d $size: shellmarch ${how[*]}, $frames orbit frames"
       sm_cmd=("$shellmarch" render "$file" --field "$field" ${timestep:+--timestep "$timestep"} --size "$size"

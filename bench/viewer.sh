@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The viewer's numbers (issue 9), under Xvfb on this machine: frames per second while the camera
-# spins, at the reduced level and at full resolution, with a 512x512 frame (window 768x512);
-# and a timestep switch's wait with and without read-ahead.
-#   bash bench/viewer.sh [MESH FIELD [RANKS]]   (default: the bundled flange, T, 1 rank)
+# spins, at the reduced level and at full resolution, in a 768x512 window (SIZE=WxH for
+# another); further arguments go to `shellmarch view` (--traversal ray-query, say).
+#   bash bench/viewer.sh [MESH FIELD [RANKS [VIEW OPTIONS...]]]   (default: the bundled flange, T, 1 rank)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mesh=${1:-data/flange/flange.pvd}
 field=${2:-T}
 ranks=${3:-1}
+shift $(($# < 3 ? $# : 3))
+size=${SIZE:-768x512}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 cat > "$out/spin.txt" <<'SCRIPT'
@@ -24,9 +26,9 @@ if [ "$ranks" -gt 1 ]; then
   if [ "$(id -u)" = 0 ]; then export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1; fi
   run=(mpirun --oversubscribe -np "$ranks" ./build/shellmarch)
 fi
-xvfb-run -a -s "-screen 0 1280x1024x24" "${run[@]}" view "$mesh" --field "$field" --size 768x512 \
-  --script "$out/spin.txt" --stats "$out/spin.json" -q
-python3 - "$out/spin.json" "$mesh" "$ranks" <<'PY'
+xvfb-run -a -s "-screen 0 1280x1024x24" "${run[@]}" view "$mesh" --field "$field" --size "$size" \
+  --script "$out/spin.txt" --stats "$out/spin.json" -q "$@"
+python3 - "$out/spin.json" "$mesh" "$ranks" "$size $*" <<'PY'
 import json, sys
 frames = json.load(open(sys.argv[1]))["frames"]
 # The spin at reduced resolution: its reduced frames; then at full resolution: the level-0
@@ -39,7 +41,7 @@ def fps(fs):
     return (len(fs) - 1) / (fs[-1]["t_s"] - fs[0]["t_s"])
 def median(xs):
     xs = sorted(xs); return xs[len(xs) // 2] if xs else float("nan")
-print(f"{sys.argv[2]}, {sys.argv[3]} rank(s), 512x512 frame:")
+print(f"{sys.argv[2]}, {sys.argv[3]} rank(s), window {sys.argv[4]}:")
 level = median([f["level"] for f in reduced])
 size = next(f for f in reduced if f["level"] == level)
 print(f"  reduced (median level {level}, {size['width']}x{size['height']}): "

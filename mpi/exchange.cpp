@@ -39,6 +39,15 @@ MpiJob::MpiJob(int* argc, char*** argv) {
     threads = provided >= MPI_THREAD_SERIALIZED;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &size);
+    // The ranks that share this rank's memory are those of its node, whatever launched them.
+    MPI_Comm node;
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank, MPI_INFO_NULL, &node);
+    MPI_Comm_rank(node, &local_rank);
+    MPI_Comm_free(&node);
+    char name[MPI_MAX_PROCESSOR_NAME];
+    int length = 0;
+    MPI_Get_processor_name(name, &length);
+    host.assign(name, size_t(length));
 }
 
 MpiJob::~MpiJob() { MPI_Finalize(); }

@@ -20,6 +20,8 @@ public:
     MpiJob(const MpiJob&) = delete;
     MpiJob& operator=(const MpiJob&) = delete;
     int rank = 0, size = 1;
+    int local_rank = 0;  // among the ranks on this rank's node (MPI_COMM_TYPE_SHARED)
+    std::string host;    // this rank's node
     bool threads = false;  // MPI may be called from a thread other than main's, one at a time
 };
 

@@ -7,12 +7,12 @@
 
 namespace sm {
 
-void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal, Sampler sampler) {
-    if (reference) {
+void create_rank_renderer(RankRenderer& r, const Scene& scene, const DeviceDescription* device, Traversal traversal, Sampler sampler) {
+    if (!device) {
         r.reference_bvh = build_shell_bvh(scene);
         return;
     }
-    r.ctx = create_context(validation_requested());
+    r.ctx = create_context(validation_requested(), device->index);
     r.device = r.ctx->device_name;
     r.marcher = create_gpu_marcher(*r.ctx, scene, traversal, sampler);
 }

@@ -20,7 +20,8 @@ struct RankRenderer {
     std::vector<std::vector<float>> staged;
 };
 
-void create_rank_renderer(RankRenderer& r, const Scene& scene, bool reference, Traversal traversal, Sampler sampler);
+// On `device` (pick_device's), or the CPU reference where device is null.
+void create_rank_renderer(RankRenderer& r, const Scene& scene, const DeviceDescription* device, Traversal traversal, Sampler sampler);
 // Throws VulkanError when validation reported errors during the session.
 void destroy_rank_renderer(RankRenderer& r);
 

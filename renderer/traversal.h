@@ -8,7 +8,7 @@ namespace sm {
 // same queries as traces from a ray-generation shader (VK_KHR_ray_tracing_pipeline), for GPUs
 // with pipelines but no ray queries (A100, H100). Compute: a compute-shader search of a
 // host-built BVH (shaders/shared/bvh.h), for any Vulkan 1.2 device; the CPU reference searches
-// it too. Auto: the first of these the device has.
+// it too. Auto: what fits the device (auto_traversal, renderer/vk/device_choice.h).
 enum class Traversal { Auto, RayQuery, Pipeline, Compute };
 
 inline const char* traversal_name(Traversal t) {

@@ -680,6 +680,7 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     so.reference = o.reference;
     so.traversal = o.traversal;
     so.sampler = o.sampler;
+    so.device = o.device;
     so.quiet = o.quiet;
     Session session;
     if (!start_session(session, so, job, progress)) return 0;
@@ -711,7 +712,8 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     };
     uint32_t window_errors = 0;
     try {
-        window = open_window("shellmarch - " + name, size.x, size.y, validation_requested());
+        const RankRenderer& r = session.renderer;
+        window = open_window("shellmarch - " + name, size.x, size.y, validation_requested(), r.ctx ? &r.ctx->description : nullptr);
         ui_loop(v, t, *window, script, !o.no_prefetch);
     } catch (...) {
         if (window) close_window(window);

@@ -21,6 +21,7 @@ struct ViewOptions {
     bool reference = false;
     Traversal traversal = Traversal::Auto;
     Sampler sampler = Sampler::March;
+    std::string device;           // --device, as render's
     bool no_prefetch = false;
     bool quiet = false;
 };

@@ -54,16 +54,6 @@ uint32_t present_family(VkPhysicalDevice device, VkSurfaceKHR surface) {
     return UINT32_MAX;
 }
 
-// A GPU before a CPU implementation such as lavapipe, when both can present.
-int device_rank(VkPhysicalDeviceType type) {
-    switch (type) {
-        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 0;
-        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 1;
-        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
-        default: return 3;
-    }
-}
-
 void allocate(const ViewerWindow& w, const VkMemoryRequirements& req, VkMemoryPropertyFlags want, VkDeviceMemory& memory) {
     VkMemoryAllocateInfo mai{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     mai.allocationSize = req.size;
@@ -273,29 +263,34 @@ void make_instance(ViewerWindow& w, bool validation) {
         ici.enabledLayerCount = 1;
         ici.ppEnabledLayerNames = &layer;
     }
-    VK_CHECK(vkCreateInstance(&ici, nullptr, &w.instance));
+    create_instance(ici, w.instance);
     if (validation) w.messenger = create_validation_messenger(w.instance, messenger);
 }
 
-void pick_device(ViewerWindow& w) {
+// The renderer's own device where it can present (`renders_on`, null on a rank that renders
+// nothing), else the best kind that can: a GPU before a CPU implementation such as lavapipe.
+void pick_device(ViewerWindow& w, const DeviceDescription* renders_on) {
     uint32_t count = 0;
     VK_CHECK(vkEnumeratePhysicalDevices(w.instance, &count, nullptr));
     std::vector<VkPhysicalDevice> devices(count);
     VK_CHECK(vkEnumeratePhysicalDevices(w.instance, &count, devices.data()));
     std::string rejected;
-    int best_rank = 4;
-    for (VkPhysicalDevice d : devices) {
-        VkPhysicalDeviceProperties props;
-        vkGetPhysicalDeviceProperties(d, &props);
-        uint32_t family = device_has_swapchain(d) ? present_family(d, w.surface) : UINT32_MAX;
+    DeviceKind best = DeviceKind::Cpu;
+    bool same = false;
+    for (uint32_t i = 0; i < count; ++i) {
+        DeviceDescription d = describe_device(devices[i], i);
+        uint32_t family = device_has_swapchain(devices[i]) ? present_family(devices[i], w.surface) : UINT32_MAX;
         if (family == UINT32_MAX) {
-            rejected += std::string(rejected.empty() ? "" : "; ") + props.deviceName + " cannot draw to the window";
-        } else if (device_rank(props.deviceType) < best_rank) {
-            best_rank = device_rank(props.deviceType);
-            w.physical = d;
-            w.device_name = props.deviceName;
-            w.queue_family = family;
+            rejected += std::string(rejected.empty() ? "" : "; ") + d.name + " cannot draw to the window";
+            continue;
         }
+        const bool renderer = renders_on && d.uuid == renders_on->uuid;
+        if (same || (w.physical && !renderer && d.kind >= best)) continue;
+        same = renderer;
+        best = d.kind;
+        w.physical = devices[i];
+        w.device_name = d.name;
+        w.queue_family = family;
     }
     if (!w.physical)
         throw VulkanError("no Vulkan device can present to the window: " + (devices.empty() ? "no Vulkan device at all" : rejected));
@@ -506,7 +501,8 @@ void copy_pixels(uint8_t* dst, const uint8_t* src, size_t n, bool swap) {
 
 }  // namespace
 
-std::unique_ptr<ViewerWindow> open_window(const std::string& title, int width, int height, bool validation) {
+std::unique_ptr<ViewerWindow> open_window(const std::string& title, int width, int height, bool validation,
+                                          const DeviceDescription* renders_on) {
     auto w = std::make_unique<ViewerWindow>();
     try {
         glfwSetErrorCallback(on_glfw_error);
@@ -524,7 +520,7 @@ std::unique_ptr<ViewerWindow> open_window(const std::string& title, int width, i
 
         make_instance(*w, validation);
         VK_CHECK(glfwCreateWindowSurface(w->instance, w->window, nullptr, &w->surface));
-        pick_device(*w);
+        pick_device(*w, renders_on);
         pick_display_path(*w);
         make_render_pass(*w);
         make_frames(*w);

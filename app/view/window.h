@@ -4,6 +4,8 @@
 // used from the thread that opened it.
 #pragma once
 
+#include "renderer/vk/device_choice.h"
+
 #include <vulkan/vulkan.h>
 
 #include <glm/vec2.hpp>
@@ -105,7 +107,10 @@ struct ViewerWindow {
 // std::runtime_error when there is no display or GLFW cannot open a window.
 // ImGui installs its GLFW input callbacks here; a callback set later on glfw_window() replaces
 // ImGui's and should forward to the ImGui_ImplGlfw_*Callback functions.
-std::unique_ptr<ViewerWindow> open_window(const std::string& title, int width, int height, bool validation);
+// On the renderer's device `renders_on` where it can present (null: none on this rank), else
+// the best device that can; frames reach it through the host either way (set_display_image).
+std::unique_ptr<ViewerWindow> open_window(const std::string& title, int width, int height, bool validation,
+                                          const DeviceDescription* renders_on);
 
 bool window_should_close(const ViewerWindow& w);
 

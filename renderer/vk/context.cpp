@@ -131,7 +131,98 @@ void destroy_validation_messenger(VkInstance instance, VkDebugUtilsMessengerEXT 
     destroy(instance, messenger, nullptr);
 }
 
-VulkanContext create_context(bool validation) {
+namespace {
+
+DeviceKind kind_of(VkPhysicalDeviceType type) {
+    switch (type) {
+        case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return DeviceKind::Discrete;
+        case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return DeviceKind::Integrated;
+        case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return DeviceKind::Virtual;
+        case VK_PHYSICAL_DEVICE_TYPE_CPU: return DeviceKind::Cpu;
+        default: return DeviceKind::Other;
+    }
+}
+
+bool has_compute_queue(VkPhysicalDevice device) {
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &n, nullptr);
+    std::vector<VkQueueFamilyProperties> families(n);
+    vkGetPhysicalDeviceQueueFamilyProperties(device, &n, families.data());
+    return std::any_of(families.begin(), families.end(), [](const VkQueueFamilyProperties& f) { return f.queueFlags & VK_QUEUE_COMPUTE_BIT; });
+}
+
+}  // namespace
+
+DeviceDescription describe_device(VkPhysicalDevice device, uint32_t index) {
+    VkPhysicalDeviceIDProperties id{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ID_PROPERTIES};
+    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &id};
+    vkGetPhysicalDeviceProperties2(device, &props2);
+    const VkPhysicalDeviceProperties& props = props2.properties;
+    DeviceDescription d;
+    std::copy(std::begin(id.deviceUUID), std::end(id.deviceUUID), d.uuid.begin());
+    d.index = index;
+    d.name = props.deviceName;
+    d.kind = kind_of(props.deviceType);
+    if (props.apiVersion < VK_API_VERSION_1_2) d.missing = "Vulkan 1.2 ";
+    else d.missing = missing_on(device);
+    if (!has_compute_queue(device)) d.missing += "a compute queue ";
+    if (!d.missing.empty()) d.missing.pop_back();
+    RayTracing rt = ray_tracing_of(device);
+    d.ray_query = rt.ray_query;
+    d.pipeline = rt.pipeline;
+    VkPhysicalDeviceMemoryProperties memory;
+    vkGetPhysicalDeviceMemoryProperties(device, &memory);
+    for (uint32_t i = 0; i < memory.memoryHeapCount; ++i)
+        if (memory.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) d.memory = std::max(d.memory, uint64_t(memory.memoryHeaps[i].size));
+    return d;
+}
+
+namespace {
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+    uint32_t count = 0;
+    VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, nullptr));
+    std::vector<VkPhysicalDevice> devices(count);
+    VK_CHECK(vkEnumeratePhysicalDevices(instance, &count, devices.data()));
+    return devices;
+}
+
+}  // namespace
+
+void create_instance(const VkInstanceCreateInfo& info, VkInstance& instance) {
+    VkResult result = vkCreateInstance(&info, nullptr, &instance);
+    if (result == VK_ERROR_INCOMPATIBLE_DRIVER)
+        throw VulkanError("no Vulkan driver found (the loader found no ICD that supports Vulkan 1.2): install one, "
+                          "or name its ICD file in VK_DRIVER_FILES");
+    VK_CHECK(result);
+}
+
+std::vector<DeviceDescription> describe_devices() {
+    VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+    app.pApplicationName = "shellmarch";
+    app.apiVersion = VK_API_VERSION_1_2;
+    VkInstanceCreateInfo ici{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+    ici.pApplicationInfo = &app;
+    VkInstance instance = VK_NULL_HANDLE;
+    create_instance(ici, instance);
+    std::vector<DeviceDescription> out;
+    try {
+        std::vector<VkPhysicalDevice> devices = physical_devices(instance);
+        for (uint32_t i = 0; i < devices.size(); ++i) out.push_back(describe_device(devices[i], i));
+    } catch (...) {
+        vkDestroyInstance(instance, nullptr);
+        throw;
+    }
+    vkDestroyInstance(instance, nullptr);
+    return out;
+}
+
+DeviceDescription pick_device(int local_rank, const std::string& wanted) {
+    std::vector<DeviceDescription> devices = describe_devices();
+    return devices[choose_device(devices, local_rank, wanted)];
+}
+
+VulkanContext create_context(bool validation, uint32_t device_index) {
     VulkanContext ctx;
     ctx.validation = validation;
     const char* layer = "VK_LAYER_KHRONOS_validation";
@@ -151,40 +242,27 @@ VulkanContext create_context(bool validation) {
         ici.enabledExtensionCount = 1;
         ici.ppEnabledExtensionNames = instance_extensions;
     }
-    VK_CHECK(vkCreateInstance(&ici, nullptr, &ctx.instance));
+    create_instance(ici, ctx.instance);
     if (validation) ctx.messenger = create_validation_messenger(ctx.instance, messenger);
 
-    uint32_t count = 0;
-    VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, nullptr));
-    std::vector<VkPhysicalDevice> devices(count);
-    VK_CHECK(vkEnumeratePhysicalDevices(ctx.instance, &count, devices.data()));
-    // The first device with ray queries, else the first with ray-tracing pipelines, else the
-    // first that can run the compute traversal.
-    std::string rejected;
-    int best = -1;
-    for (VkPhysicalDevice d : devices) {
-        VkPhysicalDeviceProperties props;
-        vkGetPhysicalDeviceProperties(d, &props);
-        std::string missing = missing_on(d);
-        if (!missing.empty()) {
-            rejected += std::string(rejected.empty() ? "" : "; ") + props.deviceName + " lacks " + missing;
-            continue;
-        }
-        RayTracing rt = ray_tracing_of(d);
-        int score = rt.ray_query ? 2 : rt.pipeline ? 1 : 0;
-        if (score <= best) continue;
-        best = score;
-        ctx.physical = d;
-        ctx.device_name = props.deviceName;
-        ctx.limits = props.limits;
-        ctx.ray_query = rt.ray_query;
-        ctx.ray_tracing_pipeline = rt.pipeline;
-    }
-    if (!ctx.physical) {
-        std::string what = devices.empty() ? "no Vulkan device at all" : rejected;
+    std::vector<VkPhysicalDevice> devices = physical_devices(ctx.instance);
+    if (device_index >= devices.size()) {
         destroy_context(ctx);
-        throw VulkanError("no Vulkan device with buffer device addresses and scalar block layout: " + what);
+        throw VulkanError("device " + std::to_string(device_index) + " is not there (" + std::to_string(devices.size()) + " devices)");
     }
+    ctx.physical = devices[device_index];
+    ctx.description = describe_device(ctx.physical, device_index);
+    if (!ctx.description.missing.empty()) {
+        destroy_context(ctx);
+        throw VulkanError("device " + std::to_string(device_index) + " (" + ctx.description.name + ") cannot render: it lacks " +
+                          ctx.description.missing);
+    }
+    VkPhysicalDeviceProperties props;
+    vkGetPhysicalDeviceProperties(ctx.physical, &props);
+    ctx.device_name = props.deviceName;
+    ctx.limits = props.limits;
+    ctx.ray_query = ctx.description.ray_query;
+    ctx.ray_tracing_pipeline = ctx.description.pipeline;
     vkGetPhysicalDeviceMemoryProperties(ctx.physical, &ctx.memory_properties);
     for (uint32_t i = 0; i < ctx.memory_properties.memoryHeapCount; ++i)
         ctx.largest_heap = std::max(ctx.largest_heap, ctx.memory_properties.memoryHeaps[i].size);
@@ -213,10 +291,6 @@ VulkanContext create_context(bool validation) {
             ctx.queue_family = i;
             break;
         }
-    if (ctx.queue_family == UINT32_MAX) {
-        destroy_context(ctx);
-        throw VulkanError("device " + ctx.device_name + " has no compute queue");
-    }
 
     float priority = 1.0f;
     VkDeviceQueueCreateInfo qci{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};

@@ -1,6 +1,8 @@
 // The Vulkan device the marcher runs on: plain structs and free functions.
 #pragma once
 
+#include "renderer/vk/device_choice.h"
+
 #include <vulkan/vulkan.h>
 
 #include <atomic>
@@ -47,6 +49,7 @@ struct VulkanContext {
     uint32_t queue_family = 0;
     VkCommandPool command_pool = VK_NULL_HANDLE;
     std::string device_name;
+    DeviceDescription description;  // as describe_devices gives it
     // Acceleration structures with ray queries, with ray-tracing pipelines (see create_context);
     // without either, fn holds none of their entry points.
     bool ray_query = false;
@@ -65,13 +68,24 @@ struct VulkanContext {
     std::unique_ptr<std::atomic<uint32_t>> validation_errors = std::make_unique<std::atomic<uint32_t>>(0);
 };
 
+// Every Vulkan device of this machine, described for choose_device (device_choice.h). To test
+// the fallbacks on a device that has it all: SHELLMARCH_NO_RAY_QUERY=1 in the environment makes
+// every device look as if it had no ray queries (as an A100 or H100 has none),
+// SHELLMARCH_NO_RAY_TRACING=1 no ray tracing at all.
+std::vector<DeviceDescription> describe_devices();
+// One of them: `index` is its number in vkEnumeratePhysicalDevices' order.
+DeviceDescription describe_device(VkPhysicalDevice device, uint32_t index);
+
+// describe_devices' choice (choose_device) for a process that is node-local rank local_rank
+// and asks for `wanted` (--device; "" for none).
+DeviceDescription pick_device(int local_rank, const std::string& wanted);
+
 // Creates an instance (with VK_LAYER_KHRONOS_validation when validation is set; an error if the
-// layer is missing) and a device on the first GPU with ray queries, else the first with
-// ray-tracing pipelines, else the first that can run the compute traversal; an error naming
-// every device and what it lacks when there is none. To test the fallbacks on a device that has
-// it all: SHELLMARCH_NO_RAY_QUERY=1 in the environment makes every device look as if it had no
-// ray queries (as an A100 or H100 has none), SHELLMARCH_NO_RAY_TRACING=1 no ray tracing at all.
-VulkanContext create_context(bool validation);
+// layer is missing) and a device on vkEnumeratePhysicalDevices' device number device_index, with
+// the ray tracing it has enabled.
+VulkanContext create_context(bool validation, uint32_t device_index);
+// vkCreateInstance, with a message a user can act on where there is no Vulkan driver.
+void create_instance(const VkInstanceCreateInfo& info, VkInstance& instance);
 void destroy_context(VulkanContext& ctx);
 
 // Whether validation should be on: SHELLMARCH_VALIDATION=1 in the environment, and always in

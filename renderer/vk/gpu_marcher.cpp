@@ -51,8 +51,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
                           " has no ray-tracing pipelines (VK_KHR_ray_tracing_pipeline with acceleration structures); use --traversal compute");
     GpuMarcher m;
     m.ctx = &ctx;
-    if (traversal == Traversal::Auto)
-        traversal = ctx.ray_query ? Traversal::RayQuery : ctx.ray_tracing_pipeline ? Traversal::Pipeline : Traversal::Compute;
+    if (traversal == Traversal::Auto) traversal = auto_traversal(ctx.description);
     m.traversal = traversal;
     const bool rq = traversal == Traversal::RayQuery || traversal == Traversal::Pipeline;  // a TLAS of per-cluster BLAS
     // Only with the extension may a buffer be an acceleration-structure build input.

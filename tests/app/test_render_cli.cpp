@@ -712,9 +712,11 @@ TEST(render_cli_BadInput, AFrameWhoseListsTheDeviceCannotAllocateIsRefusedBefore
     EXPECT_FALSE(fs::exists(dir / "x.raw"));
 }
 
-TEST(render_cli_Traversal, TheAutomaticChoiceFallsBackToWhatTheDeviceHas) {
-    // SHELLMARCH_NO_RAY_QUERY=1 makes lavapipe look like a GPU with ray-tracing pipelines but no
-    // ray queries (an A100's, say); SHELLMARCH_NO_RAY_TRACING=1 like one without ray tracing.
+TEST(render_cli_Traversal, AutoTakesComputeOnACpuDeviceAndEveryTraversalGivesItsImage) {
+    // lavapipe runs ray queries in software, several times slower than the BVH searched in the
+    // compute shader: auto takes compute there (the GPUs' choices: test_device_choice).
+    // SHELLMARCH_NO_RAY_QUERY=1 makes lavapipe look like a device with ray-tracing pipelines but
+    // no ray queries (an A100's, say); SHELLMARCH_NO_RAY_TRACING=1 like one without ray tracing.
     TempDir dir;
     auto render = [&](const std::string& name, const std::vector<std::string>& more) {
         std::vector<std::string> args{"render", flange, "--size", "48x48", "--out-raw", dir / (name + ".raw"), "--stats",
@@ -723,32 +725,81 @@ TEST(render_cli_Traversal, TheAutomaticChoiceFallsBackToWhatTheDeviceHas) {
         return run(args);
     };
     ASSERT_TRUE(exits_with(render("auto", {}), 0));
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "auto.json"))["traversal"], "ray-query") << "lavapipe has ray queries";
+    ASSERT_TRUE(exits_with(render("ray_query", {"--traversal", "ray-query"}), 0));
+    ASSERT_TRUE(exits_with(render("pipeline", {"--traversal", "pipeline"}), 0));
+    const nlohmann::json stats = nlohmann::json::parse(slurp(dir / "auto.json"));
+    EXPECT_EQ(stats["traversal"], "compute") << "lavapipe is a CPU device";
+    EXPECT_EQ(stats["ranks"][0]["traversal"], "compute") << stats.dump(2);
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "ray_query.json"))["traversal"], "ray-query");
+    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "pipeline.json"))["traversal"], "pipeline");
+    EXPECT_EQ(slurp(dir / "ray_query.raw"), slurp(dir / "auto.raw")) << "the traversals give the flange the same image";
+    EXPECT_EQ(slurp(dir / "pipeline.raw"), slurp(dir / "auto.raw")) << "the traversals give the flange the same image";
     setenv("SHELLMARCH_NO_RAY_QUERY", "1", 1);
-    RunResult pipeline = render("pipeline", {});
     RunResult refused = render("refused", {"--traversal", "ray-query"});
     unsetenv("SHELLMARCH_NO_RAY_QUERY");
     setenv("SHELLMARCH_NO_RAY_TRACING", "1", 1);
-    RunResult compute = render("compute", {});
     RunResult no_pipeline = render("no_pipeline", {"--traversal", "pipeline"});
-    RunResult told = run({"render", flange, "--size", "16x16"});
     unsetenv("SHELLMARCH_NO_RAY_TRACING");
-    ASSERT_TRUE(exits_with(pipeline, 0));
-    ASSERT_TRUE(exits_with(compute, 0));
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "pipeline.json"))["traversal"], "pipeline");
-    EXPECT_EQ(nlohmann::json::parse(slurp(dir / "compute.json"))["traversal"], "compute");
-    EXPECT_EQ(slurp(dir / "pipeline.raw"), slurp(dir / "auto.raw")) << "the traversals give the flange the same image";
-    EXPECT_EQ(slurp(dir / "compute.raw"), slurp(dir / "auto.raw")) << "the traversals give the flange the same image";
+    RunResult told = run({"render", flange, "--size", "16x16"});
     EXPECT_TRUE(exits_with(refused, 2));
     EXPECT_TRUE(err_has(refused, "has no ray queries"));
     EXPECT_TRUE(err_has(refused, "use --traversal pipeline or --traversal compute"));
     EXPECT_FALSE(fs::exists(dir / "refused.raw"));
     EXPECT_TRUE(exits_with(no_pipeline, 2));
     EXPECT_TRUE(err_has(no_pipeline, "has no ray-tracing pipelines"));
+    EXPECT_TRUE(err_has(told, "on llvmpipe")) << "the device is named";
     EXPECT_TRUE(err_has(told, "shell traversal compute")) << "the choice is printed";
     RunResult unknown = run({"render", flange, "--traversal", "rtx"});
     EXPECT_TRUE(exits_with(unknown, 1));
     EXPECT_TRUE(err_has(unknown, "--traversal: rtx not in {auto,ray-query,pipeline,compute}"));
+}
+
+TEST(render_cli_Device, TheDeviceIsChosenByIndexOrNameAndOneThatIsNotThereIsRefusedWithTheList) {
+    TempDir dir;
+    RunResult by_index = run({"render", flange, "--size", "16x16", "--device", "0", "--stats", dir / "index.json"});
+    ASSERT_TRUE(exits_with(by_index, 0));
+    const nlohmann::json stats = nlohmann::json::parse(slurp(dir / "index.json"));
+    EXPECT_NE(stats["ranks"][0]["device"].get<std::string>().find("llvmpipe"), std::string::npos) << stats.dump(2);
+    EXPECT_TRUE(exits_with(run({"render", flange, "--size", "16x16", "--device", "LLVMpipe", "-q"}), 0)) << "any part of the name, any case";
+    for (const auto& [how, result] : std::vector<std::pair<std::string, RunResult>>{
+             {"--device 7", run({"render", flange, "--size", "16x16", "--device", "7", "--out-raw", dir / "x.raw", "-q"})},
+             {"--device nosuch", run({"render", flange, "--size", "16x16", "--device", "nosuch", "--out-raw", dir / "x.raw", "-q"})}}) {
+        SCOPED_TRACE(how);
+        EXPECT_TRUE(exits_with(result, 2));
+        EXPECT_TRUE(err_has(result, "the devices here are:"));
+        EXPECT_TRUE(err_has(result, "0: llvmpipe")) << "the list names each device";
+        EXPECT_TRUE(err_has(result, "traversals ray-query, pipeline, compute"));
+    }
+    RunResult before_loading = run({"render", dir / "not_there.vtu", "--device", "7", "-q"});
+    EXPECT_TRUE(exits_with(before_loading, 2)) << "the device is refused before the mesh is read";
+    EXPECT_TRUE(err_has(before_loading, "device 7 is not there"));
+    setenv("SHELLMARCH_DEVICE", "nosuch", 1);
+    RunResult from_env = run({"render", flange, "--size", "16x16", "--out-raw", dir / "x.raw", "-q"});
+    RunResult flag_wins = run({"render", flange, "--size", "16x16", "--device", "0", "-q"});
+    unsetenv("SHELLMARCH_DEVICE");
+    EXPECT_TRUE(exits_with(from_env, 2));
+    EXPECT_TRUE(err_has(from_env, "no device that can render is named like 'nosuch'"));
+    EXPECT_TRUE(exits_with(flag_wins, 0)) << "--device overrides SHELLMARCH_DEVICE";
+    EXPECT_FALSE(fs::exists(dir / "x.raw"));
+}
+
+TEST(render_cli_Device, InfoListsTheDevicesAndTheOneThisRankTakes) {
+    RunResult text = run({"info", "--devices"});
+    ASSERT_TRUE(exits_with(text, 0));
+    EXPECT_NE(text.out.find("0: llvmpipe"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("(CPU, "), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("rank 0 ("), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("takes device 0, llvmpipe"), std::string::npos) << text.out;
+    EXPECT_NE(text.out.find("--traversal auto is compute there"), std::string::npos) << text.out;
+    RunResult j = run({"info", "--devices", "--json"});
+    ASSERT_TRUE(exits_with(j, 0));
+    const nlohmann::json list = nlohmann::json::parse(j.out);
+    EXPECT_EQ(list["devices"][0]["type"], "CPU") << j.out;
+    EXPECT_EQ(list["ranks"][0]["device"], 0) << j.out;
+    RunResult refused = run({"info", "--devices", "--device", "9"});
+    EXPECT_TRUE(exits_with(refused, 2));
+    EXPECT_TRUE(err_has(refused, "device 9 is not there"));
+    EXPECT_TRUE(exits_with(run({"info"}), 1)) << "info takes a FILE or --devices";
 }
 
 TEST(render_cli_BadInput, MissingFile) {

@@ -99,7 +99,7 @@ inline std::vector<glm::vec4> oracle_image(const std::string& path, const Field&
 
 // One Vulkan device for the whole test program, with validation on.
 inline VulkanContext& vulkan() {
-    static VulkanContext ctx = create_context(true);
+    static VulkanContext ctx = create_context(true, pick_device(0, "").index);
     return ctx;
 }
 

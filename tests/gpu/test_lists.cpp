@@ -14,7 +14,7 @@ using namespace render_check;
 namespace {
 
 struct Device {
-    VulkanContext ctx = create_context(true);
+    VulkanContext ctx = create_context(true, pick_device(0, "").index);
     ListPasses passes = create_list_passes(ctx);
     ~Device() {
         destroy_list_passes(ctx, passes);

@@ -387,7 +387,8 @@ TEST(Marcher, StagedValuesShowOnlyAfterTheSwap) {
     Loaded last = load(shared + "/flange/flange.pvd", "T", {}, 10), first = load(shared + "/flange/flange.pvd", "T", {}, 0);
     FrameSettings s = settings_for(last.scene, last.field, 48);
     RankRenderer r;
-    create_rank_renderer(r, last.scene, false, Traversal::Auto, Sampler::March);
+    DeviceDescription device = pick_device(0, "");
+    create_rank_renderer(r, last.scene, &device, Traversal::Auto, Sampler::March);
     RankFrameTimes times;
     std::vector<glm::vec4> before = composite(render_rank(r, last.scene, s, times));
     stage_values(r, first.scene.scalars);
