@@ -783,6 +783,15 @@ TEST(render_cli_Device, TheDeviceIsChosenByIndexOrNameAndOneThatIsNotThereIsRefu
     EXPECT_FALSE(fs::exists(dir / "x.raw"));
 }
 
+TEST(render_cli_Device, NoVulkanDriverIsSaidInWordsBeforeTheMeshIsRead) {
+    setenv("VK_ICD_FILENAMES", "/nonexistent/icd.json", 1);
+    RunResult r = run({"render", flange, "--size", "16x16", "-q"});
+    unsetenv("VK_ICD_FILENAMES");
+    EXPECT_TRUE(exits_with(r, 2));
+    EXPECT_TRUE(err_has(r, "no Vulkan driver found"));
+    EXPECT_FALSE(err_has(r, "vkCreateInstance")) << "not the raw call";
+}
+
 TEST(render_cli_Device, InfoListsTheDevicesAndTheOneThisRankTakes) {
     RunResult text = run({"info", "--devices"});
     ASSERT_TRUE(exits_with(text, 0));
