@@ -121,6 +121,10 @@ add_executable(bench_list_passes bench/list_passes.cpp)
 target_link_libraries(bench_list_passes PRIVATE shellmarch_renderer shellmarch_mpi)
 add_executable(bench_oracle_image bench/oracle_image.cpp)
 target_link_libraries(bench_oracle_image PRIVATE shellmarch_vtk_oracle nlohmann_json::nlohmann_json)
+# gpu-check.sh's comparisons and medians, shipped in the bundle (scripts/bundle.sh): the standard
+# library and nlohmann-json only, for GPU nodes without python.
+add_executable(gpu_check_tool bench/gpu_check_tool.cpp)
+target_link_libraries(gpu_check_tool PRIVATE nlohmann_json::nlohmann_json)
 add_executable(bench_march_profile bench/march_profile.cpp)
 target_include_directories(bench_march_profile PRIVATE ${SHADER_OUT})
 target_link_libraries(bench_march_profile PRIVATE shellmarch_renderer)
