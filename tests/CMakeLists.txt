@@ -86,3 +86,10 @@ target_link_libraries(tf_tool PRIVATE shellmarch_renderer nlohmann_json::nlohman
 add_test(NAME paraview_tf_roundtrip
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview/tf_roundtrip.sh $<TARGET_FILE:tf_tool>)
 set_tests_properties(paraview_tf_roundtrip PROPERTIES LABELS paraview SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The portable bundle (issue 34): scripts/bundle.sh packs this build's shellmarch and
+# gpu_check_tool; unpacked and run in a bare environment, it must render the flange as this build
+# does and pass bin/gpu-check.sh --quick on lavapipe, from a tarball of at most 60 MiB.
+add_test(NAME bundle_portable
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bundle/test_bundle.sh ${CMAKE_BINARY_DIR} ${SHELLMARCH_SHARED_DATA})
+set_tests_properties(bundle_portable PROPERTIES LABELS bundle TIMEOUT 1800)
