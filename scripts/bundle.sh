@@ -210,7 +210,7 @@ shellmarch $version for x86-64 Linux, with every library it needs but the Vulkan
   bin/shellmarch render data/flange/flange.pvd --field T --timestep 10 --out flange.png
   bin/shellmarch info data/bluntfin/bluntfin_tet.vtu
   bin/mpirun -np 3 bin/shellmarch render data/flange/flange.pvd --partition 4 --out flange_mpi.png
-  bin/gpu-check.sh --quick OUTDIR     (then without --quick: every check, under 8 minutes on a GPU)
+  bin/gpu-check.sh --quick OUTDIR     (then without --quick: both meshes at 512, 1024 and 2048 square)
 
 The Vulkan driver is the host's, found as the Vulkan loader always finds it (the manifests in
 /usr/share/vulkan/icd.d and /etc/vulkan/icd.d, or VK_DRIVER_FILES / VK_ICD_FILENAMES).

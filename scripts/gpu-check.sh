@@ -18,7 +18,8 @@ Run from an unpacked shellmarch bundle (scripts/bundle.sh). Prints the Vulkan de
      (--orbit N --stats), the median frame_ms of all frames but the first (a warm-up).
 
 Writes OUTDIR/gpu-check.json, OUTDIR/gpu-check.md (a table: mesh, size, traversal, median ms,
-max error vs reference, result) and each run's log under OUTDIR/runs/. Under 8 minutes on a GPU.
+max error vs reference, result) and each run's log under OUTDIR/runs/. Sized to take under
+8 minutes on a GPU (not yet timed on one); lavapipe on 2 cores takes about 50 s with --quick.
 
   --quick     the flange at 512x512 only
   --frames N  orbit frames per timing, the first a warm-up (default 6, at least 2)
