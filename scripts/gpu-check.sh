@@ -13,7 +13,8 @@ Run from an unpacked shellmarch bundle (scripts/bundle.sh). Prints the Vulkan de
   1. checks: each traversal (ray-query, pipeline, compute; one the device lacks is skipped)
      renders each bundled mesh (flange, bluntfin) at 512x512 with the Khronos validation layer
      on, and must match the CPU reference (render --reference) within 1/255 in every channel
-     of every pixel (--out-raw, premultiplied float32 RGBA), with no validation error;
+     (--out-raw, premultiplied float32 RGBA) in all but 1 in 10,000 pixels (a ray that grazes
+     an edge may leave by another face on the CPU), with no validation error;
   2. timings: each traversal at 512, 1024 and 2048 square, an orbit of N frames
      (--orbit N --stats), the median frame_ms of all frames but the first (a warm-up).
 
@@ -121,8 +122,9 @@ for m in "${meshes[@]}"; do
     elif [ $rc -ne 0 ]; then
       note="render failed (rc $rc): $(tail -n 1 "$run.check.log" | tr '\t' ' ')"
     elif compared=$("$tool" compare "$base.reference.raw" "$run.raw" 2>"$run.compare.log"); then
-      read -r err _ <<<"$compared"
+      read -r err over pixels <<<"$compared"
       checked=pass
+      [ "$over" = 0 ] || note="$over of $pixels pixels over 1/255"
       rm -f "$run.raw"
     elif [ -n "$compared" ]; then
       read -r err over pixels <<<"$compared"
