@@ -70,11 +70,13 @@ CapturingWindow& vtk_messages() {
     return *window;
 }
 
-// VTK's messages start with the source file and the object's address; keep what it says.
+// VTK's messages start with the source file and line, and the object's address or "Generic
+// Warning" on a line of its own; keep what it says.
 std::string vtk_text(const std::string& message) {
     std::string text = message;
     size_t at = text.rfind("): ");
-    if (at != std::string::npos) text = text.substr(at + 3);
+    if (text.rfind("Generic ", 0) == 0 && text.find('\n') != std::string::npos) text = text.substr(text.find('\n') + 1);
+    else if (at != std::string::npos) text = text.substr(at + 3);
     while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
     // A reader quotes the bytes it choked on; binary ones would garble the terminal.
     for (char& c : text)
@@ -96,7 +98,10 @@ void end_read(const std::string& file) {
         // Files written by other VTK programs name information keys of modules we do not link
         // (vtkMultiBlockPLOT3DReader::INTERMEDIATE_RESULT); the data is unaffected.
         if (text.find("Could not locate key") != std::string::npos) continue;
-        // The legacy reader reports data it could not read as a warning and goes on with less.
+        // The legacy reader reports data it could not read as a warning and goes on with less;
+        // its own words for a short section name neither the section nor the cause.
+        if (text.find("Error reading ascii data") != std::string::npos || text.find("Error reading binary data") != std::string::npos)
+            throw InputError(file + ": a section ends before the values its header declares: a truncated or edited file");
         if (text.find("Error reading") != std::string::npos) throw InputError(file + ": " + text);
         if (seen.insert(text).second) Progress::warn(file + ": " + text);
     }
@@ -350,9 +355,37 @@ void check_counts_match_arrays(const std::string& path, std::string_view file) {
     }
 }
 
+// Each DataArray's NumberOfComponents times its tuples (its piece's points or cells, by the
+// section it is in; NumberOfTuples in field data), held to what the file can hold: VTK allocates
+// for the claim before it reads a value, and a billion components took gigabytes for a 13 KB file.
+void check_array_claims(const std::string& path, std::string_view file, double most) {
+    const size_t xml_end = std::min(file.size(), file.find("<AppendedData"));
+    double points = 0, cells = 0, tuples = 0;
+    bool field_data = false;
+    for (size_t at = file.find('<'); at < xml_end; at = file.find('<', at + 1)) {
+        std::string_view tag = file.substr(at, std::min(file.find('>', at), xml_end) - at);
+        auto number = [&](const char* name) { return std::strtod(attribute(tag, name).c_str(), nullptr); };
+        auto starts = [&](std::string_view name) { return tag.substr(0, name.size()) == name; };
+        if (starts("<Piece")) points = number("NumberOfPoints"), cells = number("NumberOfCells");
+        if (starts("<PointData") || starts("<Points") || starts("<CellData") || starts("<Cells") || starts("<FieldData")) {
+            field_data = starts("<FieldData");
+            tuples = starts("<Point") ? points : cells;
+        }
+        if (!starts("<DataArray")) continue;
+        // VTK reads the count as an int with istream: "1e9" is 1, and no count is 1.
+        const std::string text = attribute(tag, "NumberOfComponents");
+        const double components = text.empty() ? 1.0 : double(std::strtoll(text.c_str(), nullptr, 10));
+        const double n = field_data ? number("NumberOfTuples") : tuples;
+        if (components * n > most)
+            throw InputError(path + ": the DataArray '" + attribute(tag, "Name").substr(0, 40) + "' claims NumberOfComponents=" + text.substr(0, 40) +
+                             " for " + std::to_string(uint64_t(std::max(n, 0.0))) + " tuples, more than the file's " +
+                             std::to_string(file.size()) + " bytes can hold: a broken or edited file");
+    }
+}
+
 // Whether `word` (any case) starts at `at` in the file.
 bool word_at(std::string_view file, size_t at, std::string_view word) {
-    if (at + word.size() > file.size()) return false;
+    if (at > file.size() || word.size() > file.size() - at) return false;
     for (size_t k = 0; k < word.size(); ++k)
         if (std::tolower(static_cast<unsigned char>(file[at + k])) != word[k]) return false;
     return true;
@@ -458,51 +491,79 @@ int legacy_value_bytes(std::string type) {
     return it == bytes.end() ? 0 : it->second;
 }
 
-// The FIELD block whose keyword word starts at `keyword` (see check_legacy_fields): returns where
+// The word after the blanks at `pos`; pos moves past it.
+std::string_view next_word(std::string_view file, size_t& pos) {
+    while (pos < file.size() && is_space(file[pos])) ++pos;
+    size_t from = pos;
+    while (pos < file.size() && !is_space(file[pos])) ++pos;
+    return file.substr(from, pos - from);
+}
+
+// The word before the one that `at` is in.
+std::string_view word_before(std::string_view file, size_t at) {
+    while (at > 0 && !is_space(file[at - 1])) --at;
+    while (at > 0 && is_space(file[at - 1])) --at;
+    size_t end = at;
+    while (at > 0 && !is_space(file[at - 1])) --at;
+    return file.substr(at, end - at);
+}
+
+// Thrown by the walk of a word in the data sections that VTK would not read as a FIELD block.
+struct NotAFieldBlock {};
+
+// The FIELD block whose keyword word starts at `keyword` (see check_legacy_sections): returns where
 // it ends, or npos where the rest of the file cannot be walked (values this check does not read).
-size_t check_legacy_field_at(const std::string& path, std::string_view file, bool binary, size_t keyword) {
+// A claim the file cannot hold is refused anywhere; a block VTK cannot read only where `strict`.
+size_t check_legacy_field_at(const std::string& path, std::string_view file, bool binary, size_t keyword, bool strict) {
     size_t pos = keyword;
-    auto word = [&]() {
-        while (pos < file.size() && is_space(file[pos])) ++pos;
-        size_t from = pos;
-        while (pos < file.size() && !is_space(file[pos])) ++pos;
-        return file.substr(from, pos - from);
-    };
+    auto word = [&]() { return next_word(file, pos); };
     auto refuse = [&](const std::string& why) {
         size_t line = size_t(std::count(file.begin(), file.begin() + std::ptrdiff_t(keyword), '\n')) + 1;
         throw InputError(path + ": the FIELD block on line " + std::to_string(line) + " " + why + ": a broken or edited file");
     };
-    auto count = [&](const char* what) {
-        std::string_view w = word();
-        uint64_t n = 0;
-        auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), n);
-        if (w.empty()) refuse("ends where its number of " + std::string(what) + " should be");
-        if (ec != std::errc() || end != w.data() + w.size())
-            refuse("gives '" + std::string(w.substr(0, 40)) + "' as its number of " + what + ", not a count");
-        if (n > file.size()) refuse("claims " + std::to_string(n) + " " + what + ", more than the file's bytes can hold");
-        return n;
+    auto broken = [&](const std::string& why) {
+        if (!strict) throw NotAFieldBlock{};
+        refuse(why);
+    };
+    // Read as VTK reads it, up to the first byte that is no digit: "1000000000x" claims a billion.
+    auto count = [&](const std::string& what) {
+        const size_t from = pos;
+        int64_t n = 0;
+        if (!read_legacy_int(file, pos, n)) {
+            pos = from;
+            std::string_view w = word();
+            if (w.empty()) broken("ends where its number of " + what + " should be");
+            broken("gives '" + std::string(w.substr(0, 40)) + "' as its number of " + what + ", not a count");
+        }
+        if (n > int64_t(file.size()))
+            refuse("claims " + std::to_string(n) + " " + what + ", more than the file's " + std::to_string(file.size()) + " bytes can hold");
+        if (n < 0 || (pos < file.size() && !is_space(file[pos]))) {
+            pos = from;
+            broken("gives '" + std::string(word().substr(0, 40)) + "' as its number of " + what + ", not a count");
+        }
+        return uint64_t(n);
     };
     word();  // the keyword
-    if (word().empty()) refuse("has no name");
+    if (word().empty()) broken("has no name");
     const uint64_t arrays = count("arrays");
     for (uint64_t a = 0; a < arrays; ++a) {
         std::string_view name = word();
-        if (name.empty()) refuse("ends before its array " + std::to_string(a));
+        if (name.empty()) broken("ends before its array " + std::to_string(a));
         if (name == "NULL_ARRAY") continue;
-        const uint64_t components = count("components");
-        const uint64_t tuples = count("tuples");
+        const std::string array = "array '" + std::string(name.substr(0, 40)) + "'";
+        const uint64_t components = count("components of " + array);
+        const uint64_t tuples = count("tuples of " + array);
         const std::string type(word());
-        const int bytes = legacy_value_bytes(type);
-        if (bytes == 0) refuse("gives array '" + std::string(name.substr(0, 40)) + "' the type '" + type.substr(0, 40) + "', which VTK does not read");
-        if (bytes < 0) return std::string_view::npos;
         const uint64_t values = components * tuples;
-        if (components == 0 || values > file.size())
-            refuse("gives array '" + std::string(name.substr(0, 40)) + "' " + std::to_string(components) + " x " + std::to_string(tuples) +
-                   " values, which its file cannot hold");
+        if (values > file.size())
+            refuse("gives " + array + " " + std::to_string(components) + " x " + std::to_string(tuples) + " values, which its file cannot hold");
+        const int bytes = legacy_value_bytes(type);
+        if (bytes == 0) broken("gives " + array + " the type '" + type.substr(0, 40) + "', which VTK does not read");
+        if (components == 0) broken("gives " + array + " no components");
+        if (bytes < 0) return std::string_view::npos;
         if (binary) {
             pos = file.find('\n', pos);
-            if (pos == std::string_view::npos || pos + 1 + values * uint64_t(bytes) > file.size())
-                refuse("ends inside the values of array '" + std::string(name.substr(0, 40)) + "'");
+            if (pos == std::string_view::npos || pos + 1 + values * uint64_t(bytes) > file.size()) broken("ends inside the values of " + array);
             pos += 1 + values * uint64_t(bytes);
         } else {
             for (uint64_t v = 0; v < values; ++v) {
@@ -510,8 +571,7 @@ size_t check_legacy_field_at(const std::string& path, std::string_view file, boo
                 double x = 0.0;
                 auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), x);
                 if (w.empty() || ec != std::errc() || end != w.data() + w.size() || w.find_first_not_of("0123456789+-.eE") != std::string_view::npos)
-                    refuse("has '" + std::string(w.substr(0, 40)) + "' as value " + std::to_string(v) + " of array '" + std::string(name.substr(0, 40)) +
-                           "', not a number");
+                    broken("has '" + std::string(w.substr(0, 40)) + "' as value " + std::to_string(v) + " of " + array + ", not a number");
             }
         }
         size_t next = pos;
@@ -524,21 +584,106 @@ size_t check_legacy_field_at(const std::string& path, std::string_view file, boo
     return pos;
 }
 
-// FIELD blocks in a legacy .vtk's geometry (before POINT_DATA or CELL_DATA), walked before VTK
-// reads them: where VTK cannot read a block's header or an array's type there, its reader goes on
-// with no field data and dereferences it (found by tests/fuzz/fuzz_mesh: a SIGSEGV in
-// vtkUnstructuredGridReader::ReadMeshSimple). A word VTK could take for the keyword is "field" in
-// any case at the start of a word, or right after a number's digits ("0.field" is 0., then the
-// keyword). After POINT_DATA or CELL_DATA VTK checks what it read.
-void check_legacy_fields(const std::string& path, std::string_view file) {
+// The counts of the CELLS and CELL_TYPES sections, as VTK reads them; -1 until one is read.
+struct CellCounts {
+    int64_t cells = -1, types = -1;
+};
+
+// A CELLS or CELL_TYPES keyword at `at`, its count held to the other's: VTK reads a type for
+// each cell, past the end of a CELL_TYPES that lists fewer (each run a random type).
+void check_cell_count_at(const std::string& path, std::string_view file, size_t at, CellCounts& counts) {
+    const bool types = word_at(file, at, "cell_types");
+    if (!types && !word_at(file, at, "cells")) return;
+    size_t pos = file.find_first_of(" \t\r\n", at);
+    int64_t n = 0;
+    if (pos == std::string_view::npos || !read_legacy_int(file, pos, n)) return;  // VTK stops there, with an error
+    if (n > int64_t(file.size()))
+        throw InputError(path + ": " + (types ? "CELL_TYPES" : "CELLS") + " claims " + std::to_string(n) + " entries, more than the file's " +
+                         std::to_string(file.size()) + " bytes can hold: a broken or truncated file");
+    int64_t size = 0;
+    if (!types && read_legacy_int(file, pos, size) && word_at(file, file.find_first_not_of(" \t\r\n", pos), "offsets"))
+        n = std::max<int64_t>(n - 1, 0);  // the 5.x layout counts offsets, one more than cells
+    (types ? counts.types : counts.cells) = n;
+    if (counts.types >= 0 && counts.cells >= 0 && counts.types != counts.cells)
+        throw InputError(path + ": CELL_TYPES lists " + std::to_string(counts.types) + " types for " + std::to_string(counts.cells) +
+                         " cells: a broken or edited file");
+}
+
+// Words after which VTK's data sections read a name, not a keyword ("SCALARS field_T float").
+bool name_follows(std::string_view word) {
+    for (const char* keyword : {"scalars", "color_scalars", "vectors", "normals", "tensors", "tensors6", "texture_coordinates",
+                                "lookup_table", "global_ids", "pedigree_ids", "edge_flags"})
+        if (word.size() == std::strlen(keyword) && word_at(word, 0, keyword)) return true;
+    return false;
+}
+
+bool attribute_at(std::string_view file, size_t at) {
+    return word_at(file, at, "scalars") || word_at(file, at, "color_scalars") || word_at(file, at, "lookup_table");
+}
+
+// The SCALARS, COLOR_SCALARS or LOOKUP_TABLE header at `at` in a data section of `tuples` tuples:
+// its components (or a table's colours) held to the file before VTK allocates for them. Returns
+// where to go on from: past a SCALARS header's own LOOKUP_TABLE, which names no size.
+size_t check_attribute_at(const std::string& path, std::string_view file, size_t at, int64_t tuples) {
+    const bool scalars = word_at(file, at, "scalars"), table = word_at(file, at, "lookup_table");
+    size_t pos = at;
+    const std::string keyword(next_word(file, pos));
+    next_word(file, pos);  // the name
+    if (scalars) next_word(file, pos);  // the type
+    const size_t count_at = pos;
+    std::string_view count = next_word(file, pos);
+    if (scalars && word_at(count, 0, "lookup_table")) {
+        next_word(file, pos);
+        return pos;
+    }
+    // VTK reads a SCALARS header's count with atoi, the others with istream: both stop at the first non-digit.
+    const double each = double(std::strtoll(std::string(count.substr(0, 24)).c_str(), nullptr, 10));
+    const double claimed = each * (table ? 4.0 : double(tuples));
+    if (claimed > double(file.size()))
+        throw InputError(path + ": " + keyword.substr(0, 40) + " on line " +
+                         std::to_string(std::count(file.begin(), file.begin() + std::ptrdiff_t(at), '\n') + 1) + " claims " +
+                         std::string(count.substr(0, 40)) + (table ? " colours" : " components for each of " + std::to_string(tuples) + " tuples") +
+                         ", more than the file's " + std::to_string(file.size()) + " bytes can hold: a broken or edited file");
+    if (scalars && word_at(file, file.find_first_not_of(" \t\r\n", pos), "lookup_table")) {
+        next_word(file, pos);
+        next_word(file, pos);
+        return pos;
+    }
+    return count_at;
+}
+
+// A legacy .vtk walked before VTK reads it, as far as its sizes go. A word VTK could take for a
+// keyword is one at the start of a word, or right after a number's digits ("0.field" is 0., then
+// the keyword). In the geometry (before POINT_DATA or CELL_DATA), a FIELD block VTK cannot read
+// is refused: its reader goes on with no field data and dereferences it (found by
+// tests/fuzz/fuzz_mesh: a SIGSEGV in vtkUnstructuredGridReader::ReadMeshSimple); after it, VTK
+// checks what it read, and only claims the file cannot hold are refused (a billion FIELD arrays
+// or SCALARS components took gigabytes).
+void check_legacy_sections(const std::string& path, std::string_view file) {
     const bool binary = legacy_binary(file);
+    CellCounts counts;
+    bool data = false;
+    int64_t tuples = 0;
     for (size_t at = legacy_after_title(file); at != std::string_view::npos && at < file.size(); ++at) {
         const char before = file[at - 1];
-        const bool word_start = is_space(before);
-        if (word_start && (word_at(file, at, "point_data") || word_at(file, at, "cell_data"))) return;
-        if ((word_start || std::isdigit(static_cast<unsigned char>(before)) || before == '.') && word_at(file, at, "field")) {
-            at = check_legacy_field_at(path, file, binary, at);
+        if (!is_space(before) && !std::isdigit(static_cast<unsigned char>(before)) && before != '.') continue;
+        const bool field = word_at(file, at, "field"), attribute = data && attribute_at(file, at);
+        if (data && (field || attribute) && name_follows(word_before(file, at))) continue;
+        if (is_space(before) && (word_at(file, at, "point_data") || word_at(file, at, "cell_data"))) {
+            data = true;
+            size_t pos = file.find_first_of(" \t\r\n", at);
+            if (pos == std::string_view::npos || !read_legacy_int(file, pos, tuples)) tuples = 0;
+        } else if (field) {
+            try {
+                at = check_legacy_field_at(path, file, binary, at, !data);
+            } catch (const NotAFieldBlock&) {
+                continue;
+            }
             if (at == std::string_view::npos) return;
+        } else if (!data) {
+            check_cell_count_at(path, file, at, counts);
+        } else if (attribute) {
+            at = check_attribute_at(path, file, at, tuples);
         }
     }
 }
@@ -576,6 +721,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
             }
         }
         check_counts_match_arrays(path, file);
+        check_array_claims(path, file, most);
     } else if (format == Format::LegacyVtk) {
         std::istringstream lines(head);
         std::string line;
@@ -588,7 +734,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
             if (keyword == "CELLS" || keyword == "POINT_DATA" || keyword == "CELL_DATA") break;
         }
         check_legacy_cells(path, file);
-        check_legacy_fields(path, file);
+        check_legacy_sections(path, file);
     }
 }
 

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -70,8 +71,10 @@ inline std::string temp_file(const char* tag) {
 }
 
 // Runs argv_s with the Vulkan validation layer on, stdin from /dev/null, stdout and stderr
-// captured separately; it and everything it started are killed after timeout_s seconds.
-inline RunResult run_argv(std::vector<std::string> argv_s, int timeout_s) {
+// captured separately; it and everything it started are killed after timeout_s seconds. A
+// nonzero address_space (bytes) caps its memory, so that a check of bounded memory that regresses
+// fails instead of taking the machine's.
+inline RunResult run_argv(std::vector<std::string> argv_s, int timeout_s, rlim_t address_space = 0) {
     RunResult r;
     for (const std::string& a : argv_s) r.command += (r.command.empty() ? "" : " ") + quote(a);
 
@@ -92,6 +95,8 @@ inline RunResult run_argv(std::vector<std::string> argv_s, int timeout_s) {
         int out = open(out_path.c_str(), O_WRONLY | O_TRUNC);
         int err = open(err_path.c_str(), O_WRONLY | O_TRUNC);
         if (in < 0 || out < 0 || err < 0) _exit(126);
+        const struct rlimit cap = {address_space, address_space};
+        if (address_space && setrlimit(RLIMIT_AS, &cap) != 0) _exit(126);
         dup2(in, STDIN_FILENO);
         dup2(out, STDOUT_FILENO);
         dup2(err, STDERR_FILENO);
@@ -133,10 +138,10 @@ inline RunResult run_argv(std::vector<std::string> argv_s, int timeout_s) {
 }
 
 // `shellmarch ARGS...`.
-inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120) {
+inline RunResult run(const std::vector<std::string>& args, int timeout_s = 120, rlim_t address_space = 0) {
     std::vector<std::string> argv{SHELLMARCH_BINARY};
     argv.insert(argv.end(), args.begin(), args.end());
-    return run_argv(argv, timeout_s);
+    return run_argv(argv, timeout_s, address_space);
 }
 
 #ifdef SHELLMARCH_MPIEXEC

@@ -1047,6 +1047,92 @@ TEST(info_cli_BadInput, ALegacyFieldBlockVtkCannotReadIsRefusedBeforeReading) {
     EXPECT_EQ(named.code, 0) << named.describe();
 }
 
+// Under this much address space, a file whose claims VTK allocates for fails its check instead
+// of taking gigabytes of the machine's memory.
+constexpr rlim_t bounded_memory = rlim_t(1) << 30;
+
+TEST(info_cli_BadInput, ArraysClaimingMoreThanTheFileHoldsAreRefusedBeforeReading) {
+    // VTK allocates for an array's claimed size before it reads a value: a 13 KB file claiming a
+    // billion components grew past 7 GB, as did a billion arrays in a FIELD block of the data.
+    TempDir dir;
+    const std::string tet = "# vtk DataFile Version 3.0\nclaims\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+                            "0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n";
+    const std::pair<std::string, std::vector<std::string>> cases[] = {
+        {"POINT_DATA 4\nFIELD FieldData 1000000000\nf 1 4 float\n0 1 2 3\n", {"FIELD block on line 12", "claims 1000000000 arrays"}},
+        {"CELL_DATA 1\nFIELD FieldData 1\nf 1000000000 1 float\n0\n", {"FIELD block on line 12", "1000000000 components of array 'f'"}},
+        {"POINT_DATA 4\nSCALARS field_T float 1000000000\nLOOKUP_TABLE default\n0 1 2 3\n", {"SCALARS on line 12", "claims 1000000000 components"}},
+    };
+    for (const auto& [data, words] : cases) {
+        write_text(dir / "bad.vtk", tet + data);
+        RunResult r = run({"info", dir / "bad.vtk"}, bad_input_timeout_s, bounded_memory);
+        EXPECT_TRUE(rejects(r, "bad.vtk")) << data;
+        for (const std::string& w : words) EXPECT_TRUE(err_has_all(r, {w})) << data;
+    }
+    Grid grid = hex_block(3, 2, 2);
+    auto velocity = vtkSmartPointer<vtkDoubleArray>::New();
+    velocity->SetName("U");
+    velocity->SetNumberOfComponents(3);
+    for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) velocity->InsertNextTuple3(double(i), 0.0, 1.0);
+    grid->GetPointData()->AddArray(velocity);
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    writer->SetInputData(grid);
+    writer->SetCompressorTypeToNone();
+    for (int mode : {vtkXMLWriter::Ascii, vtkXMLWriter::Binary, vtkXMLWriter::Appended}) {
+        SCOPED_TRACE(mode);
+        const std::string good = dir / "good.vtu";
+        writer->SetFileName(good.c_str());
+        writer->SetDataMode(mode);
+        ASSERT_EQ(writer->Write(), 1);
+        std::string text = slurp(good);
+        const std::string from = "Name=\"U\" NumberOfComponents=\"3\"";
+        ASSERT_NE(text.find(from), std::string::npos);
+        text.replace(text.find(from), from.size(), "Name=\"U\" NumberOfComponents=\"1000000000\"");
+        write_text(dir / "bad.vtu", text);
+        RunResult r = run({"info", dir / "bad.vtu"}, bad_input_timeout_s, bounded_memory);
+        EXPECT_TRUE(rejects(r, "bad.vtu"));
+        EXPECT_TRUE(err_has_all(r, {"'U'", "NumberOfComponents=1000000000", "36 tuples"}));
+    }
+}
+
+TEST(info_cli_BadInput, CellTypesFewerThanTheCellsAreRefused) {
+    // VTK read a type for every cell, past the end of the shorter CELL_TYPES: a random type each run.
+    TempDir dir;
+    const std::string points = "DATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\n";
+    const std::string layouts[] = {
+        "# vtk DataFile Version 3.0\nlegacy\nASCII\n" + points + "CELLS 2 10\n4 0 1 2 3\n4 0 1 2 3\nCELL_TYPES 1\n10\n",
+        "# vtk DataFile Version 5.1\noffsets\nASCII\n" + points +
+            "CELLS 3 8\nOFFSETS vtktypeint64\n0 4 8\nCONNECTIVITY vtktypeint64\n0 1 2 3 0 1 2 3\nCELL_TYPES 1\n10\n",
+    };
+    for (const std::string& text : layouts) {
+        write_text(dir / "short.vtk", text);
+        RunResult r = info_run(dir / "short.vtk");
+        EXPECT_TRUE(rejects(r, "short.vtk")) << text;
+        EXPECT_TRUE(err_has_all(r, {"CELL_TYPES lists 1 types for 2 cells"})) << text;
+    }
+}
+
+TEST(info_cli_BadInput, ShortLegacySectionsAreNamedInOurWords) {
+    // VTK's own warning ("Generic Warning: In .../vtkDataReader.cxx, line 1537 ...") reached the user.
+    TempDir dir;
+    write_text(dir / "short.vtk", "# vtk DataFile Version 3.0\nshort\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n"
+                                  "0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n"
+                                  "POINT_DATA 4\nSCALARS f float\nLOOKUP_TABLE default\n0 1\n");
+    auto writer = vtkSmartPointer<vtkUnstructuredGridWriter>::New();
+    writer->SetInputData(hex_block(2, 1, 1));
+    writer->SetFileName((dir / "whole.vtk").c_str());
+    writer->SetFileTypeToBinary();
+    ASSERT_EQ(writer->Write(), 1);
+    const std::string whole = slurp(dir / "whole.vtk");
+    write_text(dir / "short_binary.vtk", whole.substr(0, whole.size() - 3));  // inside the last array, "part"
+    for (const std::string name : {"short.vtk", "short_binary.vtk"}) {
+        RunResult r = info_run(dir / name);
+        EXPECT_TRUE(rejects(r, name));
+        EXPECT_TRUE(err_has_all(r, {name + ": a section ends before the values its header declares"}));
+        EXPECT_EQ(r.err.find("Generic Warning"), std::string::npos) << r.describe();
+        EXPECT_EQ(r.err.find("vtkDataReader"), std::string::npos) << r.describe();
+    }
+}
+
 TEST(info_cli_BadInput, RandomBytesAreNotEchoedToTheTerminal) {
     TempDir dir;
     std::string bytes = "# vtk DataFile Version 3.0\nnoise\nBINARY\nDATASET UNSTRUCTURED_GRID\nPOINTS 10 float\n";

@@ -23,6 +23,14 @@ seed 0 "$root/data/flange/flange_000.vtu"
 seed 2 "$root/data/flange/flange.pvd"
 printf '# vtk DataFile Version 3.0\ntet\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\nPOINT_DATA 4\nSCALARS f float\nLOOKUP_TABLE default\n0 1 2 3\n' >"$work/corpus/mesh/tet.vtk.raw"
 seed 1 "$work/corpus/mesh/tet.vtk.raw" && rm "$work/corpus/mesh/tet.vtk.raw"
+# Claims the pre-read checks refuse (issue 35): a FIELD block of the point data, a short
+# CELL_TYPES, a short SCALARS, and a DataArray's NumberOfComponents.
+text_seed() { printf '%b' "$3" >"$work/corpus/mesh/$2" && seed "$1" "$work/corpus/mesh/$2" && rm "$work/corpus/mesh/$2"; }
+tet='# vtk DataFile Version 3.0\ntet\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0 1 0 0 0 1 0 0 0 1\nCELLS 1 5\n4 0 1 2 3\n'
+text_seed 1 field_in_point_data.vtk "${tet}CELL_TYPES 1\n10\nPOINT_DATA 4\nFIELD FieldData 1\nf 2 4 float\n0 1 2 3 4 5 6 7\n"
+text_seed 1 short_cell_types.vtk "${tet/CELLS 1 5/CELLS 2 10}4 0 1 2 3\nCELL_TYPES 1\n10\n"
+text_seed 1 short_scalars.vtk "${tet}CELL_TYPES 1\n10\nPOINT_DATA 4\nSCALARS f float 2\nLOOKUP_TABLE default\n0 1 2\n"
+text_seed 0 components.vtu '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian">\n<UnstructuredGrid><Piece NumberOfPoints="4" NumberOfCells="1">\n<PointData><DataArray type="Float32" Name="U" NumberOfComponents="2" format="ascii">0 1 2 3 4 5 6 7</DataArray></PointData>\n<Points><DataArray type="Float32" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0 0 0 1</DataArray></Points>\n<Cells><DataArray type="Int64" Name="connectivity" format="ascii">0 1 2 3</DataArray><DataArray type="Int64" Name="offsets" format="ascii">4</DataArray><DataArray type="UInt8" Name="types" format="ascii">10</DataArray></Cells>\n</Piece></UnstructuredGrid></VTKFile>\n'
 
 printf '[{"Name":"seed","ColorSpace":"Diverging","RGBPoints":[0,0.23,0.3,0.75, 0.5,0.86,0.86,0.86, 1,0.7,0.016,0.15],"Points":[0,0,0.5,0, 1,1,0.5,0],"NanColor":[1,1,0]}]\n' \
   >"$work/corpus/transfer_function/cool_to_warm.json"
