@@ -82,8 +82,8 @@ struct Fragment {
     float depth;  // t of the entry, world units from the eye
 };
 
-// One premultiplied fragment blended behind acc, front to back: the one blend that
-// composite_pixel, composite.comp and the marcher's own compositing (sm_render_pixel) share.
+// One premultiplied fragment blended behind acc, front to back: the one blend that composite_pixel,
+// composite.comp and the marcher's own compositing (sm_composite_fixed_list) share.
 SM_INLINE vec4 sm_blend_under(vec4 acc, vec4 rgba) { return acc + (1.0f - acc.w) * rgba; }
 
 SM_END

@@ -1061,7 +1061,7 @@ SM_INLINE void sm_insert_fixed(FrameParams fp, uint base, SM_INOUT(uint) count, 
 // Adds a fragment to the pixel's list as fp.list_mode says (stored: how many it holds; limit:
 // the room a two-pass list has); one that shows nothing is not kept, nor one without a depth (a
 // NaN, from coordinates near the loader's limit of 1e18), which has no place in depth order: so
-// fixed lists stay sorted, as sm_render_pixel's compositing needs.
+// fixed lists stay sorted, as sm_composite_fixed_list needs.
 SM_INLINE void sm_keep_fragment(FrameParams fp, uint pixel, SM_INOUT(uint) stored, uint limit, Fragment fr) {
     if (fr.rgba.w <= 0.0f || isnan(fr.depth)) return;
     if (fp.list_mode == SM_LISTS_COUNT) {
@@ -1072,6 +1072,19 @@ SM_INLINE void sm_keep_fragment(FrameParams fp, uint pixel, SM_INOUT(uint) store
     } else {
         sm_insert_fixed(fp, pixel * fp.capacity, stored, fr);
     }
+}
+
+// One rank's whole frame (fp.composite): the pixel's fixed list is its only one and in depth
+// order, equal depths as they came (sm_insert_fixed), which is the order composite_pixel takes. So
+// it is blended here, front to back up to termination as composite_pixel does, and the frame needs
+// no compositing pass (3% of a flange frame on lavapipe: a dispatch, and a read of every list).
+// Each sampler's pixel function ends with it: render_gpu_image composites fixed lists nowhere else.
+SM_INLINE void sm_composite_fixed_list(FrameParams fp, uint pixel, uint stored) {
+    if (fp.composite == 0u) return;
+    vec4 acc = vec4(0.0f);
+    for (uint i = 0u; i < stored && acc.w < fp.termination; ++i)
+        acc = sm_blend_under(acc, sm_fragment(fp, pixel * fp.capacity + i).rgba);
+    sm_set_image(fp, pixel, acc);
 }
 
 // ---- one pixel ----------------------------------------------------------------------------------
@@ -1109,16 +1122,7 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
         if (fr.rgba.w >= fp.termination) break;
     }
     sm_set_count(fp, pixel, stored);
-    // One rank's whole frame: the pixel's list is its only one and in depth order, equal depths
-    // as they came (sm_insert_fixed), which is the order composite_pixel takes. So it is blended
-    // here, front to back up to termination as composite_pixel does, and the frame needs no
-    // compositing pass (3% of a flange frame on lavapipe: a dispatch, and a read of every list).
-    if (fp.composite != 0u) {
-        vec4 acc = vec4(0.0f);
-        for (uint i = 0u; i < stored && acc.w < fp.termination; ++i)
-            acc = sm_blend_under(acc, sm_fragment(fp, pixel * fp.capacity + i).rgba);
-        sm_set_image(fp, pixel, acc);
-    }
+    sm_composite_fixed_list(fp, pixel, stored);
 }
 
 SM_END

@@ -100,6 +100,7 @@ SM_INLINE void sm_point_query_pixel(SM_SCENE scene, FrameParams fp, uint px, uin
     }
     if (current != SM_NO_ELEMENT) sm_keep_fragment(fp, pixel, stored, limit, fr);
     sm_set_count(fp, pixel, stored);
+    sm_composite_fixed_list(fp, pixel, stored);
 }
 
 SM_END
