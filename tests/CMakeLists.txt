@@ -86,3 +86,9 @@ target_link_libraries(tf_tool PRIVATE shellmarch_renderer nlohmann_json::nlohman
 add_test(NAME paraview_tf_roundtrip
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paraview/tf_roundtrip.sh $<TARGET_FILE:tf_tool>)
 set_tests_properties(paraview_tf_roundtrip PROPERTIES LABELS paraview SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The image `shellmarch render` writes, for every sampler, fragment mode and traversal: one rank's
+# image path against its lists path and against three ranks.
+shellmarch_test(test_image_paths mpi mpi/test_image_paths.cpp)
+target_compile_definitions(test_image_paths PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(test_image_paths shellmarch)

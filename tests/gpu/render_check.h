@@ -1,6 +1,6 @@
 // Rendering checks shared by the marcher tests: loading a scene, a standard view, the VTK
-// oracle's image for the same frame, image differences that print their worst pixel, and
-// meshes written at test time.
+// oracle's image for the same frame, the raw images shellmarch writes, image differences that
+// print their worst pixel, and meshes written at test time.
 #pragma once
 
 #include "renderer/mesh/cells.h"
@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -166,6 +167,15 @@ inline std::string describe(const Difference& d, const std::vector<glm::vec4>& a
                   d.mean, d.mean * 255, d.p99, d.p99 * 255, d.max, d.worst % width, d.worst / width, x.x, x.y, x.z, x.w, y.x, y.y,
                   y.z, y.w, 100 * d.covered);
     return s;
+}
+
+// A --out-raw file of frame s's size, or nothing.
+inline std::vector<glm::vec4> read_raw(const std::string& path, const FrameSettings& s) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<glm::vec4> image(size_t(s.width) * s.height);
+    const std::streamsize bytes = std::streamsize(image.size() * sizeof(glm::vec4));
+    if (!in.read(reinterpret_cast<char*>(image.data()), bytes) || in.peek() != std::ifstream::traits_type::eof()) return {};
+    return image;
 }
 
 inline std::string write_vtu(vtkUnstructuredGrid* grid, const std::string& path) {

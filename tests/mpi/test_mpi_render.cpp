@@ -94,14 +94,6 @@ std::vector<std::string> render_args(const Case& c, const FrameSettings& s, cons
     return a;
 }
 
-std::vector<glm::vec4> read_raw(const std::string& path, const FrameSettings& s) {
-    std::string bytes = slurp(path);
-    std::vector<glm::vec4> image(size_t(s.width) * s.height);
-    if (bytes.size() != image.size() * sizeof(glm::vec4)) return {};
-    std::memcpy(image.data(), bytes.data(), bytes.size());
-    return image;
-}
-
 Loaded load_case(const Case& c) { return load(c.path, c.field, c.load, size_t(c.timestep)); }
 
 RunResult render_mpi(int ranks, const Case& c, const FrameSettings& s, const std::string& raw,
