@@ -94,3 +94,9 @@ set_tests_properties(paraview_tf_roundtrip PROPERTIES LABELS paraview SKIP_RETUR
 add_test(NAME bundle_portable
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bundle/test_bundle.sh ${CMAKE_BINARY_DIR} ${SHELLMARCH_SHARED_DATA})
 set_tests_properties(bundle_portable PROPERTIES LABELS bundle TIMEOUT 1800)
+
+# The image `shellmarch render` writes, for every sampler, fragment mode and traversal: one rank's
+# image path against its lists path and against three ranks.
+shellmarch_test(test_image_paths mpi mpi/test_image_paths.cpp)
+target_compile_definitions(test_image_paths PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(test_image_paths shellmarch)
