@@ -116,7 +116,52 @@ void check_frame_pattern(const std::string& option, const std::string& pattern) 
                          "'frames/frame_%04d.png', got '" + pattern + "'");
 }
 
-CheckedOptions check_options(const RenderOptions& o) {
+// The numbers of a movie's or an orbit's frames, for their files; none for one frame.
+std::vector<int> frame_numbers(const CheckedOptions& c) {
+    std::vector<int> numbers = c.timesteps;
+    for (int i = 0; i < c.orbit; ++i) numbers.push_back(i);
+    return numbers;
+}
+
+// --heatmap DIR's PNGs: one a rank, then all ranks together.
+std::vector<std::string> heatmap_files(const std::string& dir, size_t ranks) {
+    std::vector<std::string> files;
+    for (size_t r = 0; r < ranks; ++r) files.push_back(dir + "/fragments_rank" + std::to_string(r) + ".png");
+    files.push_back(dir + "/fragments_all.png");
+    return files;
+}
+
+using Outputs = std::vector<std::pair<std::string, std::string>>;  // (option, path)
+
+// --heatmap DIR: the folder it will make, or, where it is there already, each of its files.
+void check_heatmap(const std::string& dir, int ranks, Outputs& files) {
+    std::error_code ec;
+    const bool there = std::filesystem::is_directory(dir, ec);
+    if (!there && std::filesystem::exists(dir, ec)) throw InputError("--heatmap " + dir + ": not a folder; give a folder for the heatmap PNGs");
+    if (!there) check_output_path("--heatmap", dir);
+    for (const std::string& file : heatmap_files(dir, size_t(ranks))) {
+        if (there) check_output_path("--heatmap", file);
+        files.emplace_back("--heatmap", file);
+    }
+}
+
+// Every file the run will write, each movie frame and heatmap among them, checked now and told
+// apart, so that none fails, or overwrites another, after a long render.
+void check_outputs(const RenderOptions& o, const CheckedOptions& c, int ranks) {
+    Outputs files;
+    if (!o.out.empty()) {
+        std::vector<int> frames = frame_numbers(c);
+        if (frames.empty()) files.emplace_back("--out", o.out);
+        for (int n : frames) files.emplace_back("--out", frame_path(o.out, n));
+    }
+    for (const auto& [option, path] : {std::pair{"--out-raw", o.out_raw}, std::pair{"--stats", o.stats}, std::pair{"--error-heatmap", o.error_heatmap}})
+        if (!path.empty()) files.emplace_back(option, path);
+    for (const auto& [option, path] : files) check_output_path(option, path);
+    if (!o.heatmap.empty()) check_heatmap(o.heatmap, ranks, files);
+    check_distinct_outputs(files);
+}
+
+CheckedOptions check_options(const RenderOptions& o, int ranks) {
     CheckedOptions c;
     FrameSettings& s = c.settings;
     auto size = numbers("--size", o.size, 'x', 2);
@@ -167,15 +212,6 @@ CheckedOptions check_options(const RenderOptions& o) {
     if (o.compositor != "deep" && o.compositor != "single")
         throw InputError("--compositor: expected deep or single, got '" + o.compositor + "'");
     if (!o.tf.empty()) c.tf = read_transfer_function(o.tf);
-    // Every output's folder now, not after a long render.
-    for (const auto& [option, path] : {std::pair{"--out-raw", o.out_raw}, std::pair{"--stats", o.stats}, std::pair{"--error-heatmap", o.error_heatmap}})
-        if (!path.empty()) check_output_path(option, path);
-    if (!o.heatmap.empty()) {
-        std::error_code ec;
-        if (std::filesystem::exists(o.heatmap, ec) && !std::filesystem::is_directory(o.heatmap, ec))
-            throw InputError("--heatmap " + o.heatmap + ": not a folder; give a folder for the heatmap PNGs");
-        check_output_path("--heatmap", o.heatmap);
-    }
     if (!o.timesteps.empty() && o.orbit) throw InputError("--timesteps and --orbit: one at a time");
     if (o.orbit && (*o.orbit < 1 || *o.orbit > 100000)) throw InputError("--orbit: expected 1 to 100000 frames");
     if (!o.timesteps.empty() || o.orbit) {
@@ -183,14 +219,11 @@ CheckedOptions check_options(const RenderOptions& o) {
         if (!o.timesteps.empty()) c.timesteps = parse_timesteps(o.timesteps);
         if (o.orbit) c.orbit = *o.orbit;
         if (o.out.empty() && !o.orbit) throw InputError("--timesteps: needs --out with a %d for the timestep");
-        if (!o.out.empty()) {
-            check_frame_pattern(option, o.out);
-            check_output_path("--out", frame_path(o.out, 0));
-        }
+        if (!o.out.empty()) check_frame_pattern(option, o.out);
         if (!o.out_raw.empty() || !o.heatmap.empty() || !o.error_heatmap.empty())
             throw InputError(std::string(option) + ": --out-raw, --heatmap and --error-heatmap are for one frame; leave them out");
     }
-    if (!o.out.empty() && c.timesteps.empty() && !o.orbit) check_output_path("--out", o.out);
+    check_outputs(o, c, ranks);
     return c;
 }
 
@@ -244,11 +277,12 @@ void write_heatmaps(StagedOutputs& outputs, const std::string& dir, const std::v
     stage_folder(outputs, "--heatmap", dir);
     std::vector<float> all = sum_counts(counts);
     float most = *std::max_element(all.begin(), all.end());
+    std::vector<std::string> files = heatmap_files(dir, counts.size());
     for (size_t r = 0; r < counts.size(); ++r) {
         std::vector<float> v(counts[r].begin(), counts[r].end());
-        stage_file(outputs, dir + "/fragments_rank" + std::to_string(r) + ".png", heatmap_png(v, width, height, most), "a heatmap");
+        stage_file(outputs, files[r], heatmap_png(v, width, height, most), "a heatmap");
     }
-    stage_file(outputs, dir + "/fragments_all.png", heatmap_png(all, width, height, most), "a heatmap");
+    stage_file(outputs, files.back(), heatmap_png(all, width, height, most), "a heatmap");
 }
 
 // Why a frame shows nothing, for its warning: the transfer function over the field's values, or
@@ -365,8 +399,8 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
         float yaw_deg;
     };
     std::vector<Shot> shots;
-    for (int k : c.timesteps) shots.push_back({k, k, 0.0f});
-    for (int i = 0; i < c.orbit; ++i) shots.push_back({session.timestep, i, 360.0f * float(i) / float(c.orbit)});
+    for (int n : frame_numbers(c))
+        shots.push_back(c.orbit ? Shot{session.timestep, n, 360.0f * float(n) / float(c.orbit)} : Shot{n, n, 0.0f});
     const bool sequence = !shots.empty();
     if (!sequence) shots.push_back({session.timestep, 0, 0.0f});
     if (!c.timesteps.empty() && size_t(c.timesteps.back()) >= session.data.timesteps)
@@ -460,7 +494,7 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
     try {
         std::optional<TransferFunction> session_tf;
         o = with_session(given, session_tf);
-        checked = check_options(o);
+        checked = check_options(o, job.size);
         if (session_tf) checked.tf = session_tf;
         // Thesis 3.4: the effects march rays that leave a rank's clusters.
         const Shading& sh = checked.settings.shading;

@@ -69,6 +69,14 @@ const bool quiet_vtk = [] {
     return err_has(r, option);
 }
 
+// What a folder holds, sorted: a failed run must leave nothing of its own there.
+std::vector<std::string> names(const TempDir& dir) {
+    std::vector<std::string> n;
+    for (const auto& e : fs::directory_iterator(dir.path)) n.push_back(e.path().filename().string());
+    std::sort(n.begin(), n.end());
+    return n;
+}
+
 void write_text(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary);
     out << text;
@@ -687,9 +695,67 @@ TEST(render_cli_BadInput, AHeatmapFolderThatIsAFileIsRefusedBeforeAnythingIsWrit
     RunResult r = run({"render", flange, "--size", "16x16", "--out", dir / "a.png", "--out-raw", dir / "a.raw", "--heatmap",
                        dir / "taken", "-q"});
     EXPECT_TRUE(rejects(r, "taken: not a folder"));
-    std::vector<std::string> left;
-    for (const auto& e : fs::directory_iterator(dir.path)) left.push_back(e.path().filename().string());
-    EXPECT_EQ(left, std::vector<std::string>{"taken"}) << "outputs or temporaries left behind" << r.describe();
+    EXPECT_EQ(names(dir), std::vector<std::string>{"taken"}) << "outputs or temporaries left behind" << r.describe();
+}
+
+TEST(render_cli_Outputs, ALinkStaysALinkAndItsTargetGetsTheBytes) {
+    TempDir dir;
+    fs::create_directory(dir / "real");
+    fs::create_symlink(dir / "real/a.png", dir / "a.png");
+    fs::create_symlink("/dev/stdout", dir / "stdout.json");
+    RunResult r = run({"render", flange, "--size", "16x16", "--out", dir / "a.png", "--stats", dir / "stdout.json", "-q"});
+    ASSERT_TRUE(exits_with(r, 0));
+    EXPECT_TRUE(fs::is_symlink(dir / "a.png") && fs::is_symlink(dir / "stdout.json")) << "a link replaced by a file";
+    EXPECT_EQ(slurp(dir / "real/a.png").substr(0, 4), "\x89PNG") << "the link's target";
+    EXPECT_TRUE(json::accept(r.out)) << "--stats through /dev/stdout: '" << r.out << "'";
+}
+
+TEST(render_cli_Outputs, AFullDiskBehindALinkLeavesNoOutput) {
+    TempDir dir;
+    fs::create_symlink("/dev/full", dir / "full.json");
+    RunResult r = run({"render", flange, "--size", "16x16", "--out", dir / "a.png", "--stats", dir / "full.json", "-q"});
+    EXPECT_TRUE(rejects(r, dir / "full.json" + ": cannot write the statistics: the disk is full"));
+    EXPECT_EQ(names(dir), std::vector<std::string>{"full.json"}) << "the PNG or a temporary left behind" << r.describe();
+    EXPECT_TRUE(fs::is_symlink(dir / "full.json"));
+}
+
+TEST(render_cli_Outputs, TwoOutputsNamingOneFileAreRefusedBeforeRendering) {
+    TempDir dir;
+    const std::string a = dir / "a.png";
+    for (const std::string option : {"--out-raw", "--stats", "--error-heatmap"}) {
+        RunResult r = run({"render", flange, "--size", "16x16", "--out", a, option, a, "-q"});
+        EXPECT_TRUE(rejects(r, "--out " + a + " and " + option + " " + a + " name the same file"));
+    }
+    fs::create_directory(dir / "heat");
+    const std::string all = dir / "heat/fragments_all.png", frame = dir / "o_1.png";
+    EXPECT_TRUE(rejects(run({"render", flange, "--size", "16x16", "--heatmap", dir / "heat", "--stats", all, "-q"}),
+                        "--stats " + all + " and --heatmap " + all + " name the same file"));
+    EXPECT_TRUE(rejects(run({"render", flange, "--size", "16x16", "--orbit", "2", "--out", dir / "o_%d.png", "--stats", frame, "-q"}),
+                        "--out " + frame + " and --stats " + frame + " name the same file"));
+    EXPECT_EQ(names(dir), std::vector<std::string>{"heat"}) << "an output left behind";
+    EXPECT_TRUE(fs::is_empty(dir / "heat"));
+}
+
+TEST(render_cli_Outputs, EveryFramesPathIsCheckedBeforeRendering) {
+    TempDir dir;
+    fs::create_directory(dir / "f_1.png");  // where frame 1 would go
+    for (const auto& frames : {std::vector<std::string>{"--orbit", "2"}, {"--timesteps", "0:1"}}) {
+        SCOPED_TRACE(frames[0]);
+        RunResult r = run({"render", flange, "--size", "16x16", frames[0], frames[1], "--out", dir / "f_%d.png", "-q"});
+        EXPECT_TRUE(rejects(r, dir / "f_1.png" + ": not a regular file"));
+        EXPECT_EQ(names(dir), std::vector<std::string>{"f_1.png"}) << "frame 0 left behind" << r.describe();
+    }
+    fs::create_directory(dir / "0");
+    RunResult r = run({"render", flange, "--size", "16x16", "--orbit", "2", "--out", dir / "%d/f.png", "-q"});
+    EXPECT_TRUE(rejects(r, "the folder " + dir / "1" + " does not exist"));
+    EXPECT_TRUE(fs::is_empty(dir / "0")) << "frame 0 left behind" << r.describe();
+}
+
+TEST(render_cli_Outputs, ANameTooLongIsSaidBeforeLoading) {
+    TempDir dir;
+    RunResult r = run({"render", dir / "not_there.vtu", "--out", dir / (std::string(300, 'x') + ".png"), "-q"});
+    EXPECT_TRUE(rejects(r, "too long"));
+    EXPECT_FALSE(err_has(r, "disk"));
 }
 
 TEST(render_cli_BadInput, AFrameTooLargeForTheDeviceSaysWhatToDo) {
