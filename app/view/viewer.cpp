@@ -656,6 +656,18 @@ void ui_loop(Viewer& v, RenderThread& t, ViewerWindow& w, ScriptRun& script, boo
     }
 }
 
+// Within a catch. A mistake (a bad script line) found after the workers were let go is
+// reported by rank 0 alone, as a mistake in the options is; a failure of the render thread may
+// leave them in a collective, and the caller then ends the whole job.
+[[noreturn]] void rethrow_failure(const RenderThread& t) {
+    try {
+        throw;
+    } catch (const InputError& e) {
+        if (t.error) throw;
+        throw OptionError(e.what());
+    }
+}
+
 }  // namespace
 
 int run_view(const ViewOptions& o, const MpiJob& job) {
@@ -716,12 +728,11 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
         window = open_window("shellmarch - " + name, size.x, size.y, validation_requested(), r.ctx ? &r.ctx->description : nullptr);
         ui_loop(v, t, *window, script, !o.no_prefetch);
     } catch (...) {
+        // The workers serve every request the render thread makes, so it finishes its last and
+        // closes the session, letting them go, unless it failed itself (t.error).
         if (window) close_window(window);
-        // With more ranks the render thread may wait in a collective that will never end: the
-        // caller ends the whole job. Alone, it finishes its frame and quits.
-        if (job.size == 1) stop();
-        else t.thread.detach();
-        throw;
+        stop();
+        rethrow_failure(t);
     }
     stop();
     window_errors = close_window(window);

@@ -247,4 +247,25 @@ TEST(Viewer, BadScriptsAreRejectedBeforeLoading) {
     EXPECT_TRUE(rejects(run({"view", flange, "--script", dir / "unknown.txt"}), "unknown action 'fly'"));
 }
 
+// `view` of the flange with a script that fails once the window is up, at 1 or 3 ranks. The
+// timeout turns a job that hangs instead of ending into a failure.
+RunResult run_failing_script(int ranks, const TempDir& dir, const std::string& script) {
+    std::ofstream(dir / "script.txt") << script;
+    std::vector<std::string> args{"view", flange, "--size", "400x200", "--script", dir / "script.txt", "-q"};
+    if (ranks > 1) args.insert(args.end(), {"--partition", "4"});
+    return ranks > 1 ? run_mpi(ranks, args, 60) : run(args, 60);
+}
+
+TEST(Viewer, AScriptErrorAtRunTimeEndsEveryRankWithItsMessage) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    std::ofstream(dir / "broken.json") << "[{\"RGBPoints\": [0, 1";
+    for (int ranks : {1, 3}) {
+        EXPECT_TRUE(rejects(run_failing_script(ranks, dir, "wait-frame\nfield nothere\nquit\n"), "no field 'nothere'")) << ranks << " ranks";
+        EXPECT_TRUE(rejects(run_failing_script(ranks, dir, "import-tf " + dir / "broken.json" + "\nquit\n"), "broken.json"))
+            << ranks << " ranks";
+    }
+}
+
 }  // namespace
