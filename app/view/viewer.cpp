@@ -327,6 +327,15 @@ void load_session(Viewer& v, RenderThread& t, const std::string& path, bool pref
     touch(v);
 }
 
+// A script's timestep is one the dataset has: the keys and play wrap around, a script line that
+// goes past the last step is a mistake.
+int script_timestep(const Viewer& v, double k, const std::string& what) {
+    size_t n = v.session->data.timesteps;
+    if (!(k >= 0 && k < double(n) && k == std::floor(k)))
+        throw InputError(what + ": expected a whole number from 0 to " + std::to_string(n - 1) + ", the dataset's timesteps");
+    return int(k);
+}
+
 // One action a frame; a wait holds the script, not the window.
 struct ScriptRun {
     std::vector<ScriptAction> actions;
@@ -382,7 +391,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         v.state.field = a.words[0];
         post_values(v, t, prefetch);
     } else if (verb == "timestep") {
-        set_timestep(v, t, int(a.number(0)), prefetch);
+        set_timestep(v, t, script_timestep(v, a.number(0), where() + "timestep " + a.words[0]), prefetch);
     } else if (verb == "play") {
         v.playing = a.words[0] == "on";
     } else if (verb == "rate") {

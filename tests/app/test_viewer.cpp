@@ -268,4 +268,15 @@ TEST(Viewer, AScriptErrorAtRunTimeEndsEveryRankWithItsMessage) {
     }
 }
 
+TEST(Viewer, ATimestepBeyondTheLastIsAScriptError) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    for (int ranks : {1, 3}) {
+        RunResult r = run_failing_script(ranks, dir, "wait-frame\ntimestep 11\nquit\n");
+        EXPECT_TRUE(rejects(r, "script line 2: timestep 11")) << ranks << " ranks";
+        EXPECT_TRUE(rejects(r, "0 to 10")) << ranks << " ranks";
+    }
+}
+
 }  // namespace
