@@ -1,5 +1,6 @@
 #include "app/view/tf_editor.h"
 
+#include "app/output_files.h"
 #include "renderer/mesh/dataset.h"
 
 #include <imgui.h>
@@ -150,7 +151,7 @@ TfEdit edit_transfer_function(TfEditor& e, TransferFunction& tf, float& opacity_
     ImGui::SameLine();
     if (ImGui::Button("export")) {
         try {
-            write_transfer_function(tf, e.path);
+            write_file(e.path, transfer_function_json(tf), "the transfer function");
             e.message = std::string("wrote ") + e.path;
         } catch (const InputError& error) {
             e.message = error.what();

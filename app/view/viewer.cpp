@@ -452,7 +452,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
     } else if (verb == "load-session") {
         load_session(v, t, a.words[0], prefetch);
     } else if (verb == "export-tf") {
-        write_transfer_function(shown_tf(v), a.words[0]);
+        write_file(a.words[0], transfer_function_json(shown_tf(v)), "the transfer function");
     } else if (verb == "import-tf") {
         shown_tf(v) = read_transfer_function(a.words[0]);
         touch(v);

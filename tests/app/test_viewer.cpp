@@ -279,4 +279,14 @@ TEST(Viewer, ATimestepBeyondTheLastIsAScriptError) {
     }
 }
 
+TEST(Viewer, ExportTfThatCannotBeWrittenIsAScriptError) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    EXPECT_TRUE(rejects(run_failing_script(1, dir, "export-tf /dev/full\nquit\n"),
+                        "/dev/full: cannot write the transfer function: the disk is full"));
+    EXPECT_TRUE(rejects(run_failing_script(1, dir, "export-tf " + dir / "gone/tf.json" + "\nquit\n"),
+                        "the folder " + dir / "gone" + " does not exist"));
+}
+
 }  // namespace
