@@ -327,6 +327,15 @@ void load_session(Viewer& v, RenderThread& t, const std::string& path, bool pref
     touch(v);
 }
 
+// A script's timestep is one the dataset has: the keys and play wrap around, a script line that
+// goes past the last step is a mistake.
+int script_timestep(const Viewer& v, double k, const std::string& what) {
+    size_t n = v.session->data.timesteps;
+    if (!(k >= 0 && k < double(n) && k == std::floor(k)))
+        throw InputError(what + ": expected a whole number from 0 to " + std::to_string(n - 1) + ", the dataset's timesteps");
+    return int(k);
+}
+
 // One action a frame; a wait holds the script, not the window.
 struct ScriptRun {
     std::vector<ScriptAction> actions;
@@ -382,7 +391,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         v.state.field = a.words[0];
         post_values(v, t, prefetch);
     } else if (verb == "timestep") {
-        set_timestep(v, t, int(a.number(0)), prefetch);
+        set_timestep(v, t, script_timestep(v, a.number(0), where() + "timestep " + a.words[0]), prefetch);
     } else if (verb == "play") {
         v.playing = a.words[0] == "on";
     } else if (verb == "rate") {
@@ -443,7 +452,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
     } else if (verb == "load-session") {
         load_session(v, t, a.words[0], prefetch);
     } else if (verb == "export-tf") {
-        write_transfer_function(shown_tf(v), a.words[0]);
+        write_file(a.words[0], transfer_function_json(shown_tf(v)), "the transfer function");
     } else if (verb == "import-tf") {
         shown_tf(v) = read_transfer_function(a.words[0]);
         touch(v);
@@ -656,6 +665,18 @@ void ui_loop(Viewer& v, RenderThread& t, ViewerWindow& w, ScriptRun& script, boo
     }
 }
 
+// Within a catch. A mistake (a bad script line) found after the workers were let go is
+// reported by rank 0 alone, as a mistake in the options is; a failure of the render thread may
+// leave them in a collective, and the caller then ends the whole job.
+[[noreturn]] void rethrow_failure(const RenderThread& t) {
+    try {
+        throw;
+    } catch (const InputError& e) {
+        if (t.error) throw;
+        throw OptionError(e.what());
+    }
+}
+
 }  // namespace
 
 int run_view(const ViewOptions& o, const MpiJob& job) {
@@ -716,12 +737,11 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
         window = open_window("shellmarch - " + name, size.x, size.y, validation_requested(), r.ctx ? &r.ctx->description : nullptr);
         ui_loop(v, t, *window, script, !o.no_prefetch);
     } catch (...) {
+        // The workers serve every request the render thread makes, so it finishes its last and
+        // closes the session, letting them go, unless it failed itself (t.error).
         if (window) close_window(window);
-        // With more ranks the render thread may wait in a collective that will never end: the
-        // caller ends the whole job. Alone, it finishes its frame and quits.
-        if (job.size == 1) stop();
-        else t.thread.detach();
-        throw;
+        stop();
+        rethrow_failure(t);
     }
     stop();
     window_errors = close_window(window);

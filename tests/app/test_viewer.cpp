@@ -247,4 +247,46 @@ TEST(Viewer, BadScriptsAreRejectedBeforeLoading) {
     EXPECT_TRUE(rejects(run({"view", flange, "--script", dir / "unknown.txt"}), "unknown action 'fly'"));
 }
 
+// `view` of the flange with a script that fails once the window is up, at 1 or 3 ranks. The
+// timeout turns a job that hangs instead of ending into a failure.
+RunResult run_failing_script(int ranks, const TempDir& dir, const std::string& script) {
+    std::ofstream(dir / "script.txt") << script;
+    std::vector<std::string> args{"view", flange, "--size", "400x200", "--script", dir / "script.txt", "-q"};
+    if (ranks > 1) args.insert(args.end(), {"--partition", "4"});
+    return ranks > 1 ? run_mpi(ranks, args, 60) : run(args, 60);
+}
+
+TEST(Viewer, AScriptErrorAtRunTimeEndsEveryRankWithItsMessage) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    std::ofstream(dir / "broken.json") << "[{\"RGBPoints\": [0, 1";
+    for (int ranks : {1, 3}) {
+        EXPECT_TRUE(rejects(run_failing_script(ranks, dir, "wait-frame\nfield nothere\nquit\n"), "no field 'nothere'")) << ranks << " ranks";
+        EXPECT_TRUE(rejects(run_failing_script(ranks, dir, "import-tf " + dir / "broken.json" + "\nquit\n"), "broken.json"))
+            << ranks << " ranks";
+    }
+}
+
+TEST(Viewer, ATimestepBeyondTheLastIsAScriptError) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    for (int ranks : {1, 3}) {
+        RunResult r = run_failing_script(ranks, dir, "wait-frame\ntimestep 11\nquit\n");
+        EXPECT_TRUE(rejects(r, "script line 2: timestep 11")) << ranks << " ranks";
+        EXPECT_TRUE(rejects(r, "0 to 10")) << ranks << " ranks";
+    }
+}
+
+TEST(Viewer, ExportTfThatCannotBeWrittenIsAScriptError) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    EXPECT_TRUE(rejects(run_failing_script(1, dir, "export-tf /dev/full\nquit\n"),
+                        "/dev/full: cannot write the transfer function: the disk is full"));
+    EXPECT_TRUE(rejects(run_failing_script(1, dir, "export-tf " + dir / "gone/tf.json" + "\nquit\n"),
+                        "the folder " + dir / "gone" + " does not exist"));
+}
+
 }  // namespace
