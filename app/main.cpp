@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
     sm::InfoOptions info;
     CLI::App* info_cmd = app.add_subcommand(
         "info", "Print clusters, cell counts per type, points, fields and their ranges, timesteps, shell faces,\n"
-                "non-manifold and degenerate counts, and the memory report.");
+                "non-manifold and degenerate counts, and the memory report; or, with --devices instead of a FILE,\n"
+                "the Vulkan devices and the one each rank takes.");
     info_cmd->add_option("FILE", info.path, "mesh file (not with --devices)");
     info_cmd->add_flag("--json", info.json, "print one JSON object instead of text");
     info_cmd->add_flag("--devices", info.devices,
@@ -126,7 +127,7 @@ int main(int argc, char** argv) {
     };
     sm::RenderOptions render;
     CLI::App* render_cmd = app.add_subcommand(
-        "render", "Render one frame headless with the Vulkan ray-query marcher, on one rank or under mpirun on N.");
+        "render", "Render one frame headless with the Vulkan marcher, on one rank or under mpirun on N.");
     render_cmd->add_option("FILE", render.path, "mesh file")->required();
     render_cmd->add_option("--field", render.field, "field to render (default: the first)");
     render_cmd->add_option("--timestep", render.timestep, "timestep, from 0")->check(whole_from(0));
