@@ -12,7 +12,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
 
 namespace sm {
@@ -189,11 +188,11 @@ int run_device_list(const std::string& wanted, bool json, const MpiJob& job) {
     std::vector<DeviceDescription> devices = describe_devices();
     const DeviceDescription& mine = devices[choose_device(devices, job.local_rank, wanted)];
     RankDevice r;
-    std::snprintf(r.host, sizeof r.host, "%s", job.host.c_str());
+    copy_text(job.host, r.host);
     r.local_rank = job.local_rank;
     r.index = mine.index;
-    std::snprintf(r.name, sizeof r.name, "%s", mine.name.c_str());
-    std::snprintf(r.traversal, sizeof r.traversal, "%s", traversal_name(auto_traversal(mine)));
+    copy_text(mine.name, r.name);
+    copy_text(traversal_name(auto_traversal(mine)), r.traversal);
     std::vector<RankDevice> ranks = gather(r);
     if (job.rank != 0) return 0;
     if (json) {

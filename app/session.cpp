@@ -14,14 +14,6 @@
 namespace sm {
 namespace {
 
-// Into a NUL-terminated field of a struct that ranks gather, cut to fit.
-template <size_t N>
-void copy_text(const std::string& text, char (&to)[N]) {
-    size_t n = std::min(text.size(), N - 1);
-    std::memcpy(to, text.data(), n);
-    to[n] = '\0';
-}
-
 double ms_since(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -5,6 +5,7 @@
 #include "mpi/compositor.h"
 #include "renderer/frame.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <type_traits>
@@ -61,6 +62,14 @@ std::vector<T> gather(const T& mine) {
     std::vector<T> v(all.size() / sizeof(T));
     std::copy(all.begin(), all.end(), reinterpret_cast<uint8_t*>(v.data()));
     return v;
+}
+
+// Into a NUL-terminated field of a struct that ranks gather, cut to fit.
+template <size_t N>
+void copy_text(const std::string& text, char (&to)[N]) {
+    size_t n = std::min(text.size(), N - 1);
+    std::copy(text.begin(), text.begin() + n, to);
+    to[n] = '\0';
 }
 
 // Not collectives: bytes from this rank to `to`, and from `from` to this rank, in the order sent.
