@@ -88,12 +88,13 @@ int run_info(const InfoOptions& options) {
                           {"non_finite", f.non_finite}});
     }
     uint64_t cell_total = total_cells[0] + total_cells[1] + total_cells[2] + total_cells[3];
-    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    glm::vec3 near(INFINITY), far(-INFINITY);  // less the origin, as the clusters hold them
     for (const Cluster& c : ds.clusters)
         for (const glm::vec3& p : c.points) {
-            lo = glm::min(lo, p);
-            hi = glm::max(hi, p);
+            near = glm::min(near, p);
+            far = glm::max(far, p);
         }
+    glm::dvec3 lo = ds.origin + glm::dvec3(near), hi = ds.origin + glm::dvec3(far);
     nlohmann::json j = {{"file", ds.path},
                         {"pieces", ds.piece_count},
                         {"clusters", clusters},

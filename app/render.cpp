@@ -21,15 +21,17 @@
 namespace sm {
 namespace {
 
-std::vector<float> numbers(const std::string& option, const std::string& text, char sep, size_t count) {
-    std::vector<float> v;
+// In double: a camera beside a mesh at UTM coordinates, or a range over pressure near 1e5, needs
+// more digits than a float holds.
+std::vector<double> numbers(const std::string& option, const std::string& text, char sep, size_t count) {
+    std::vector<double> v;
     std::stringstream in(text);
     std::string item;
     while (std::getline(in, item, sep)) {
-        float x = 0.0f;
+        double x = 0.0;
         try {
             size_t used = 0;
-            x = std::stof(item, &used);
+            x = std::stod(item, &used);
             if (used != item.size()) throw std::invalid_argument(item);
         } catch (const std::out_of_range&) {
             throw InputError(option + ": '" + item + "' is out of range");
@@ -57,9 +59,9 @@ View parse_camera(const std::string& text) {
     v.up = {u[0], u[1], u[2]};
     v.fovy_deg = numbers("--camera fovy", parts[3], ',', 1)[0];
     if (!(v.fovy_deg > 0.0f && v.fovy_deg < 180.0f)) throw InputError("--camera: fovy must be between 0 and 180 degrees");
-    glm::vec3 f = v.look - v.eye;
-    if (glm::length(f) == 0.0f) throw InputError("--camera: the eye and the look-at point are the same");
-    if (glm::length(glm::cross(f, v.up)) == 0.0f) throw InputError("--camera: the up vector is parallel to the view direction");
+    glm::dvec3 f = v.look - v.eye;
+    if (glm::length(f) == 0.0) throw InputError("--camera: the eye and the look-at point are the same");
+    if (glm::length(glm::cross(f, v.up)) == 0.0) throw InputError("--camera: the up vector is parallel to the view direction");
     return v;
 }
 
@@ -67,7 +69,7 @@ View parse_camera(const std::string& text) {
 // not cost a long load. Every rank checks them alike, so a mistake ends every rank the same way.
 struct CheckedOptions {
     FrameSettings settings;
-    std::vector<float> tf_range;  // empty, or lo, hi
+    std::vector<double> tf_range;  // empty, or lo, hi
     glm::vec3 background{0.0f};
     std::optional<TransferFunction> tf;
     std::vector<int> timesteps;  // --timesteps a:b[:step], inclusive; empty: --timestep alone
@@ -204,10 +206,12 @@ CheckedOptions check_options(const RenderOptions& o, int ranks) {
     if (!o.tf_range.empty()) {
         c.tf_range = numbers("--tf-range", o.tf_range, ',', 2);
         if (!(c.tf_range[1] > c.tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
+        if (std::max(-c.tf_range[0], c.tf_range[1]) > double(std::numeric_limits<float>::max()))
+            throw InputError("--tf-range: lo and hi must lie within a float's range, +-3.4e38");
     }
     auto bg = numbers("--background", o.background, ',', 3);
-    for (float x : bg)
-        if (x < 0.0f || x > 1.0f) throw InputError("--background: each of r,g,b must be between 0 and 1");
+    for (double x : bg)
+        if (x < 0.0 || x > 1.0) throw InputError("--background: each of r,g,b must be between 0 and 1");
     c.background = {bg[0], bg[1], bg[2]};
     if (o.compositor != "deep" && o.compositor != "single")
         throw InputError("--compositor: expected deep or single, got '" + o.compositor + "'");
@@ -233,7 +237,7 @@ RenderOptions with_session(const RenderOptions& given, std::optional<TransferFun
     ViewState v = read_view_state(given.session);
     RenderOptions o = given;
     char camera[512];
-    std::snprintf(camera, sizeof camera, "%.9g,%.9g,%.9g:%.9g,%.9g,%.9g:%.9g,%.9g,%.9g:%.9g", v.view.eye.x, v.view.eye.y,
+    std::snprintf(camera, sizeof camera, "%.17g,%.17g,%.17g:%.17g,%.17g,%.17g:%.17g,%.17g,%.17g:%.9g", v.view.eye.x, v.view.eye.y,
                   v.view.eye.z, v.view.look.x, v.view.look.y, v.view.look.z, v.view.up.x, v.view.up.y, v.view.up.z,
                   v.view.fovy_deg);
     o.camera = camera;
@@ -260,9 +264,9 @@ RenderOptions with_session(const RenderOptions& given, std::optional<TransferFun
     if ((v.shading.shadows || v.shading.ao_rays > 0) && v.shading.shadow_step != Shading{}.shadow_step) o.shadow_step = v.shading.shadow_step;
     if (uses_light(v.shading)) {  // nor does an unlit session's light
         char light[128];
-        std::snprintf(light, sizeof light, "%s%.9g,%.9g,%.9g", v.shading.point_light ? "point:" : "", v.shading.light.x,
+        std::snprintf(light, sizeof light, "%s%.17g,%.17g,%.17g", v.shading.point_light ? "point:" : "", v.shading.light.x,
                       v.shading.light.y, v.shading.light.z);
-        o.light = !v.shading.point_light && v.shading.light == glm::vec3(0.0f) ? "headlight" : light;
+        o.light = !v.shading.point_light && v.shading.light == glm::dvec3(0.0) ? "headlight" : light;
     }
     tf = shown_transfer_function(v);
     return o;
@@ -477,12 +481,12 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
 }  // namespace
 
 void parse_light(const std::string& text, Shading& s, const std::string& what) {
-    glm::vec3 light(0.0f);
+    glm::dvec3 light(0.0);
     const bool point = text.rfind("point:", 0) == 0;
     if (text != "headlight") {
         auto l = numbers(what, point ? text.substr(6) : text, ',', 3);
         light = {l[0], l[1], l[2]};
-        if (!point && light == glm::vec3(0.0f)) throw InputError(what + ": expected headlight, x,y,z toward the light or point:x,y,z, not 0,0,0");
+        if (!point && light == glm::dvec3(0.0)) throw InputError(what + ": expected headlight, x,y,z toward the light or point:x,y,z, not 0,0,0");
     }
     s.light = light;  // only once it is known good: a viewer's light stays as it was on a bad script line
     s.point_light = point;

@@ -34,9 +34,10 @@ struct RankPart {
     ClusterSurvey survey;    // rank 0 of several: the whole dataset's clusters
     std::vector<int> owner;  // several ranks: each cluster's rank
     std::vector<Cluster> clusters;
-    std::vector<std::vector<float>> values;
+    std::vector<std::vector<double>> values;
     std::vector<Field> fields;  // with the ranges over what this rank read
     std::string field;
+    glm::dvec3 origin{0.0};     // what the points are relative to, the same on every rank
 };
 
 void widen(std::vector<Field>& into, const std::vector<Field>& from) {
@@ -67,6 +68,9 @@ RankPart load_rank_part(Session& s, LoadOptions load, Progress& progress) {
         }
         broadcast(part.owner);
         broadcast(part.survey.piece);
+        broadcast_value(part.survey.origin);
+        load.origin = part.survey.origin;
+        part.origin = part.survey.origin;
         const std::vector<uint>& pieces = part.survey.piece;
         std::map<uint, size_t> clusters_of;
         for (uint p : pieces) ++clusters_of[p];
@@ -90,6 +94,7 @@ RankPart load_rank_part(Session& s, LoadOptions load, Progress& progress) {
     auto any = [](const std::vector<bool>& v) { return std::find(v.begin(), v.end(), true) != v.end(); };
     if (job.size == 1 || any(load.keep)) {
         Dataset ds = load_some(load);
+        part.origin = ds.origin;
         part.clusters = std::move(ds.clusters);
         part.values = std::move(ds.values);
         s.own = timestep_source(path, ds.fields, part.clusters);
@@ -147,10 +152,11 @@ Histogram histogram(const Session& s) {
     Histogram h{};
     const FieldRange& f = field_range(s.data, s.field);
     double lo = f.range[0], span = f.range[1] - f.range[0];
+    const ValueMap& m = s.scene.value_map;
     for (const std::vector<float>& values : s.scene.scalars)
         for (float v : values) {
             if (!std::isfinite(v)) continue;
-            double u = span > 0 ? (v - lo) / span : 0.0;
+            double u = span > 0 ? (v * m.scale + m.offset - lo) / span : 0.0;
             h[std::min<size_t>(SM_HISTOGRAM_BINS - 1, size_t(std::clamp(u, 0.0, 1.0) * SM_HISTOGRAM_BINS))]++;
         }
     return h;
@@ -177,6 +183,16 @@ std::vector<std::vector<float>> exchange_shipped(Session& s, const std::string& 
     return values;
 }
 
+// The field's values as the scene stores them, with the map of its range over every rank.
+ValueMap field_map(const Session& s, const std::string& field) {
+    const FieldRange& f = field_range(s.data, field);
+    return value_map(f.range[0], f.range[1]);
+}
+
+std::vector<std::vector<float>> read_stored(const Session& s, const TimestepSource& source, const std::string& field, int timestep) {
+    return stored_values(read_values(source, field, size_t(timestep)), field_map(s, field));
+}
+
 // Reads ahead on a thread of its own. A rank whose clusters are all its own stages them
 // straight into the renderer (stage_values); one with received clusters stages at SetValues,
 // when rank 0 sends their values.
@@ -186,12 +202,12 @@ void start_prefetch(Session& s, const std::string& field, int timestep) {
     p.timestep = timestep;
     p.staged = false;
     p.done = std::async(std::launch::async, [&s, &p, field, timestep] {
-        p.own = read_values(s.own, field, size_t(timestep));
+        p.own = read_stored(s, s.own, field, timestep);
         if (!s.scene.clusters.empty() && p.own.size() == s.scene.clusters.size()) {
             stage_values(s.renderer, std::move(p.own));
             p.staged = true;
         }
-        p.shipped = read_values(s.shipped, field, size_t(timestep));
+        p.shipped = read_stored(s, s.shipped, field, timestep);
     });
 }
 
@@ -214,12 +230,13 @@ std::vector<ValuesReport> serve_values(Session& s, const FrameRequest& r) {
     // The values already shown need no reading: only the read-ahead below.
     const bool shown = !hit && field == s.field && r.timestep == s.timestep;
     if (!shown) {
-        std::vector<std::vector<float>> own = hit ? std::move(p.own) : read_values(s.own, field, size_t(r.timestep));
-        std::vector<std::vector<float>> shipped = hit ? std::move(p.shipped) : read_values(s.shipped, field, size_t(r.timestep));
+        std::vector<std::vector<float>> own = hit ? std::move(p.own) : read_stored(s, s.own, field, r.timestep);
+        std::vector<std::vector<float>> shipped = hit ? std::move(p.shipped) : read_stored(s, s.shipped, field, r.timestep);
         std::vector<std::vector<float>> values = exchange_shipped(s, field, r.timestep, std::move(own), shipped);
         if (!s.scene.clusters.empty()) {
             if (!(hit && p.staged)) stage_values(s.renderer, std::move(values));
             swap_values(s.renderer, s.scene);
+            s.scene.value_map = field_map(s, field);
         }
     }
     s.field = field;
@@ -333,7 +350,8 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     const bool whole = job.size == 1;
     if (!part.clusters.empty()) {
         progress.stage("connectivity and shells");
-        s.scene = make_scene(std::move(part.clusters), std::move(part.values));
+        ValueMap map = field_map(s, s.field);
+        s.scene = make_scene(std::move(part.clusters), stored_values(part.values, map), part.origin, map);
         progress.done();
     }
     for (size_t i = 0; i < s.scene.clusters.size(); ++i) {
@@ -342,8 +360,8 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     }
     s.base.clusters = s.scene.clusters.size();
     if (job.rank == 0) {
-        s.data.lo = whole ? s.scene.lo : part.survey.lo;
-        s.data.hi = whole ? s.scene.hi : part.survey.hi;
+        s.data.lo = whole ? s.scene.lo : part.origin + glm::dvec3(part.survey.lo);
+        s.data.hi = whole ? s.scene.hi : part.origin + glm::dvec3(part.survey.hi);
         s.data.cells = whole ? s.base.cells : std::accumulate(part.survey.cells.begin(), part.survey.cells.end(), uint64_t(0));
         s.data.timesteps = whole ? s.own.series ? s.own.series->times.size() : 1 : part.survey.times.size();
         if (whole) {

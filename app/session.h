@@ -67,7 +67,7 @@ struct FieldRange {
 
 // What every rank knows of the whole dataset once the session is open.
 struct DatasetSummary {
-    glm::vec3 lo{0.0f}, hi{0.0f};  // bounds of every point, world units
+    glm::dvec3 lo{0.0}, hi{0.0};  // bounds of every point, the file's units
     uint64_t cells = 0;
     std::vector<FieldRange> fields;
     size_t timesteps = 1;

@@ -15,7 +15,7 @@
 namespace sm {
 namespace {
 
-nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
+nlohmann::json vec(glm::dvec3 v) { return {v.x, v.y, v.z}; }
 
 // A JSON number as a T, refused unless it is finite, fits T and, for an integer T, is whole:
 // converting 2e47 to an int is undefined (found by tests/fuzz/fuzz_session).
@@ -30,9 +30,11 @@ T checked(const nlohmann::json& v, const std::string& what) {
     return T(x);
 }
 
-glm::vec3 vec(const nlohmann::json& j, const std::string& where) {
+// Positions in double (a camera beside a mesh at UTM coordinates), colours in float.
+template <class T = double>
+glm::vec<3, T> vec(const nlohmann::json& j, const std::string& where) {
     if (!j.is_array() || j.size() != 3) throw InputError(where + ": expected three numbers");
-    return {checked<float>(j[0], where + "[0]"), checked<float>(j[1], where + "[1]"), checked<float>(j[2], where + "[2]")};
+    return {checked<T>(j[0], where + "[0]"), checked<T>(j[1], where + "[1]"), checked<T>(j[2], where + "[2]")};
 }
 
 template <class T>
@@ -120,7 +122,7 @@ ViewState read_view_state(const std::string& path) {
         s.unit_distance = number<float>(j, "unit_distance", path);
         s.fragments = j.at("fragments").get<std::string>();
         s.compositor = j.at("compositor").get<std::string>();
-        s.background = vec(j.at("background"), path + ": background");
+        s.background = vec<float>(j.at("background"), path + ": background");
         s.opacity_scale = number<float>(j, "opacity_scale", path);
         if (j.contains("shading")) {
             const nlohmann::json& sh = j.at("shading");

@@ -64,10 +64,10 @@ int main(int argc, char** argv) {
     load.values_field = argv[2];
     load.values_timestep = argc > 6 ? std::stoi(argv[6]) : 0;
     Dataset ds = load_dataset(argv[1], load, progress);
-    const Field& field = *std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == argv[2]; });
+    const Field field = *std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& f) { return f.name == argv[2]; });
     uint64_t cells = 0;
     for (const Cluster& c : ds.clusters) cells += c.cell_count();
-    Scene scene = make_scene(std::move(ds.clusters), std::move(ds.values));
+    Scene scene = dataset_scene(std::move(ds));
 
     FrameSettings s = default_settings(scene.lo, scene.hi, cells, field.range[0], field.range[1]);
     s.width = s.height = size;

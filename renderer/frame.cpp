@@ -9,21 +9,47 @@
 
 namespace sm {
 
-Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> scalars) {
+ValueMap value_map(double lo, double hi) {
+    ValueMap m;
+    m.offset = 0.5 * lo + 0.5 * hi;
+    double half = 0.5 * hi - 0.5 * lo;
+    if (half > 0.0 && std::isfinite(half)) m.scale = half;
+    return m;
+}
+
+std::vector<std::vector<float>> stored_values(const std::vector<std::vector<double>>& values, ValueMap map) {
+    std::vector<std::vector<float>> out(values.size());
+    for (size_t c = 0; c < values.size(); ++c) {
+        out[c].resize(values[c].size());
+        for (size_t k = 0; k < values[c].size(); ++k) out[c][k] = float((values[c][k] - map.offset) / map.scale);
+    }
+    return out;
+}
+
+Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> scalars, glm::dvec3 origin, ValueMap value_map) {
     Scene s;
-    s.lo = glm::vec3(INFINITY);
-    s.hi = glm::vec3(-INFINITY);
+    s.origin = origin;
+    s.value_map = value_map;
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
     for (Cluster& c : clusters) {
         for (const glm::vec3& p : c.points) {
-            s.lo = glm::min(s.lo, p);
-            s.hi = glm::max(s.hi, p);
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
         }
         s.topology.push_back(build_topology(c));
     }
+    s.lo = origin + glm::dvec3(lo);
+    s.hi = origin + glm::dvec3(hi);
     s.hull = hull_triangles(clusters, s.topology);
     s.clusters = std::move(clusters);
     s.scalars = std::move(scalars);
     return s;
+}
+
+Scene dataset_scene(Dataset ds) {
+    auto f = std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& g) { return g.name == ds.values_field; });
+    ValueMap map = f == ds.fields.end() ? ValueMap{} : value_map(f->range[0], f->range[1]);
+    return make_scene(std::move(ds.clusters), stored_values(ds.values, map), ds.origin, map);
 }
 
 ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology) {
@@ -43,32 +69,32 @@ ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology) 
     return g;
 }
 
-View default_view(glm::vec3 lo, glm::vec3 hi) {
+View default_view(glm::dvec3 lo, glm::dvec3 hi) {
     View v;
-    glm::vec3 centre = 0.5f * (lo + hi);
-    float radius = 0.5f * glm::length(hi - lo);
+    glm::dvec3 centre = 0.5 * (lo + hi);
+    double radius = 0.5 * glm::length(hi - lo);
     v.look = centre;
     v.fovy_deg = 30.0f;
-    float distance = radius / std::sin(glm::radians(v.fovy_deg) * 0.5f);
-    v.eye = centre + distance * glm::normalize(glm::vec3(0.6f, 0.35f, 1.0f));
-    v.up = glm::vec3(0.0f, 1.0f, 0.0f);
+    double distance = radius / std::sin(glm::radians(double(v.fovy_deg)) * 0.5);
+    v.eye = centre + distance * glm::normalize(glm::dvec3(0.6, 0.35, 1.0));
+    v.up = glm::dvec3(0.0, 1.0, 0.0);
     return v;
 }
 
-FrameSettings default_settings(glm::vec3 lo, glm::vec3 hi, uint64_t cells, double value_lo, double value_hi) {
+FrameSettings default_settings(glm::dvec3 lo, glm::dvec3 hi, uint64_t cells, double value_lo, double value_hi) {
     FrameSettings s;
     s.view = default_view(lo, hi);
-    float diagonal = glm::length(hi - lo);
+    float diagonal = float(glm::length(hi - lo));
     s.dt = diagonal / 500.0f;
     s.unit_distance = diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));
     s.tf = tabulate(default_transfer_function(value_lo, value_hi));
     return s;
 }
 
-float smallest_dt(glm::vec3 lo, glm::vec3 hi, glm::vec3 eye) {
-    float diagonal = glm::length(hi - lo);
-    float farthest = glm::length(eye - 0.5f * (lo + hi)) + 0.5f * diagonal;
-    return std::max(diagonal / SAMPLE_BUDGET, farthest / 16777216.0f);
+float smallest_dt(glm::dvec3 lo, glm::dvec3 hi, glm::dvec3 eye) {
+    double diagonal = glm::length(hi - lo);
+    double farthest = glm::length(eye - 0.5 * (lo + hi)) + 0.5 * diagonal;
+    return float(std::max(diagonal / SAMPLE_BUDGET, farthest / 16777216.0));
 }
 
 uint64_t FragmentLists::total() const {
@@ -86,19 +112,23 @@ std::array<glm::vec4, SM_TF_SIZE> sample_table(const FrameSettings& s) {
 
 FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     FrameParams f{};
-    glm::vec3 forward = glm::normalize(s.view.look - s.view.eye);
-    glm::vec3 right = glm::normalize(glm::cross(forward, s.view.up));
-    f.camera.eye = s.view.eye;
-    f.camera.forward = forward;
-    f.camera.right = right;
-    f.camera.up = glm::cross(right, forward);
+    glm::dvec3 forward = glm::normalize(s.view.look - s.view.eye);
+    glm::dvec3 right = glm::normalize(glm::cross(forward, s.view.up));
+    f.camera.eye = glm::vec3(s.view.eye - scene.origin);
+    f.camera.forward = glm::vec3(forward);
+    f.camera.right = glm::vec3(right);
+    f.camera.up = glm::vec3(glm::cross(right, forward));
     f.camera.tan_half_fovy = std::tan(glm::radians(s.view.fovy_deg) * 0.5f);
     f.camera.aspect = float(s.width) / float(s.height);
     f.width = s.width;
     f.height = s.height;
     f.dt = s.dt;
-    f.tf_lo = s.tf.lo;
-    f.tf_hi = s.tf.hi;
+    // In double, then clamped: a table far narrower than the field's span, or far off it, maps
+    // every value to one of its ends either way.
+    const ValueMap& m = scene.value_map;
+    double span = s.tf.hi - s.tf.lo;
+    f.tf_scale = float(std::clamp(m.scale / span, -1e30, 1e30));
+    f.tf_bias = float(std::clamp((m.offset - s.tf.lo) / span, -1e30, 1e30));
     f.termination = s.termination;
     f.list_mode = s.list_mode;
     f.capacity = s.capacity;
@@ -111,11 +141,11 @@ FrameParams frame_params(const Scene& scene, const FrameSettings& s) {
     f.shading = s.shading.model;
     f.phong = {s.shading.ambient, s.shading.diffuse, s.shading.specular, s.shading.shininess};
     const Shading& sh = s.shading;
-    f.light_kind = sh.point_light ? SM_LIGHT_POINT : sh.light == glm::vec3(0.0f) ? SM_LIGHT_HEADLIGHT : SM_LIGHT_DIRECTIONAL;
-    f.light = f.light_kind == SM_LIGHT_DIRECTIONAL ? glm::normalize(sh.light) : sh.light;
+    f.light_kind = sh.point_light ? SM_LIGHT_POINT : sh.light == glm::dvec3(0.0) ? SM_LIGHT_HEADLIGHT : SM_LIGHT_DIRECTIONAL;
+    f.light = glm::vec3(f.light_kind == SM_LIGHT_DIRECTIONAL ? glm::normalize(sh.light) : sh.light - scene.origin);
     f.shadows = sh.shadows ? 1u : 0u;
     // From any point in the bounds, this far toward the light is outside them.
-    f.light_reach = 1.01f * glm::length(scene.hi - scene.lo) + 1e-6f;
+    f.light_reach = float(1.01 * glm::length(scene.hi - scene.lo)) + 1e-6f;
     f.ao_rays = std::min(sh.ao_rays, SM_MAX_AO_RAYS);
     f.ao_radius = sh.ao_radius > 0.0f ? sh.ao_radius : default_ao_radius(scene.lo, scene.hi);
     f.shadow_step = std::clamp(sh.shadow_step, 1.0f, SM_MAX_SHADOW_STEP);
@@ -128,7 +158,7 @@ bool lit(const Shading& s) { return uses_light(s) || s.ao_rays > 0; }
 
 bool uses_light(const Shading& s) { return s.model != SM_SHADING_NONE || s.shadows; }
 
-float default_ao_radius(glm::vec3 lo, glm::vec3 hi) { return glm::length(hi - lo) / 20.0f; }
+float default_ao_radius(glm::dvec3 lo, glm::dvec3 hi) { return float(glm::length(hi - lo) / 20.0); }
 
 uint64_t prefix_offsets(const std::vector<uint>& counts, std::vector<uint>& offsets) {
     offsets.resize(counts.size());

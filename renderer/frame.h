@@ -6,6 +6,7 @@
 #include "renderer/transfer_function.h"
 #include "shaders/shared/frame.h"
 
+#include <glm/ext/vector_double3.hpp>
 #include <glm/vec4.hpp>
 
 namespace sm {
@@ -20,28 +21,46 @@ static_assert(sizeof(ScanParams) == 32, "ScanParams: three references, then n an
 static_assert(sizeof(CompactParams) == 48, "CompactParams: five references, then pixels and capacity");
 static_assert(sizeof(CompositeParams) == 48, "CompositeParams: four references, then pixels, lists and termination");
 
-// The clusters a rank renders, with connectivity, shells and one field at one timestep.
+// How a field's values (user units, double) are stored as floats: (value - offset) / scale, so
+// that a field riding on a large offset (pressure near 1e5 varying by 0.01) keeps its detail and
+// one spanning more than a float (+-1.8e38) still fits. ParaView shifts and scales alike.
+struct ValueMap {
+    double offset = 0.0, scale = 1.0;
+};
+// Over the field's range lo..hi (every rank, every timestep): its centre and half its span.
+ValueMap value_map(double lo, double hi);
+std::vector<std::vector<float>> stored_values(const std::vector<std::vector<double>>& values, ValueMap map);
+
+// The clusters a rank renders, with connectivity, shells and one field at one timestep. Points
+// are relative to origin, as Cluster's are: the camera and a point light are moved by it.
 struct Scene {
     std::vector<Cluster> clusters;
     std::vector<ClusterTopology> topology;
-    std::vector<std::vector<float>> scalars;  // per cluster, per point
+    std::vector<std::vector<float>> scalars;  // per cluster, per point, stored as value_map says
+    ValueMap value_map;
     std::vector<std::vector<uint>> hull;      // per cluster: its shell triangles on the hull of every shell (hull.h)
-    glm::vec3 lo{0.0f}, hi{0.0f};             // bounds of every point, world units
+    glm::dvec3 lo{0.0}, hi{0.0};              // bounds of every point, the file's units
+    glm::dvec3 origin{0.0};                   // Dataset::origin
 };
 
-Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> scalars);
+Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> scalars, glm::dvec3 origin = glm::dvec3(0.0),
+                 ValueMap value_map = {});
+// A whole dataset as one rank's scene: its kept values (LoadOptions::values_*) mapped over
+// their field's range.
+Scene dataset_scene(Dataset ds);
 
 // A cluster's ClusterGpu without its buffer addresses, which each renderer fills in: sizes, the
 // shell layout and Δ of thesis 3.2 (entries closer than this to their exit are rejected).
 ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology);
 
+// In the file's units, in double: a camera near a mesh far from zero must keep its place.
 struct View {
-    glm::vec3 eye{0.0f}, look{0.0f, 0.0f, -1.0f}, up{0.0f, 1.0f, 0.0f};
+    glm::dvec3 eye{0.0}, look{0.0, 0.0, -1.0}, up{0.0, 1.0, 0.0};
     float fovy_deg = 30.0f;
 };
 
 // Looks at the centre of the bounds (world units) from far enough away that they fill most of the height.
-View default_view(glm::vec3 lo, glm::vec3 hi);
+View default_view(glm::dvec3 lo, glm::dvec3 hi);
 
 // How samples are lit (thesis 3.4); none and no shadows: emission and absorption only.
 struct Shading {
@@ -49,7 +68,7 @@ struct Shading {
     float ambient = 0.3f, diffuse = 0.7f, specular = 0.2f, shininess = 10.0f;  // Phong's weights and exponent
     // point_light: a point light at light (world units); else a directional light toward light
     // (world space, any length), zero for a headlight.
-    glm::vec3 light{0.0f};
+    glm::dvec3 light{0.0};
     bool point_light = false;
     bool shadows = false;  // each sample gets only the light the volume lets through to it (thesis 3.4.2)
     uint ao_rays = 0;          // ambient occlusion's rays per sample (thesis 3.4.3), 0 to SM_MAX_AO_RAYS; 0: none
@@ -62,7 +81,7 @@ bool lit(const Shading& s);
 // Whether they use the light (Phong or shadows; occlusion alone does not).
 bool uses_light(const Shading& s);
 // Ambient occlusion's radius where none is given: a 20th of the bounds' diagonal, world units.
-float default_ao_radius(glm::vec3 lo, glm::vec3 hi);
+float default_ao_radius(glm::dvec3 lo, glm::dvec3 hi);
 
 struct FrameSettings {
     View view;
@@ -80,7 +99,7 @@ struct FrameSettings {
 // What a frame of a dataset starts from: framed on the bounds (world units), dt a 500th of their
 // diagonal, ParaView's default unit distance (the size of an average cell), cool to warm with an
 // opacity ramp over the field's range [value_lo, value_hi].
-FrameSettings default_settings(glm::vec3 lo, glm::vec3 hi, uint64_t cells, double value_lo, double value_hi);
+FrameSettings default_settings(glm::dvec3 lo, glm::dvec3 hi, uint64_t cells, double value_lo, double value_hi);
 
 // Samples a ray may take through the bounds: 200 times the default's.
 constexpr float SAMPLE_BUDGET = float(SM_RAY_SAMPLES);
@@ -88,7 +107,7 @@ constexpr float SAMPLE_BUDGET = float(SM_RAY_SAMPLES);
 // The smallest sample spacing (world units) for bounds lo..hi seen from eye: a ray takes at most
 // SAMPLE_BUDGET samples through the bounds, and the sample index t / dt stays below 2^24, where a
 // float still counts it exactly. Below it a frame would take hours, or never end.
-float smallest_dt(glm::vec3 lo, glm::vec3 hi, glm::vec3 eye);
+float smallest_dt(glm::dvec3 lo, glm::dvec3 hi, glm::dvec3 eye);
 
 // Pixel p's fragments are fragments[offsets[p] .. offsets[p] + counts[p]), p = row * width + column,
 // row 0 at the top.

@@ -149,9 +149,12 @@ auto piecewise(const std::vector<P>& points, double x, Value value, Between betw
     return between(*a, *b, (x - a->x) / (double(b->x) - a->x));
 }
 
-glm::dvec3 colour_of(const glm::vec4& p) { return {p.y, p.z, p.w}; }
+glm::dvec3 colour_of(const glm::dvec4& p) { return {p.y, p.z, p.w}; }
 
-bool unit(float v) { return v >= 0.0f && v <= 1.0f; }  // false for NaN
+bool unit(double v) { return v >= 0.0 && v <= 1.0; }  // false for NaN
+
+// Within a float's range, as the renderer's table needs (FrameParams::tf_scale).
+bool finite_float(double x) { return std::abs(x) <= double(std::numeric_limits<float>::max()); }
 
 void check(const TransferFunction& tf, const std::string& where) {
     Space space;
@@ -161,24 +164,24 @@ void check(const TransferFunction& tf, const std::string& where) {
     if (!unit(tf.nan_color.r) || !unit(tf.nan_color.g) || !unit(tf.nan_color.b))
         throw InputError(where + ": NanColor's r, g and b must lie within [0, 1]");
     for (size_t i = 0; i < tf.rgb.size(); ++i) {
-        const glm::vec4& p = tf.rgb[i];
+        const glm::dvec4& p = tf.rgb[i];
         std::string point = where + ": RGBPoints point " + std::to_string(i + 1);
-        if (!std::isfinite(p.x)) throw InputError(point + " has an x that is not a finite float");
+        if (!finite_float(p.x)) throw InputError(point + " has an x that is not a finite float");
         if (!unit(p.y) || !unit(p.z) || !unit(p.w)) throw InputError(point + " has r, g or b outside [0, 1]");
         if (i > 0 && p.x < tf.rgb[i - 1].x) throw InputError(where + ": RGBPoints are not sorted by x");
     }
     for (size_t i = 0; i < tf.opacity.size(); ++i) {
         const OpacityPoint& p = tf.opacity[i];
         std::string point = where + ": opacity Points point " + std::to_string(i + 1);
-        if (!std::isfinite(p.x)) throw InputError(point + " has an x that is not a finite float");
+        if (!finite_float(p.x)) throw InputError(point + " has an x that is not a finite float");
         if (!unit(p.y)) throw InputError(point + " has an opacity outside [0, 1]");
         if (!unit(p.midpoint) || !unit(p.sharpness)) throw InputError(point + " has a midpoint or sharpness outside [0, 1]");
         if (i > 0 && p.x < tf.opacity[i - 1].x) throw InputError(where + ": opacity Points are not sorted by x");
     }
 }
 
-// The shortest decimal that reads back as the same float, so that written files say 0.865, not
-// 0.86500000953674316.
+// The shortest decimal that reads back as the same float, so that written files say 0.5, not
+// 0.50000000953674316. RGBPoints and the opacity points' x are doubles, which JSON writes shortest.
 double shortest(float v) {
     char text[32];
     for (int digits = 6;; ++digits) {
@@ -190,10 +193,12 @@ double shortest(float v) {
 std::string json_text(const TransferFunction& tf, const std::string& where) {
     check(tf, where);
     nlohmann::json rgb = nlohmann::json::array(), points = nlohmann::json::array();
-    for (const glm::vec4& p : tf.rgb)
-        for (float v : {p.x, p.y, p.z, p.w}) rgb.push_back(shortest(v));
-    for (const OpacityPoint& p : tf.opacity)
-        for (float v : {p.x, p.y, p.midpoint, p.sharpness}) points.push_back(shortest(v));
+    for (const glm::dvec4& p : tf.rgb)
+        for (double v : {p.x, p.y, p.z, p.w}) rgb.push_back(v);
+    for (const OpacityPoint& p : tf.opacity) {
+        points.push_back(p.x);
+        for (float v : {p.y, p.midpoint, p.sharpness}) points.push_back(shortest(v));
+    }
     nlohmann::json nan = {shortest(tf.nan_color.r), shortest(tf.nan_color.g), shortest(tf.nan_color.b)};
     nlohmann::json map = {{"Name", tf.name}, {"ColorSpace", tf.color_space}, {"NanColor", nan}, {"RGBPoints", rgb}, {"Points", points}};
     return nlohmann::json::array({map}).dump(2) + "\n";
@@ -209,63 +214,63 @@ struct Preset {
     const char* name;
     const char* color_space;
     glm::vec3 nan_color;
-    std::vector<float> rgb;  // x, r, g, b on the preset's own x range
+    std::vector<double> rgb;  // x, r, g, b on the preset's own x range
 };
 
 const std::vector<Preset>& presets() {
     static const std::vector<Preset> all = {
         {"Cool to Warm", "Diverging", {1, 1, 0},
-         {0, 0.23137254902f, 0.298039215686f, 0.752941176471f, 0.5f, 0.865f, 0.865f, 0.865f,
-          1, 0.705882352941f, 0.0156862745098f, 0.149019607843f}},
+         {0, 0.23137254902, 0.298039215686, 0.752941176471, 0.5, 0.865, 0.865, 0.865,
+          1, 0.705882352941, 0.0156862745098, 0.149019607843}},
         {"Viridis (matplotlib)", "Diverging", {1, 0, 0},
-         {0, 0.267004f, 0.004874f, 0.329415f, 0.031373f, 0.277018f, 0.050344f, 0.375715f,
-          0.062745f, 0.282327f, 0.094955f, 0.417331f, 0.094118f, 0.282884f, 0.13592f, 0.453427f,
-          0.12549f, 0.278826f, 0.17549f, 0.483397f, 0.156863f, 0.270595f, 0.214069f, 0.507052f,
-          0.188235f, 0.258965f, 0.251537f, 0.524736f, 0.219608f, 0.244972f, 0.287675f, 0.53726f,
-          0.25098f, 0.229739f, 0.322361f, 0.545706f, 0.282353f, 0.214298f, 0.355619f, 0.551184f,
-          0.313725f, 0.19943f, 0.387607f, 0.554642f, 0.345098f, 0.185556f, 0.41857f, 0.556753f,
-          0.376471f, 0.172719f, 0.448791f, 0.557885f, 0.407843f, 0.160665f, 0.47854f, 0.558115f,
-          0.439216f, 0.149039f, 0.508051f, 0.55725f, 0.470588f, 0.13777f, 0.537492f, 0.554906f,
-          0.501961f, 0.127568f, 0.566949f, 0.550556f, 0.529412f, 0.121148f, 0.592739f, 0.544641f,
-          0.545098f, 0.119512f, 0.607464f, 0.540218f, 0.54902f, 0.119423f, 0.611141f, 0.538982f,
-          0.560784f, 0.120081f, 0.622161f, 0.534946f, 0.592157f, 0.130067f, 0.651384f, 0.521608f,
-          0.623529f, 0.153894f, 0.680203f, 0.504172f, 0.654902f, 0.19109f, 0.708366f, 0.482284f,
-          0.686275f, 0.239374f, 0.735588f, 0.455688f, 0.717647f, 0.296479f, 0.761561f, 0.424223f,
-          0.74902f, 0.360741f, 0.785964f, 0.387814f, 0.780392f, 0.430983f, 0.808473f, 0.346476f,
-          0.811765f, 0.506271f, 0.828786f, 0.300362f, 0.843137f, 0.585678f, 0.846661f, 0.249897f,
-          0.87451f, 0.668054f, 0.861999f, 0.196293f, 0.905882f, 0.751884f, 0.874951f, 0.143228f,
-          0.937255f, 0.83527f, 0.886029f, 0.102646f, 0.968627f, 0.916242f, 0.896091f, 0.100717f,
-          1, 0.993248f, 0.906157f, 0.143936f}},
+         {0, 0.267004, 0.004874, 0.329415, 0.031373, 0.277018, 0.050344, 0.375715,
+          0.062745, 0.282327, 0.094955, 0.417331, 0.094118, 0.282884, 0.13592, 0.453427,
+          0.12549, 0.278826, 0.17549, 0.483397, 0.156863, 0.270595, 0.214069, 0.507052,
+          0.188235, 0.258965, 0.251537, 0.524736, 0.219608, 0.244972, 0.287675, 0.53726,
+          0.25098, 0.229739, 0.322361, 0.545706, 0.282353, 0.214298, 0.355619, 0.551184,
+          0.313725, 0.19943, 0.387607, 0.554642, 0.345098, 0.185556, 0.41857, 0.556753,
+          0.376471, 0.172719, 0.448791, 0.557885, 0.407843, 0.160665, 0.47854, 0.558115,
+          0.439216, 0.149039, 0.508051, 0.55725, 0.470588, 0.13777, 0.537492, 0.554906,
+          0.501961, 0.127568, 0.566949, 0.550556, 0.529412, 0.121148, 0.592739, 0.544641,
+          0.545098, 0.119512, 0.607464, 0.540218, 0.54902, 0.119423, 0.611141, 0.538982,
+          0.560784, 0.120081, 0.622161, 0.534946, 0.592157, 0.130067, 0.651384, 0.521608,
+          0.623529, 0.153894, 0.680203, 0.504172, 0.654902, 0.19109, 0.708366, 0.482284,
+          0.686275, 0.239374, 0.735588, 0.455688, 0.717647, 0.296479, 0.761561, 0.424223,
+          0.74902, 0.360741, 0.785964, 0.387814, 0.780392, 0.430983, 0.808473, 0.346476,
+          0.811765, 0.506271, 0.828786, 0.300362, 0.843137, 0.585678, 0.846661, 0.249897,
+          0.87451, 0.668054, 0.861999, 0.196293, 0.905882, 0.751884, 0.874951, 0.143228,
+          0.937255, 0.83527, 0.886029, 0.102646, 0.968627, 0.916242, 0.896091, 0.100717,
+          1, 0.993248, 0.906157, 0.143936}},
         {"Inferno (matplotlib)", "Diverging", {0, 1, 0},
-         {0, 0.001462f, 0.000466f, 0.013866f, 0.031373f, 0.013995f, 0.011225f, 0.071862f,
-          0.062745f, 0.042253f, 0.028139f, 0.141141f, 0.094118f, 0.081962f, 0.043328f, 0.215289f,
-          0.12549f, 0.129285f, 0.047293f, 0.290788f, 0.156863f, 0.183429f, 0.040329f, 0.354971f,
-          0.188235f, 0.238273f, 0.036621f, 0.396353f, 0.219608f, 0.290763f, 0.045644f, 0.418637f,
-          0.25098f, 0.3415f, 0.062325f, 0.429425f, 0.282353f, 0.391453f, 0.080927f, 0.433109f,
-          0.313725f, 0.441207f, 0.099338f, 0.431594f, 0.345098f, 0.491022f, 0.117179f, 0.425552f,
-          0.376471f, 0.54092f, 0.134729f, 0.415123f, 0.407843f, 0.590734f, 0.152563f, 0.40029f,
-          0.439216f, 0.640135f, 0.171438f, 0.381065f, 0.470588f, 0.688653f, 0.192239f, 0.357603f,
-          0.501961f, 0.735683f, 0.215906f, 0.330245f, 0.529412f, 0.775059f, 0.239667f, 0.303526f,
-          0.560784f, 0.817341f, 0.270954f, 0.27039f, 0.592157f, 0.855992f, 0.307038f, 0.235133f,
-          0.623529f, 0.890341f, 0.347957f, 0.198286f, 0.654902f, 0.919879f, 0.393389f, 0.16007f,
-          0.686275f, 0.944285f, 0.442772f, 0.120354f, 0.717647f, 0.963387f, 0.495462f, 0.079073f,
-          0.74902f, 0.977092f, 0.55085f, 0.03905f, 0.780392f, 0.985315f, 0.608422f, 0.024202f,
-          0.811765f, 0.987945f, 0.667748f, 0.058329f, 0.843137f, 0.984865f, 0.728427f, 0.120785f,
-          0.87451f, 0.976108f, 0.789974f, 0.196018f, 0.905882f, 0.962517f, 0.851476f, 0.285546f,
-          0.937255f, 0.948683f, 0.910473f, 0.395289f, 0.968627f, 0.95174f, 0.960587f, 0.524203f,
-          1, 0.988362f, 0.998364f, 0.644924f}},
+         {0, 0.001462, 0.000466, 0.013866, 0.031373, 0.013995, 0.011225, 0.071862,
+          0.062745, 0.042253, 0.028139, 0.141141, 0.094118, 0.081962, 0.043328, 0.215289,
+          0.12549, 0.129285, 0.047293, 0.290788, 0.156863, 0.183429, 0.040329, 0.354971,
+          0.188235, 0.238273, 0.036621, 0.396353, 0.219608, 0.290763, 0.045644, 0.418637,
+          0.25098, 0.3415, 0.062325, 0.429425, 0.282353, 0.391453, 0.080927, 0.433109,
+          0.313725, 0.441207, 0.099338, 0.431594, 0.345098, 0.491022, 0.117179, 0.425552,
+          0.376471, 0.54092, 0.134729, 0.415123, 0.407843, 0.590734, 0.152563, 0.40029,
+          0.439216, 0.640135, 0.171438, 0.381065, 0.470588, 0.688653, 0.192239, 0.357603,
+          0.501961, 0.735683, 0.215906, 0.330245, 0.529412, 0.775059, 0.239667, 0.303526,
+          0.560784, 0.817341, 0.270954, 0.27039, 0.592157, 0.855992, 0.307038, 0.235133,
+          0.623529, 0.890341, 0.347957, 0.198286, 0.654902, 0.919879, 0.393389, 0.16007,
+          0.686275, 0.944285, 0.442772, 0.120354, 0.717647, 0.963387, 0.495462, 0.079073,
+          0.74902, 0.977092, 0.55085, 0.03905, 0.780392, 0.985315, 0.608422, 0.024202,
+          0.811765, 0.987945, 0.667748, 0.058329, 0.843137, 0.984865, 0.728427, 0.120785,
+          0.87451, 0.976108, 0.789974, 0.196018, 0.905882, 0.962517, 0.851476, 0.285546,
+          0.937255, 0.948683, 0.910473, 0.395289, 0.968627, 0.95174, 0.960587, 0.524203,
+          1, 0.988362, 0.998364, 0.644924}},
         {"Grayscale", "RGB", {1, 0, 0}, {0, 0, 0, 0, 1, 1, 1, 1}},
         {"X Ray", "RGB", {1, 0, 0}, {0, 1, 1, 1, 1, 0, 0, 0}},
         // ParaView's Jet has no NanColor: applying it keeps the lookup table's default.
         {"Jet", "RGB", {1, 1, 0},
-         {-1, 0, 0, 0.5625f, -0.777778f, 0, 0, 1, -0.269841f, 0, 1, 1, -0.015873f, 0.5f, 1, 0.5f,
-          0.238095f, 1, 1, 0, 0.746032f, 1, 0, 0, 1, 0.5f, 0, 0}},
+         {-1, 0, 0, 0.5625, -0.777778, 0, 0, 1, -0.269841, 0, 1, 1, -0.015873, 0.5, 1, 0.5,
+          0.238095, 1, 1, 0, 0.746032, 1, 0, 0, 1, 0.5, 0, 0}},
         {"Rainbow Desaturated", "RGB", {1, 1, 0},
-         {0, 0.278431372549f, 0.278431372549f, 0.858823529412f, 0.143f, 0, 0, 0.360784313725f,
-          0.285f, 0, 1, 1, 0.429f, 0, 0.501960784314f, 0, 0.571f, 1, 1, 0, 0.714f, 1, 0.380392156863f, 0,
-          0.857f, 0.419607843137f, 0, 0, 1, 0.878431372549f, 0.301960784314f, 0.301960784314f}},
-        {"Black-Body Radiation", "RGB", {0, 0.498039215686f, 1},
-         {0, 0, 0, 0, 0.4f, 0.901960784314f, 0, 0, 0.8f, 0.901960784314f, 0.901960784314f, 0, 1, 1, 1, 1}},
+         {0, 0.278431372549, 0.278431372549, 0.858823529412, 0.143, 0, 0, 0.360784313725,
+          0.285, 0, 1, 1, 0.429, 0, 0.501960784314, 0, 0.571, 1, 1, 0, 0.714, 1, 0.380392156863, 0,
+          0.857, 0.419607843137, 0, 0, 1, 0.878431372549, 0.301960784314, 0.301960784314}},
+        {"Black-Body Radiation", "RGB", {0, 0.498039215686, 1},
+         {0, 0, 0, 0, 0.4, 0.901960784314, 0, 0, 0.8, 0.901960784314, 0.901960784314, 0, 1, 1, 1, 1}},
     };
     return all;
 }
@@ -332,7 +337,7 @@ TransferFunction parse_transfer_function(const nlohmann::json& doc, const std::s
     if (j.contains("Points")) {
         std::vector<double> op = numbers("Points", 4, "x, a, midpoint, sharpness quadruples");
         for (size_t i = 0; i < op.size(); i += 4)
-            tf.opacity.push_back({float(op[i]), float(op[i + 1]), float(op[i + 2]), float(op[i + 3])});
+            tf.opacity.push_back({op[i], float(op[i + 1]), float(op[i + 2]), float(op[i + 3])});
     } else {
         tf.opacity = {{tf.rgb.front().x, 0.0f}, {tf.rgb.back().x, 1.0f}};
     }
@@ -357,8 +362,8 @@ TransferFunction rescale(const TransferFunction& tf, double lo, double hi) {
     double a = std::min(tf.rgb.front().x, tf.opacity.front().x), b = std::max(tf.rgb.back().x, tf.opacity.back().x);
     double scale = b > a ? (hi - lo) / (b - a) : 0.0;
     TransferFunction out = tf;
-    for (auto& p : out.rgb) p.x = float(lo + (p.x - a) * scale);
-    for (auto& p : out.opacity) p.x = float(lo + (p.x - a) * scale);
+    for (auto& p : out.rgb) p.x = lo + (p.x - a) * scale;
+    for (auto& p : out.opacity) p.x = lo + (p.x - a) * scale;
     return out;
 }
 
@@ -366,7 +371,7 @@ glm::vec4 evaluate(const TransferFunction& tf, double x) {
     if (std::isnan(x)) return {tf.nan_color, 0.0f};
     Space space;
     if (!parse_space(tf.color_space, space)) throw InputError(bad_space("transfer function '" + tf.name + "'", tf.color_space));
-    glm::dvec3 c = piecewise(tf.rgb, x, colour_of, [&](const glm::vec4& a, const glm::vec4& b, double s) {
+    glm::dvec3 c = piecewise(tf.rgb, x, colour_of, [&](const glm::dvec4& a, const glm::dvec4& b, double s) {
         return blend(space, colour_of(a), colour_of(b), s);
     });
     double a = piecewise(tf.opacity, x, [](const OpacityPoint& p) { return double(p.y); }, opacity_between);
@@ -377,9 +382,8 @@ TransferTable tabulate(const TransferFunction& tf) {
     TransferTable t;
     t.lo = std::min(tf.rgb.front().x, tf.opacity.front().x);
     t.hi = std::max(tf.rgb.back().x, tf.opacity.back().x);
-    if (!(t.hi > t.lo)) t.hi = t.lo + 1.0f;
-    for (unsigned i = 0; i < SM_TF_SIZE; ++i)
-        t.entries[i] = evaluate(tf, t.lo + (double(t.hi) - t.lo) * i / (SM_TF_SIZE - 1));
+    if (!(t.hi > t.lo)) t.hi = t.lo + std::max(1.0, std::abs(t.lo) * 1e-6);
+    for (unsigned i = 0; i < SM_TF_SIZE; ++i) t.entries[i] = evaluate(tf, t.lo + (t.hi - t.lo) * i / (SM_TF_SIZE - 1));
     return t;
 }
 

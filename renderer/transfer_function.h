@@ -5,6 +5,7 @@
 
 #include "shaders/shared/frame.h"
 
+#include <glm/ext/vector_double4.hpp>
 #include <glm/vec3.hpp>
 #include <glm/vec4.hpp>
 #include <nlohmann/json_fwd.hpp>
@@ -18,7 +19,7 @@ namespace sm {
 // One opacity point, as vtkPiecewiseFunction holds it; midpoint and sharpness shape the curve to
 // the next point (0.5 and 0 make it linear).
 struct OpacityPoint {
-    float x;                 // data units
+    double x;                // data units: double, for a field riding on a large offset
     float y;                 // opacity per unit distance, 0 to 1
     float midpoint = 0.5f;   // fraction of the way to the next point where y is halfway to its y
     float sharpness = 0.0f;  // 0: linear, 1: a step at the midpoint
@@ -28,7 +29,7 @@ struct TransferFunction {
     std::string name = "shellmarch";        // ParaView's "Name"
     std::string color_space = "RGB";        // how colours blend: "RGB", "Diverging", "Lab" or "HSV"
     glm::vec3 nan_color{1.0f, 1.0f, 0.0f};  // r, g, b of NaN samples; ParaView's default
-    std::vector<glm::vec4> rgb;             // (x, r, g, b), x in data units, sorted by x
+    std::vector<glm::dvec4> rgb;            // (x, r, g, b), x in data units, sorted by x
     std::vector<OpacityPoint> opacity;      // sorted by x
 };
 
@@ -64,7 +65,7 @@ glm::vec4 evaluate(const TransferFunction& tf, double x);
 // The x range the table covers and SM_TF_SIZE samples of evaluate() spread evenly over it, ends
 // included: a fixed size, so that frame settings are plain data a rank can send.
 struct TransferTable {
-    float lo = 0.0f, hi = 1.0f;
+    double lo = 0.0, hi = 1.0;  // data units
     std::array<glm::vec4, SM_TF_SIZE> entries{};
 };
 TransferTable tabulate(const TransferFunction& tf);

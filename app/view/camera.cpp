@@ -10,28 +10,28 @@
 namespace sm {
 
 View orbit(const View& v, float yaw_deg, float pitch_deg) {
-    glm::vec3 offset = v.eye - v.look;
-    glm::vec3 up = glm::normalize(v.up);
-    glm::vec3 right = glm::normalize(glm::cross(-offset, up));
-    auto turned = [&](float pitch) {
-        glm::mat4 turn = glm::rotate(glm::mat4(1.0f), glm::radians(-yaw_deg), up);
+    glm::dvec3 offset = v.eye - v.look;
+    glm::dvec3 up = glm::normalize(v.up);
+    glm::dvec3 right = glm::normalize(glm::cross(-offset, up));
+    auto turned = [&](double pitch) {
+        glm::dmat4 turn = glm::rotate(glm::dmat4(1.0), glm::radians(-double(yaw_deg)), up);
         turn = glm::rotate(turn, glm::radians(pitch), right);
-        return glm::vec3(turn * glm::vec4(offset, 0.0f));
+        return glm::dvec3(turn * glm::dvec4(offset, 0.0));
     };
-    glm::vec3 to = turned(pitch_deg);
+    glm::dvec3 to = turned(pitch_deg);
     // Within a degree of the up axis, only the yaw: the up vector must not flip.
-    if (std::abs(glm::dot(glm::normalize(to), up)) > std::cos(glm::radians(1.0f))) to = turned(0.0f);
+    if (std::abs(glm::dot(glm::normalize(to), up)) > std::cos(glm::radians(1.0))) to = turned(0.0);
     View out = v;
     out.eye = v.look + to;
     return out;
 }
 
 View pan(const View& v, float right, float up) {
-    glm::vec3 forward = v.look - v.eye;
-    float height = 2.0f * glm::length(forward) * std::tan(glm::radians(v.fovy_deg) * 0.5f);
-    glm::vec3 r = glm::normalize(glm::cross(forward, v.up));
-    glm::vec3 u = glm::normalize(glm::cross(r, forward));
-    glm::vec3 move = height * (right * r + up * u);
+    glm::dvec3 forward = v.look - v.eye;
+    double height = 2.0 * glm::length(forward) * std::tan(glm::radians(double(v.fovy_deg)) * 0.5);
+    glm::dvec3 r = glm::normalize(glm::cross(forward, v.up));
+    glm::dvec3 u = glm::normalize(glm::cross(r, forward));
+    glm::dvec3 move = height * (double(right) * r + double(up) * u);
     View out = v;
     out.eye += move;
     out.look += move;
@@ -40,7 +40,7 @@ View pan(const View& v, float right, float up) {
 
 View zoom(const View& v, float factor) {
     View out = v;
-    out.eye = v.look + (v.eye - v.look) / std::max(factor, 1e-3f);
+    out.eye = v.look + (v.eye - v.look) / double(std::max(factor, 1e-3f));
     return out;
 }
 

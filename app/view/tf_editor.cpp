@@ -15,8 +15,10 @@ namespace {
 float to_axis(float a, bool log) { return log ? std::log10(1.0f + 999.0f * a) / 3.0f : a; }
 float from_axis(float v, bool log) { return log ? (std::pow(10.0f, 3.0f * v) - 1.0f) / 999.0f : v; }
 
-float tf_lo(const TransferFunction& tf) { return std::min(tf.rgb.front().x, tf.opacity.front().x); }
-float tf_hi(const TransferFunction& tf) { return std::max(tf.rgb.back().x, tf.opacity.back().x); }
+// The data axis in double, as the function holds it: a range over pressure near 1e5 is finer
+// than a float.
+double tf_lo(const TransferFunction& tf) { return std::min(tf.rgb.front().x, tf.opacity.front().x); }
+double tf_hi(const TransferFunction& tf) { return std::max(tf.rgb.back().x, tf.opacity.back().x); }
 
 ImU32 colour(glm::vec4 c) { return ImGui::ColorConvertFloat4ToU32(ImVec4(c.x, c.y, c.z, 1.0f)); }
 
@@ -24,7 +26,7 @@ void colour_bar(const TransferFunction& tf, ImVec2 size) {
     ImDrawList* draw = ImGui::GetWindowDrawList();
     ImVec2 at = ImGui::GetCursorScreenPos();
     const int steps = 96;
-    float lo = tf_lo(tf), hi = tf_hi(tf);
+    double lo = tf_lo(tf), hi = tf_hi(tf);
     for (int i = 0; i < steps; ++i) {
         float x0 = at.x + size.x * float(i) / steps, x1 = at.x + size.x * float(i + 1) / steps;
         glm::vec4 c = evaluate(tf, lo + (hi - lo) * (i + 0.5) / steps);
@@ -35,9 +37,9 @@ void colour_bar(const TransferFunction& tf, ImVec2 size) {
 
 }  // namespace
 
-void add_opacity_point(TransferFunction& tf, float x, float a) {
+void add_opacity_point(TransferFunction& tf, double x, float a) {
     OpacityPoint p{x, std::clamp(a, 0.0f, 1.0f)};
-    auto at = std::upper_bound(tf.opacity.begin(), tf.opacity.end(), x, [](float v, const OpacityPoint& q) { return v < q.x; });
+    auto at = std::upper_bound(tf.opacity.begin(), tf.opacity.end(), x, [](double v, const OpacityPoint& q) { return v < q.x; });
     tf.opacity.insert(at, p);
 }
 
@@ -67,20 +69,20 @@ TfEdit edit_transfer_function(TfEditor& e, TransferFunction& tf, float& opacity_
     ImGui::InvisibleButton("opacity", size, ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight);
     ImDrawList* draw = ImGui::GetWindowDrawList();
     draw->AddRectFilled(at, ImVec2(at.x + size.x, at.y + size.y), IM_COL32(30, 30, 34, 255));
-    float lo = tf_lo(tf), hi = tf_hi(tf);
-    float span = hi > lo ? hi - lo : 1.0f;
+    double lo = tf_lo(tf), hi = tf_hi(tf);
+    double span = hi > lo ? hi - lo : 1.0;
     uint64_t most = std::max<uint64_t>(1, *std::max_element(histogram.begin(), histogram.end()));
     double data_span = data.range[1] > data.range[0] ? data.range[1] - data.range[0] : 1.0;
     for (size_t b = 0; b < histogram.size(); ++b) {
         double h = e.log_histogram ? std::log1p(double(histogram[b])) / std::log1p(double(most)) : double(histogram[b]) / double(most);
-        float x0 = float(data.range[0] + data_span * b / histogram.size()), x1 = float(data.range[0] + data_span * (b + 1) / histogram.size());
-        float px0 = at.x + size.x * (x0 - lo) / span, px1 = at.x + size.x * (x1 - lo) / span;
+        double x0 = data.range[0] + data_span * b / histogram.size(), x1 = data.range[0] + data_span * (b + 1) / histogram.size();
+        float px0 = at.x + size.x * float((x0 - lo) / span), px1 = at.x + size.x * float((x1 - lo) / span);
         if (px1 < at.x || px0 > at.x + size.x) continue;
         draw->AddRectFilled(ImVec2(std::max(px0, at.x), at.y + size.y * float(1.0 - h)), ImVec2(std::min(px1, at.x + size.x), at.y + size.y),
                             IM_COL32(90, 90, 100, 255));
     }
     auto screen = [&](const OpacityPoint& p) {
-        return ImVec2(at.x + size.x * (p.x - lo) / span, at.y + size.y * (1.0f - to_axis(p.y, e.log_opacity)));
+        return ImVec2(at.x + size.x * float((p.x - lo) / span), at.y + size.y * (1.0f - to_axis(p.y, e.log_opacity)));
     };
     for (size_t i = 0; i + 1 < tf.opacity.size(); ++i)
         draw->AddLine(screen(tf.opacity[i]), screen(tf.opacity[i + 1]), IM_COL32(255, 255, 255, 255), 2.0f);
@@ -92,7 +94,7 @@ TfEdit edit_transfer_function(TfEditor& e, TransferFunction& tf, float& opacity_
         if (d < 7.0f) near = int(i);
         draw->AddCircleFilled(p, 4.5f, int(i) == e.dragged ? IM_COL32(255, 200, 0, 255) : IM_COL32(255, 255, 255, 255));
     }
-    float mx = lo + span * std::clamp((mouse.x - at.x) / size.x, 0.0f, 1.0f);
+    double mx = lo + span * std::clamp((mouse.x - at.x) / size.x, 0.0f, 1.0f);
     float my = from_axis(std::clamp(1.0f - (mouse.y - at.y) / size.y, 0.0f, 1.0f), e.log_opacity);
     if (ImGui::IsItemActivated() && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) {
         if (near < 0) {
@@ -107,7 +109,7 @@ TfEdit edit_transfer_function(TfEditor& e, TransferFunction& tf, float& opacity_
         OpacityPoint& p = tf.opacity[size_t(e.dragged)];
         // The end points keep the range; inner points stay between their neighbours.
         bool end = e.dragged == 0 || e.dragged + 1 == int(tf.opacity.size());
-        float x = end ? p.x : std::clamp(mx, tf.opacity[size_t(e.dragged) - 1].x, tf.opacity[size_t(e.dragged) + 1].x);
+        double x = end ? p.x : std::clamp(mx, tf.opacity[size_t(e.dragged) - 1].x, tf.opacity[size_t(e.dragged) + 1].x);
         if (x != p.x || my != p.y) edit.changed = true;
         p.x = x;
         p.y = my;
@@ -124,8 +126,9 @@ TfEdit edit_transfer_function(TfEditor& e, TransferFunction& tf, float& opacity_
     ImGui::SameLine();
     ImGui::Checkbox("log opacity axis", &e.log_opacity);
 
-    float range[2] = {lo, hi};
-    if (ImGui::DragFloatRange2("range", &range[0], &range[1], span / 500.0f, 0.0f, 0.0f, "%.4g", "%.4g") && range[1] > range[0]) {
+    double range[2] = {lo, hi};
+    if (ImGui::DragScalarN("range", ImGuiDataType_Double, range, 2, float(span / 500.0), nullptr, nullptr, "%.7g") &&
+        range[1] > range[0]) {
         tf = rescale(tf, range[0], range[1]);
         edit.changed = true;
     }

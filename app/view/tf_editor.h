@@ -26,7 +26,7 @@ TfEdit edit_transfer_function(TfEditor& e, TransferFunction& tf, float& opacity_
                               const Histogram& histogram);
 
 // The edits a script makes, shared with the editor's widgets.
-void add_opacity_point(TransferFunction& tf, float x, float a);
+void add_opacity_point(TransferFunction& tf, double x, float a);
 TransferFunction apply_preset(const TransferFunction& tf, const std::string& name);
 
 }  // namespace sm

@@ -194,17 +194,18 @@ void edit_shading(Viewer& v) {
         ImGui::Text("point light at %.4g, %.4g, %.4g", s.light.x, s.light.y, s.light.z);
         if (ImGui::Button("use a headlight")) {
             s.point_light = false;
-            s.light = glm::vec3(0.0f);
+            s.light = glm::dvec3(0.0);
             changed = true;
         }
     } else if (uses_light(s)) {
-        bool headlight = s.light == glm::vec3(0.0f);
+        bool headlight = s.light == glm::dvec3(0.0);
         if (ImGui::Checkbox("headlight", &headlight)) {
-            s.light = headlight ? glm::vec3(0.0f) : -glm::normalize(v.state.view.look - v.state.view.eye);
+            s.light = headlight ? glm::dvec3(0.0) : -glm::normalize(v.state.view.look - v.state.view.eye);
             changed = true;
         }
-        if (!headlight) changed |= ImGui::SliderFloat3("toward the light", &s.light.x, -1.0f, 1.0f);
-        if (s.light == glm::vec3(0.0f) && !headlight) s.light = glm::vec3(0.0f, 0.0f, 1.0f);
+        const double lo = -1.0, hi = 1.0;
+        if (!headlight) changed |= ImGui::SliderScalarN("toward the light", ImGuiDataType_Double, &s.light.x, 3, &lo, &hi, "%.3f");
+        if (s.light == glm::dvec3(0.0) && !headlight) s.light = glm::dvec3(0.0, 0.0, 1.0);
     }
     if (changed) touch(v);
 }

@@ -43,12 +43,26 @@ std::string cell_type_name(int type) {
                            : "unknown VTK cell type " + std::to_string(type);
 }
 
-// Whether a point is one the renderer can use: finite as a float, and within 1e18 of the origin,
-// beyond which squared lengths overflow a float and the bounds become infinite.
-bool usable_point(glm::vec3 p) {
+// Whether a point is one the renderer can use: finite, and within 1e18 of zero, beyond which
+// squared lengths overflow a float and the bounds become infinite.
+bool usable_point(const double p[3]) {
     for (int k = 0; k < 3; ++k)
-        if (!(std::abs(p[k]) <= 1e18f)) return false;
+        if (!(std::abs(p[k]) <= 1e18)) return false;
     return true;
+}
+
+// Dataset::origin from one piece: the centre of its usable points' bounds; none if it has none.
+std::optional<glm::dvec3> piece_origin(vtkUnstructuredGrid* grid) {
+    glm::dvec3 lo(INFINITY), hi(-INFINITY);
+    for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
+        double p[3];
+        grid->GetPoint(i, p);
+        if (!usable_point(p)) continue;
+        lo = glm::min(lo, glm::dvec3(p[0], p[1], p[2]));
+        hi = glm::max(hi, glm::dvec3(p[0], p[1], p[2]));
+    }
+    if (!(lo.x <= hi.x)) return std::nullopt;
+    return 0.5 * lo + 0.5 * hi;
 }
 
 // Cell i of the grid, if every point of it is usable: the cells convert_piece keeps (it tests
@@ -61,14 +75,14 @@ bool usable_cell(vtkUnstructuredGrid* grid, vtkIdType i) {
         if (ids[k] < 0 || ids[k] >= grid->GetNumberOfPoints()) return true;  // convert_piece names it
         double p[3];
         grid->GetPoint(ids[k], p);
-        if (!usable_point(glm::vec3(float(p[0]), float(p[1]), float(p[2])))) return false;
+        if (!usable_point(p)) return false;
     }
     return true;
 }
 
-// The piece as one cluster over all of its points, cells in VTK order, voxels as hexahedra;
-// cells with an unusable point are skipped.
-Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
+// The piece as one cluster over all of its points less the origin, cells in VTK order, voxels as
+// hexahedra; cells with an unusable point are skipped.
+Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputReport& report) {
     vtkUnstructuredGrid* grid = piece.grid;
     Cluster c;
     c.name = piece.name;
@@ -77,10 +91,12 @@ Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
     if (npoints > vtkIdType(std::numeric_limits<uint>::max()))
         throw InputError(piece.name + ": " + std::to_string(npoints) + " points; shellmarch takes up to 2^32 - 1 per piece");
     c.points.resize(size_t(npoints));
+    std::vector<bool> usable(static_cast<size_t>(npoints));
     for (vtkIdType i = 0; i < npoints; ++i) {
         double p[3];
         grid->GetPoint(i, p);
-        c.points[size_t(i)] = glm::vec3(float(p[0]), float(p[1]), float(p[2]));
+        usable[size_t(i)] = usable_point(p);
+        c.points[size_t(i)] = glm::vec3(glm::dvec3(p[0], p[1], p[2]) - origin);
     }
     uint64_t skipped = 0, unusable = 0;
     vtkIdType ncells = grid->GetNumberOfCells();
@@ -116,7 +132,7 @@ Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
                                  " but the piece has " + std::to_string(npoints) + " points");
             v[k] = uint(ids[k]);
         }
-        if (!std::all_of(v, v + n, [&](uint id) { return usable_point(c.points[id]); })) {
+        if (!std::all_of(v, v + n, [&](uint id) { return usable[id]; })) {
             ++unusable;
             continue;
         }
@@ -139,8 +155,8 @@ Cluster convert_piece(const Piece& piece, uint index, InputReport& report) {
     return c;
 }
 
-// Coordinates far from the origin or a mesh very small: the float ray math (queries, left
-// tests, t = k dt) loses its cells there, and images come out blank.
+// A mesh very large or very small: the float ray math (queries, left tests, t = k dt) loses its
+// cells there, and images come out blank. Points are relative to the origin, so only the size counts.
 void warn_about_units(const std::string& path, const std::vector<Cluster>& clusters) {
     glm::vec3 lo(INFINITY), hi(-INFINITY);
     for (const Cluster& c : clusters)
@@ -149,20 +165,13 @@ void warn_about_units(const std::string& path, const std::vector<Cluster>& clust
             hi = glm::max(hi, p);
         }
     if (!(lo.x <= hi.x)) return;
-    glm::vec3 m = glm::max(glm::abs(lo), glm::abs(hi));
-    float reach = std::max({m.x, m.y, m.z}), across = glm::length(hi - lo);
-    char text[256];
-    if (reach > 1e13f) {
+    float across = glm::length(hi - lo);
+    if (across > 1e13f || across < 1e-12f) {
+        char text[256];
         std::snprintf(text, sizeof text,
-                      "coordinates reach %.3g; beyond about 1e13 the float ray math loses cells and images may be blank: "
-                      "rescale or recentre the mesh",
-                      double(reach));
-        Progress::warn(path + ": " + text);
-    } else if (across < 1e-12f || across < 1e-5f * reach) {
-        std::snprintf(text, sizeof text,
-                      "the mesh is %.3g across at %.3g from the origin; floats cannot tell its cells apart there and images "
-                      "may be blank: rescale or recentre the mesh",
-                      double(across), double(reach));
+                      "the mesh is %.3g across; beyond 1e13 or below 1e-12 the float ray math loses cells and images "
+                      "may be blank: rescale the mesh",
+                      double(across));
         Progress::warn(path + ": " + text);
     }
 }
@@ -281,7 +290,7 @@ std::vector<Field> list_fields(const std::vector<Piece>& pieces) {
 
 // A field's values at every point of a piece: vectors as magnitudes, cell data averaged to the
 // points the way ParaView's Cell Data to Point Data filter does.
-std::vector<float> piece_values(const Piece& piece, const Field& field) {
+std::vector<double> piece_values(const Piece& piece, const Field& field) {
     vtkSmartPointer<vtkDataArray> array;
     if (field.source == FieldSource::Point) {
         array = piece.grid->GetPointData()->GetArray(field.array.c_str());
@@ -296,36 +305,48 @@ std::vector<float> piece_values(const Piece& piece, const Field& field) {
     if (!array || array->GetNumberOfComponents() != field.components)
         throw InputError(piece.name + ": no " + std::to_string(field.components) + "-component array '" + field.array + "'");
     vtkIdType n = array->GetNumberOfTuples();
-    std::vector<float> values(static_cast<size_t>(n));
+    std::vector<double> values(static_cast<size_t>(n));
     for (vtkIdType i = 0; i < n; ++i) {
         double sum = 0.0;
         for (int k = 0; k < field.components; ++k) {
             double c = array->GetComponent(i, k);
             sum += c * c;
         }
-        values[size_t(i)] = float(field.components == 1 ? array->GetComponent(i, 0) : std::sqrt(sum));
+        values[size_t(i)] = field.components == 1 ? array->GetComponent(i, 0) : std::sqrt(sum);
     }
     return values;
 }
 
-// What must not change from one timestep to the next.
+// What must not change from one timestep to the next: the cells, and the points, since a
+// session draws every timestep on the first one's geometry.
 struct Shape {
     vtkIdType points, cells;
-    uint64_t hash;
+    uint64_t hash;         // of the cells
+    uint64_t points_hash;  // of the coordinates
     bool operator==(const Shape& o) const { return points == o.points && cells == o.cells && hash == o.hash; }
 };
 
 Shape shape_of(vtkUnstructuredGrid* grid) {
+    auto fnv = [](uint64_t& h, uint64_t x) { h = (h ^ x) * 1099511628211ull; };
     uint64_t h = 1469598103934665603ull;  // FNV-1a over cell types and point ids
-    auto mix = [&](uint64_t x) { h = (h ^ x) * 1099511628211ull; };
     for (vtkIdType i = 0; i < grid->GetNumberOfCells(); ++i) {
-        mix(uint64_t(grid->GetCellType(i)));
+        fnv(h, uint64_t(grid->GetCellType(i)));
         vtkIdType n;
         const vtkIdType* ids;
         grid->GetCellPoints(i, n, ids);
-        for (vtkIdType k = 0; k < n; ++k) mix(uint64_t(ids[k]));
+        for (vtkIdType k = 0; k < n; ++k) fnv(h, uint64_t(ids[k]));
     }
-    return {grid->GetNumberOfPoints(), grid->GetNumberOfCells(), h};
+    uint64_t hp = 1469598103934665603ull;
+    for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
+        double p[3];
+        grid->GetPoint(i, p);
+        for (double x : p) {
+            uint64_t bits;
+            std::memcpy(&bits, &x, sizeof bits);
+            fnv(hp, bits);
+        }
+    }
+    return {grid->GetNumberOfPoints(), grid->GetNumberOfCells(), h, hp};
 }
 
 const Field& find_field(const std::string& path, const std::vector<Field>& fields, const std::string& name) {
@@ -337,11 +358,11 @@ const Field& find_field(const std::string& path, const std::vector<Field>& field
 }
 
 // Per cluster point, from per piece point.
-std::vector<std::vector<float>> gather(const std::vector<Cluster>& clusters, const std::vector<std::vector<float>>& per_piece) {
-    std::vector<std::vector<float>> values;
+std::vector<std::vector<double>> gather(const std::vector<Cluster>& clusters, const std::vector<std::vector<double>>& per_piece) {
+    std::vector<std::vector<double>> values;
     for (const Cluster& c : clusters) {
-        const std::vector<float>& source = per_piece[c.piece];
-        std::vector<float> v(c.piece_points.size());
+        const std::vector<double>& source = per_piece[c.piece];
+        std::vector<double> v(c.piece_points.size());
         for (size_t k = 0; k < v.size(); ++k) v[k] = source[c.piece_points[k]];
         values.push_back(std::move(v));
     }
@@ -349,8 +370,8 @@ std::vector<std::vector<float>> gather(const std::vector<Cluster>& clusters, con
 }
 
 // The clusters a piece is cut into: one, one per value of the cluster array, or METIS's parts.
-std::vector<Cluster> cut_piece(const Piece& piece, uint index, const LoadOptions& options, InputReport& report) {
-    Cluster whole = convert_piece(piece, index, report);
+std::vector<Cluster> cut_piece(const Piece& piece, uint index, glm::dvec3 origin, const LoadOptions& options, InputReport& report) {
+    Cluster whole = convert_piece(piece, index, origin, report);
     report.duplicate_points += count_duplicate_points(whole.points);
     std::vector<uint> labels;
     uint parts = 1;
@@ -409,7 +430,7 @@ void get(const std::vector<uint8_t>& in, size_t& at, std::vector<T>& v) {
 
 }  // namespace
 
-std::vector<uint8_t> serialize_cluster(const Cluster& c, const std::vector<float>& values) {
+std::vector<uint8_t> serialize_cluster(const Cluster& c, const std::vector<double>& values) {
     std::vector<uint8_t> out;
     put(out, c.name.data(), c.name.size());
     put(out, &c.piece, 1);
@@ -420,7 +441,7 @@ std::vector<uint8_t> serialize_cluster(const Cluster& c, const std::vector<float
     return out;
 }
 
-void deserialize_cluster(const std::vector<uint8_t>& bytes, Cluster& c, std::vector<float>& values) {
+void deserialize_cluster(const std::vector<uint8_t>& bytes, Cluster& c, std::vector<double>& values) {
     size_t at = 0;
     std::vector<char> name;
     std::vector<uint> piece;
@@ -447,11 +468,13 @@ ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& option
     survey.hi = glm::vec3(-INFINITY);
     InputReport report;
     std::vector<Field> fields;
+    std::optional<glm::dvec3> origin;
     visit_step(series, 0, progress, {}, [&](size_t i, Piece& piece) {
         if (i == 0) fields = piece_fields(piece);
         else keep_common(fields, piece);
         progress.stage("surveying " + piece.name);
-        for (const Cluster& c : cut_piece(piece, uint(i), options, report)) {
+        if (!origin) origin = piece_origin(piece.grid);
+        for (const Cluster& c : cut_piece(piece, uint(i), origin.value_or(glm::dvec3(0.0)), options, report)) {
             survey.piece.push_back(uint(i));
             survey.cells.push_back(c.cell_count());
             for (const glm::vec3& p : c.points) {
@@ -464,6 +487,7 @@ ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& option
     if (!options.field.empty()) fields = {find_field(path, fields, options.field)};
     survey.fields = fields;
     survey.times = series.times;
+    survey.origin = origin.value_or(glm::dvec3(0.0));
     if (options.values_timestep >= 0) survey.values_field = check_values_request(path, fields, series.times.size(), options);
     if (survey.piece.empty()) throw InputError(path + ": no volume cells (tetrahedra, pyramids, wedges or hexahedra)");
     return survey;
@@ -487,6 +511,15 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     ds.path = path;
     ds.times = series.times;
     ds.piece_count = uint(first.size());
+    if (!options.keep.empty() && !options.origin) throw std::logic_error("LoadOptions: a part needs the survey's origin");
+    for (size_t i = 0; i < first.size() && !options.origin; ++i) {
+        std::optional<glm::dvec3> o = first[i].grid ? piece_origin(first[i].grid) : std::nullopt;
+        if (o) {
+            ds.origin = *o;
+            break;
+        }
+    }
+    if (options.origin) ds.origin = *options.origin;
     std::vector<Shape> shapes(first.size());
     size_t next_cluster = 0;  // the survey's number of this piece's first cluster
     for (uint i = 0; i < first.size(); ++i) {
@@ -497,7 +530,7 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
         }
         progress.stage("preparing " + first[i].name);
         shapes[i] = shape_of(first[i].grid);
-        std::vector<Cluster> clusters = cut_piece(first[i], i, options, ds.report);
+        std::vector<Cluster> clusters = cut_piece(first[i], i, ds.origin, options, ds.report);
         if (!options.keep.empty() && clusters.size() != expected)
             throw std::runtime_error(first[i].name + ": cut into " + std::to_string(clusters.size()) +
                                      " clusters, but the survey found " + std::to_string(expected));
@@ -532,26 +565,30 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
                                      std::to_string(s.points) + " points, " + std::to_string(s.cells) +
                                      " cells) does not have the topology of timestep 0 (" + std::to_string(shapes[i].points) +
                                      " points, " + std::to_string(shapes[i].cells) + " cells); every timestep must have the same topology");
+                if (s.points_hash != shapes[i].points_hash)
+                    throw InputError(path + ": timestep " + std::to_string(step) + " (" + pieces[i].name +
+                                     ") moves the points of timestep 0; shellmarch draws every timestep on the first one's "
+                                     "points, so it takes only series whose points stay where they are");
             }
         }
         progress.stage("field ranges, timestep " + std::to_string(step + 1) + " of " + std::to_string(ds.times.size()));
         for (Field& f : ds.fields) {
             // The scan reads every value anyway: keep the ones asked for instead of reading again.
             bool keep = long(step) == options.values_timestep && f.name == ds.values_field;
-            std::vector<std::vector<float>> kept;
+            std::vector<std::vector<double>> kept;
             for (const Piece& p : pieces) {
                 if (!p.grid) {
                     if (keep) kept.emplace_back();
                     continue;
                 }
-                std::vector<float> values = piece_values(p, f);
-                for (float v : values) {
+                std::vector<double> values = piece_values(p, f);
+                for (double v : values) {
                     if (!std::isfinite(v)) {
                         ++f.non_finite;
                         continue;
                     }
-                    f.range[0] = std::min(f.range[0], double(v));
-                    f.range[1] = std::max(f.range[1], double(v));
+                    f.range[0] = std::min(f.range[0], v);
+                    f.range[1] = std::max(f.range[1], v);
                 }
                 if (keep) kept.push_back(std::move(values));
             }
@@ -586,21 +623,21 @@ TimestepSource timestep_source(const std::string& path, const std::vector<Field>
     return source;
 }
 
-std::vector<std::vector<float>> read_values(const TimestepSource& source, const std::string& field, size_t step) {
+std::vector<std::vector<double>> read_values(const TimestepSource& source, const std::string& field, size_t step) {
     if (source.piece.empty()) return {};
     const Field& f = find_field(source.path, source.fields, field);
     if (step >= source.series->times.size())
         throw InputError(source.path + ": no timestep " + std::to_string(step) + " (it has " +
                          std::to_string(source.series->times.size()) + ")");
     Progress quiet(false);
-    std::vector<std::vector<float>> per_piece(source.wanted.size());
+    std::vector<std::vector<double>> per_piece(source.wanted.size());
     visit_step(*source.series, step, quiet, source.wanted, [&](size_t i, Piece& piece) {
         if (i < per_piece.size() && piece.grid) per_piece[i] = piece_values(piece, f);
     });
-    std::vector<std::vector<float>> values;
+    std::vector<std::vector<double>> values;
     for (size_t c = 0; c < source.piece.size(); ++c) {
-        const std::vector<float>& from = per_piece[source.piece[c]];
-        std::vector<float> v(source.piece_points[c].size());
+        const std::vector<double>& from = per_piece[source.piece[c]];
+        std::vector<double> v(source.piece_points[c].size());
         for (size_t k = 0; k < v.size(); ++k) {
             uint at = source.piece_points[c][k];
             if (at >= from.size()) throw InputError(source.path + ": timestep " + std::to_string(step) + " has fewer points than timestep 0");

@@ -4,10 +4,12 @@
 #include "shaders/shared/elements.h"
 
 #include <glm/vec3.hpp>
+#include <glm/ext/vector_double3.hpp>
 
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -25,7 +27,7 @@ struct InputError : std::runtime_error {
 // The cells one BLAS will cover. Clusters need not be convex or connected.
 struct Cluster {
     std::string name;                                     // where it came from, for messages
-    std::vector<glm::vec3> points;                        // world units; only those its cells use
+    std::vector<glm::vec3> points;                        // less the dataset's origin; only those its cells use
     std::array<std::vector<uint>, SM_ELEMENT_TYPES> cells;  // vertex ids in VTK order, per type
     uint piece = 0;                                       // the input piece its points come from
     std::vector<uint> piece_points;                       // per point: its index in that piece
@@ -53,13 +55,16 @@ struct InputReport {
 
 struct Dataset {
     std::string path;
+    // Subtracted from every point in double before it becomes a float, so that a small mesh far
+    // from zero (UTM coordinates) keeps its cells apart: the centre of the first piece's bounds.
+    glm::dvec3 origin{0.0};
     std::vector<double> times;          // one per timestep
     std::vector<Field> fields;
     std::vector<Cluster> clusters;
     uint piece_count = 0;               // native pieces or blocks in the input
     InputReport report;
     std::string values_field;           // LoadOptions::values_*: the field kept, and its values
-    std::vector<std::vector<float>> values;  // per cluster, per cluster point
+    std::vector<std::vector<double>> values;  // per cluster, per cluster point
 };
 
 struct LoadOptions {
@@ -72,6 +77,7 @@ struct LoadOptions {
     // and cluster_pieces is the survey's ClusterSurvey::piece. Both empty: every cluster.
     std::vector<bool> keep;
     std::vector<uint> cluster_pieces;
+    std::optional<glm::dvec3> origin;  // the survey's, for a part; default: Dataset::origin's rule
 };
 
 // Reads the file's first timestep for topology, scans every timestep for field ranges and
@@ -81,14 +87,15 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
 
 // A cluster and its values (one field, one timestep) as bytes, for the rank that renders it, and
 // back. Throws std::runtime_error on bytes that are not such a cluster.
-std::vector<uint8_t> serialize_cluster(const Cluster& cluster, const std::vector<float>& values);
-void deserialize_cluster(const std::vector<uint8_t>& bytes, Cluster& cluster, std::vector<float>& values);
+std::vector<uint8_t> serialize_cluster(const Cluster& cluster, const std::vector<double>& values);
+void deserialize_cluster(const std::vector<uint8_t>& bytes, Cluster& cluster, std::vector<double>& values);
 
 // What assigning clusters to ranks needs before any rank loads them, in load_dataset's cluster order.
 struct ClusterSurvey {
     std::vector<uint> piece;       // per cluster: the input piece it is cut from
     std::vector<uint64_t> cells;   // per cluster
-    glm::vec3 lo{0.0f}, hi{0.0f};  // bounds of every cluster's points, world units
+    glm::dvec3 origin{0.0};        // as Dataset::origin: what every part is loaded relative to
+    glm::vec3 lo{0.0f}, hi{0.0f};  // bounds of every cluster's points, less the origin
     std::string values_field;      // LoadOptions::values_*: the field that will be kept
     std::vector<Field> fields;     // without ranges: those need every timestep read
     std::vector<double> times;     // one per timestep
@@ -116,7 +123,8 @@ struct TimestepSource {
 
 // Takes each cluster's piece_points (the clusters no longer need them once loaded).
 TimestepSource timestep_source(const std::string& path, const std::vector<Field>& fields, std::vector<Cluster>& clusters);
-// Per cluster, per point. Throws InputError naming the file on a missing field or timestep.
-std::vector<std::vector<float>> read_values(const TimestepSource& source, const std::string& field, size_t step);
+// Per cluster, per point, as the file has them (in double: the renderer maps them onto floats
+// with the field's range, ValueMap). Throws InputError naming the file on a missing field or timestep.
+std::vector<std::vector<double>> read_values(const TimestepSource& source, const std::string& field, size_t step);
 
 }  // namespace sm

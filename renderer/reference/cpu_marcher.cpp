@@ -88,7 +88,7 @@ glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, 
     std::copy_n(c.cells[type].begin() + size_t(index) * SM_VERTEX_COUNT[type], SM_VERTEX_COUNT[type], v);
     FrameParams fp{};
     fp.gradient_step = step;
-    return sm_gradient(fp, host_clusters(scene)[cluster], type, index, v, x);
+    return float(scene.value_map.scale) * sm_gradient(fp, host_clusters(scene)[cluster], type, index, v, x);
 }
 
 namespace {

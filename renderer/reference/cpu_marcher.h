@@ -13,8 +13,9 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, cons
 // Builds the scene's BVH for this one frame.
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings);
 
-// The field's gradient at x (world units) inside element `index` of `type` in cluster `cluster`,
-// as a lit sample finds it (sm_gradient): central differences over `step` world units.
+// The field's gradient (its units per world unit) at x (less the scene's origin, as the cluster's
+// points) inside element `index` of `type` in cluster `cluster`, as a lit sample finds it
+// (sm_gradient, on the stored values): central differences over `step` world units.
 glm::vec3 gradient_cpu(const Scene& scene, uint cluster, uint type, uint index, glm::vec3 x, float step);
 
 // The fraction of the settings' light that reaches x (world units) through the volume, as a lit

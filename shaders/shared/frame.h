@@ -36,7 +36,7 @@ SM_CONST uint SM_BINDING_TF = 2u;         // samplerBuffer, RGBA32F: FrameParams
 SM_CONST uint SM_LOCAL_SIZE = 8u;         // workgroups are SM_LOCAL_SIZE^2 pixels (sm_invocation_pixel: 8)
 SM_CONST uint SM_BLOCK_SIZE = 256u;       // list passes (scan, compact, composite): invocations per workgroup
 SM_CONST uint SM_SCAN_PER_INVOCATION = 8u;  // scan.comp: consecutive counts each invocation sums alone
-SM_CONST uint SM_TF_SIZE = 4096u;         // transfer function table entries over [tf_lo, tf_hi], read nearest (sm_tf_sample)
+SM_CONST uint SM_TF_SIZE = 4096u;         // transfer function table entries over its range, read nearest (sm_tf_sample)
 
 // Fragment list modes (thesis 4.2).
 SM_CONST uint SM_LISTS_COUNT = 0u;        // two-pass, first pass: count segments only
@@ -102,8 +102,8 @@ struct FrameParams {
     float dt;             // sample spacing, world units
     uint composite;       // 1: the marcher composites each pixel's fixed list into image itself (one rank's whole
                           // frame, render_gpu_image); where it stands, it keeps the references 8-byte aligned
-    float tf_lo;          // scalar value of the first and last table entries
-    float tf_hi;
+    float tf_scale;       // a value as the scene stores it (ValueMap), times tf_scale plus tf_bias: its
+    float tf_bias;        // fraction of the way from the table's first entry to its last
     float termination;    // early ray termination above this opacity
     uint list_mode;       // SM_LISTS_*
     uint capacity;        // fixed modes: fragments per pixel

@@ -50,8 +50,7 @@ SM_INLINE vec3 sm_primary_ray(Camera c, uint i, uint j, uint width, uint height)
 // ---- transfer function and blending -------------------------------------------------------------
 
 SM_INLINE float sm_tf_position(FrameParams f, float x) {
-    float u = (x - f.tf_lo) / max(f.tf_hi - f.tf_lo, 1e-30f);
-    return clamp(u, 0.0f, 1.0f) * float(SM_TF_SIZE - 1u);
+    return clamp(x * f.tf_scale + f.tf_bias, 0.0f, 1.0f) * float(SM_TF_SIZE - 1u);
 }
 
 // Front to back, premultiplied: C += (1 - A) a c, A += (1 - A) a.

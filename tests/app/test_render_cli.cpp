@@ -10,10 +10,14 @@
 #include <nlohmann/json.hpp>
 #include <sys/stat.h>
 
+#include <vtkDoubleArray.h>
 #include <vtkLogger.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
 #include <vtkSmartPointer.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridReader.h>
+#include <vtkXMLUnstructuredGridWriter.h>
 
 #define STB_IMAGE_IMPLEMENTATION
 #include <stb/stb_image.h>
@@ -173,7 +177,7 @@ std::array<double, 6> flange_bounds() {
 
 std::string triple(double x, double y, double z) {
     char s[128];
-    std::snprintf(s, sizeof s, "%.9g,%.9g,%.9g", x, y, z);
+    std::snprintf(s, sizeof s, "%.17g,%.17g,%.17g", x, y, z);
     return s;
 }
 
@@ -396,8 +400,8 @@ TEST(render_cli_Orbit, FramesTurnAboutTheLookAtPoint) {
     EXPECT_LE(png_max_diff(dir / "o_0.png", dir / "one.png"), 1) << "frame 0 is the start view";
     EXPECT_GT(png_max_diff(dir / "o_1.png", dir / "o_0.png"), 20) << "a quarter turn shows";
     auto b = flange_bounds();
-    sm::View v = sm::default_view(glm::vec3(b[0], b[2], b[4]), glm::vec3(b[1], b[3], b[5]));
-    glm::vec3 eye = v.look + glm::vec3(-(v.eye.x - v.look.x), v.eye.y - v.look.y, -(v.eye.z - v.look.z));
+    sm::View v = sm::default_view(glm::dvec3(b[0], b[2], b[4]), glm::dvec3(b[1], b[3], b[5]));
+    glm::dvec3 eye = v.look + glm::dvec3(-(v.eye.x - v.look.x), v.eye.y - v.look.y, -(v.eye.z - v.look.z));
     std::string camera = triple(eye.x, eye.y, eye.z) + ":" + triple(v.look.x, v.look.y, v.look.z) + ":0,1,0:" +
                          std::to_string(v.fovy_deg);
     ASSERT_TRUE(exits_with(run({"render", flange, "--field", "T", "--size", "48x40", "--camera", camera, "--out", dir / "half.png", "-q"}), 0));
@@ -508,6 +512,127 @@ TEST(render_cli_Camera, NonFiniteCamerasAreRejected) {
         SCOPED_TRACE(std::string("--camera '") + camera + "'");
         RunResult r = run({"render", flange, "--size", "16x16", "--camera", camera, "--out-raw", dir / "x.raw", "-q"});
         EXPECT_TRUE(rejects(r, "--camera"));
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// 6b. Large offsets and spans: ParaView shifts and scales in double before going to float, and so
+// must we. Each image is compared with the same mesh and field without the offset.
+
+// The flange's first timestep with its points moved by `shift` (in double) and, besides T, the
+// point field "q": T mapped onto [0, 0.02], times `scale`, plus `offset`, written as doubles.
+std::string flange_moved(const TempDir& dir, const std::string& name, glm::dvec3 shift, double offset, double scale) {
+    auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+    reader->SetFileName((std::string(SHELLMARCH_DATA) + "/flange/flange_000.vtu").c_str());
+    reader->Update();
+    vtkUnstructuredGrid* grid = reader->GetOutput();
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    points->SetDataTypeToDouble();
+    for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
+        double p[3];
+        grid->GetPoint(i, p);
+        points->InsertNextPoint(p[0] + shift.x, p[1] + shift.y, p[2] + shift.z);
+    }
+    grid->SetPoints(points);
+    vtkDataArray* t = grid->GetPointData()->GetArray("T");
+    double range[2];
+    t->GetRange(range);
+    auto q = vtkSmartPointer<vtkDoubleArray>::New();
+    q->SetName("q");
+    for (vtkIdType i = 0; i < t->GetNumberOfTuples(); ++i)
+        q->InsertNextValue(offset + scale * 0.02 * (t->GetComponent(i, 0) - range[0]) / (range[1] - range[0]));
+    grid->GetPointData()->AddArray(q);
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    const std::string path = dir / name;
+    writer->SetFileName(path.c_str());
+    writer->SetInputData(grid);
+    writer->Write();
+    return path;
+}
+
+// a and b the same image but for float rounding: within 2/255 everywhere, and a shows the mesh.
+::testing::AssertionResult same_image(const Image& a, const Image& b) {
+    if (a.covered() < 50) return ::testing::AssertionFailure() << "the reference image is nearly blank: " << a.covered() << " pixels";
+    float d = max_diff(a, b);
+    if (d > 2.0f * one_level) return ::testing::AssertionFailure() << diff_text(a, b);
+    return ::testing::AssertionSuccess();
+}
+
+TEST(render_cli_Offsets, AMeshAtUtmCoordinatesRendersAsItDoesAtZero) {
+    TempDir dir;
+    const glm::dvec3 utm(512345.678, 4234567.891, 1234.5);
+    const std::string home = flange_moved(dir, "home.vtu", glm::dvec3(0.0), 0.0, 1.0);
+    const std::string far = flange_moved(dir, "far.vtu", utm, 0.0, 1.0);
+    Image a, b;
+    ASSERT_TRUE(render_raw(home, 48, 40, {"--field", "T"}, dir, "home", a));
+    RunResult r;
+    ASSERT_TRUE(render_raw(far, 48, 40, {"--field", "T"}, dir, "far", b, &r));
+    EXPECT_TRUE(same_image(a, b)) << "the default camera" << r.describe();
+    EXPECT_EQ(r.err.find("warning"), std::string::npos) << "nothing to warn of" << r.describe();
+
+    // A camera and a point light given in the file's units, UTM included.
+    auto b_ = flange_bounds();
+    glm::dvec3 centre(0.5 * (b_[0] + b_[1]), 0.5 * (b_[2] + b_[3]), 0.5 * (b_[4] + b_[5])), eye = centre + glm::dvec3(0.06, 0.04, 0.09);
+    auto camera = [&](glm::dvec3 o) {
+        return triple(eye.x + o.x, eye.y + o.y, eye.z + o.z) + ":" + triple(centre.x + o.x, centre.y + o.y, centre.z + o.z) + ":0,1,0:30";
+    };
+    auto light = [&](glm::dvec3 o) { return "point:" + triple(eye.x + o.x, eye.y + o.y + 0.05, eye.z + o.z); };
+    ASSERT_TRUE(render_raw(home, 48, 40, {"--field", "T", "--camera", camera({}), "--shading", "phong", "--light", light({})}, dir, "home_lit", a));
+    ASSERT_TRUE(render_raw(far, 48, 40, {"--field", "T", "--camera", camera(utm), "--shading", "phong", "--light", light(utm)}, dir,
+                           "far_lit", b, &r));
+    EXPECT_TRUE(same_image(a, b)) << "a camera and a point light in UTM coordinates" << r.describe();
+}
+
+TEST(render_cli_Offsets, AFieldOnALargeOffsetRendersAsWithoutIt) {
+    // Absolute pressure near 1e5 varying by hundredths: a float holds 1e5 to 0.008 only.
+    TempDir dir;
+    const std::string plain = flange_moved(dir, "plain.vtu", glm::dvec3(0.0), 0.0, 1.0);
+    const std::string offset = flange_moved(dir, "offset.vtu", glm::dvec3(0.0), 1e5, 1.0);
+    Image a, b;
+    ASSERT_TRUE(render_raw(plain, 48, 40, {"--field", "q", "--tf-range", "0.005,0.015"}, dir, "plain", a));
+    RunResult r;
+    ASSERT_TRUE(render_raw(offset, 48, 40, {"--field", "q", "--tf-range", "100000.005,100000.015"}, dir, "offset", b, &r));
+    EXPECT_TRUE(same_image(a, b)) << r.describe();
+    // And a session's transfer function over the same range, read from ParaView's JSON.
+    write_text(dir / "tf.json", R"([{"RGBPoints":[100000.005,0,0,1, 100000.015,1,0,0],"Points":[100000.005,0,0.5,0, 100000.015,0.8,0.5,0]}])");
+    write_text(dir / "tf0.json", R"([{"RGBPoints":[0.005,0,0,1, 0.015,1,0,0],"Points":[0.005,0,0.5,0, 0.015,0.8,0.5,0]}])");
+    ASSERT_TRUE(render_raw(plain, 48, 40, {"--field", "q", "--tf", dir / "tf0.json"}, dir, "plain_tf", a));
+    ASSERT_TRUE(render_raw(offset, 48, 40, {"--field", "q", "--tf", dir / "tf.json"}, dir, "offset_tf", b, &r));
+    EXPECT_TRUE(same_image(a, b)) << "--tf over 100000.005 to 100000.015" << r.describe();
+}
+
+TEST(render_cli_Offsets, FieldsAndRangesBeyondAFloatsSpanRender) {
+    // q spans [-1.8e38, 1.8e38]: its span, 3.6e38, is past the largest float.
+    TempDir dir;
+    const std::string plain = flange_moved(dir, "plain.vtu", glm::dvec3(0.0), 0.0, 1.0);
+    const std::string wide = flange_moved(dir, "wide.vtu", glm::dvec3(0.0), -1.8e38, 1.8e38 / 0.01);
+    Image a, b;
+    ASSERT_TRUE(render_raw(plain, 48, 40, {"--field", "q"}, dir, "plain", a));
+    RunResult r;
+    ASSERT_TRUE(render_raw(wide, 48, 40, {"--field", "q"}, dir, "wide", b, &r));
+    EXPECT_TRUE(same_image(a, b)) << "the field's own range" << r.describe();
+    // A table over +-3e38 maps 0.01 -+ 0.01 * 3 / 1.8 of the plain field.
+    ASSERT_TRUE(render_raw(plain, 48, 40, {"--field", "q", "--tf-range", "-0.00666666666666667,0.0266666666666667"}, dir, "plain3", a));
+    ASSERT_TRUE(render_raw(wide, 48, 40, {"--field", "q", "--tf-range", "-3e38,3e38"}, dir, "wide3", b, &r));
+    EXPECT_TRUE(same_image(a, b)) << "--tf-range -3e38,3e38" << r.describe();
+    EXPECT_TRUE(refuses(run({"render", plain, "--tf-range", "-1e39,1", "-q"}), "--tf-range"));
+}
+
+TEST(render_cli_Offsets, ASeriesWhosePointsMoveIsRefusedNotDrawnOnTheFirstStep) {
+    TempDir dir;
+    flange_moved(dir, "s_0.vtu", glm::dvec3(0.0), 0.0, 1.0);
+    flange_moved(dir, "s_1.vtu", glm::dvec3(0.001, 0.0, 0.0), 0.0, 1.0);
+    write_text(dir / "s.pvd", R"(<VTKFile type="Collection" version="0.1"><Collection>
+<DataSet timestep="0" file="s_0.vtu"/><DataSet timestep="1" file="s_1.vtu"/></Collection></VTKFile>
+)");
+    for (int ranks : {1, 3}) {
+        SCOPED_TRACE(std::to_string(ranks) + " ranks");
+        RunResult r = ranks == 1 ? run({"render", dir / "s.pvd", "--out", dir / "x.png", "-q"})
+                                 : run_mpi(ranks, {"render", dir / "s.pvd", "--out", dir / "x.png", "-q"});
+        EXPECT_TRUE(exits_with(r, 1));
+        EXPECT_TRUE(err_has(r, "timestep 1 (s_1.vtu)")) << "names the step and its file";
+        EXPECT_TRUE(err_has(r, "moves the points")) << r.describe();
+        EXPECT_FALSE(fs::exists(dir / "x.png"));
     }
 }
 

@@ -46,17 +46,17 @@ inline Loaded load(const std::string& path, const std::string& field, LoadOption
     options.values_timestep = long(timestep);
     Dataset ds = load_dataset(path, options, quiet);
     Field chosen = *std::find_if(ds.fields.begin(), ds.fields.end(), [&](const Field& x) { return x.name == field; });
-    return {make_scene(std::move(ds.clusters), std::move(ds.values)), chosen};
+    return {dataset_scene(std::move(ds)), chosen};
 }
 
 // A view of the bounds from a fixed direction, dt and unit distance in proportion to their size.
-inline FrameSettings settings_for(const Scene& scene, const Field& field, uint size, glm::vec3 direction = {1.0f, -0.8f, 0.6f}) {
+inline FrameSettings settings_for(const Scene& scene, const Field& field, uint size, glm::dvec3 direction = {1.0, -0.8, 0.6}) {
     FrameSettings s;
-    glm::vec3 centre = 0.5f * (scene.lo + scene.hi);
-    float diagonal = glm::length(scene.hi - scene.lo);
+    glm::dvec3 centre = 0.5 * (scene.lo + scene.hi);
+    float diagonal = float(glm::length(scene.hi - scene.lo));
     s.view.look = centre;
-    s.view.eye = centre + 1.6f * diagonal * glm::normalize(direction);
-    s.view.up = std::abs(glm::normalize(direction).z) > 0.9f ? glm::vec3(0, 1, 0) : glm::vec3(0, 0, 1);
+    s.view.eye = centre + 1.6 * diagonal * glm::normalize(direction);
+    s.view.up = std::abs(glm::normalize(direction).z) > 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(0, 0, 1);
     s.view.fovy_deg = 30.0f;
     s.width = s.height = size;
     s.dt = diagonal / 400.0f;

@@ -248,7 +248,7 @@ TEST(Marcher, ShadowsAndOcclusionOnRealMeshesMatchTheReference) {
             FrameSettings& s = frames[size_t(1 + point)];
             s.shading.shadows = true;
             s.shading.point_light = point == 1;
-            s.shading.light = point == 1 ? 0.5f * (l.scene.lo + l.scene.hi) : glm::vec3(1.0f, 2.0f, 0.5f);
+            s.shading.light = point == 1 ? 0.5 * (l.scene.lo + l.scene.hi) : glm::dvec3(1.0, 2.0, 0.5);
         }
         frames[3].shading.ao_rays = 6;
         const bool flange = std::string(c.name) == "flange";
@@ -332,7 +332,7 @@ TEST(Marcher, RayThatCrossesABentQuadTwiceIsFollowed) {
     FrameSettings s;
     s.width = s.height = 1;
     s.view.eye = {-0.0555304103f, 0.0400897264f, 0.119841792f};
-    s.view.look = s.view.eye + glm::vec3(0.34747988f, -0.239394128f, -0.906613529f);
+    s.view.look = s.view.eye + glm::dvec3(glm::vec3(0.34747988f, -0.239394128f, -0.906613529f));
     s.view.fovy_deg = 0.001f;
     s.dt = 0.000153387643f;
     s.unit_distance = 0.00429039863f;

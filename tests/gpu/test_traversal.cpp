@@ -33,10 +33,10 @@ class Traversals : public testing::TestWithParam<int> {};
 TEST_P(Traversals, PipelineAndComputeGiveTheFragmentsAndImageOfRayQueries) {
     Case c = cases()[size_t(GetParam())];
     Loaded l = load(c.path, c.field);
-    const glm::vec3 centre = 0.5f * (l.scene.lo + l.scene.hi);
+    const glm::dvec3 centre = 0.5 * (l.scene.lo + l.scene.hi);
     struct Shot {
         const char* name;
-        glm::vec3 direction;
+        glm::dvec3 direction;
         float distance;  // from the centre, in diagonals: 0.05 puts the eye inside the bounds
     };
     for (Shot shot : {Shot{"outside", {1.0f, -0.8f, 0.6f}, 1.6f}, Shot{"from below", {-0.3f, 0.2f, -1.0f}, 1.6f},
@@ -137,7 +137,8 @@ TEST(BvhSearch, FindsWhatEveryTriangleTriedInTurnFinds) {
     ShellBvh bvh = build_shell_bvh(l.scene);
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    const glm::vec3 lo = l.scene.lo, hi = l.scene.hi, size = hi - lo;
+    // In the clusters' own coordinates, as the BVH holds them.
+    const glm::vec3 lo(l.scene.lo - l.scene.origin), hi(l.scene.hi - l.scene.origin), size = hi - lo;
     int found = 0, entered_forward = 0, known_entries = 0, disagree = 0;
     for (int i = 0; i < 3000; ++i) {
         glm::vec3 o = lo + size * glm::vec3(u(rng) * 1.4f - 0.2f, u(rng) * 1.4f - 0.2f, u(rng) * 1.4f - 0.2f);

@@ -50,8 +50,8 @@ std::string number(float x) {
 }
 
 // The centroid of the cell nearest the centre of the bounds: a point inside the mesh.
-glm::vec3 inside_point(const Scene& scene) {
-    glm::vec3 centre = 0.5f * (scene.lo + scene.hi), best(0.0f);
+glm::dvec3 inside_point(const Scene& scene) {
+    glm::vec3 centre(0.5 * (scene.lo + scene.hi) - scene.origin), best(0.0f);
     float nearest = INFINITY;
     for (const Cluster& c : scene.clusters)
         for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
@@ -64,7 +64,7 @@ glm::vec3 inside_point(const Scene& scene) {
                     best = p;
                 }
             }
-    return best;
+    return scene.origin + glm::dvec3(best);
 }
 
 struct Frame {
@@ -78,7 +78,7 @@ std::vector<Frame> frames(const Loaded& l, uint size) {
                             {"outside, from below", settings_for(l.scene, l.field, size, {-0.4f, 0.7f, -1.0f})}};
     FrameSettings in = settings_for(l.scene, l.field, size);
     in.view.eye = inside_point(l.scene);
-    in.view.look = in.view.eye + glm::vec3(1.0f, 0.3f, 0.2f);
+    in.view.look = in.view.eye + glm::dvec3(1.0, 0.3, 0.2);
     in.view.up = {0.0f, 0.0f, 1.0f};
     in.view.fovy_deg = 90.0f;
     f.push_back({"inside", in});

@@ -171,7 +171,7 @@ TEST(DeepCompositor, FlangeClustersAsVirtualRanksMatchOneRank) {
     std::vector<glm::vec4> together = composite(render_cpu(all.scene, s));
     std::vector<FragmentLists> per_rank;
     for (size_t c = 0; c < all.scene.clusters.size(); ++c) {
-        Scene one = make_scene({all.scene.clusters[c]}, {all.scene.scalars[c]});
+        Scene one = make_scene({all.scene.clusters[c]}, {all.scene.scalars[c]}, all.scene.origin, all.scene.value_map);
         per_rank.push_back(render_cpu(one, s));
     }
     std::vector<glm::vec4> deep = deep_composite(per_rank, make_regions(s.width, s.height, 4));

@@ -39,7 +39,7 @@ size_t hull_count(const Scene& s) {
 Scene scene_of(const std::string& path) {
     Progress quiet(false);
     Dataset ds = load_dataset(path, {}, quiet);
-    return make_scene(std::move(ds.clusters), std::move(ds.values));
+    return dataset_scene(std::move(ds));
 }
 
 }  // namespace

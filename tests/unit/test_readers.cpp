@@ -203,8 +203,10 @@ TEST(PartialLoad, KeepsExactlyTheSurveyedClustersItIsGiven) {
         EXPECT_EQ(survey.lo, lo);
         EXPECT_EQ(survey.hi, hi);
         EXPECT_EQ(survey.values_field, whole.values_field);
+        EXPECT_EQ(survey.origin, whole.origin) << "every rank's points are relative to the same origin";
 
         // Every other cluster, as one rank of two would hold them.
+        options.origin = survey.origin;
         options.cluster_pieces = survey.piece;
         options.keep.assign(survey.piece.size(), false);
         for (size_t c = 1; c < options.keep.size(); c += 2) options.keep[c] = true;
@@ -248,7 +250,7 @@ TEST(PartialLoad, SerializedClustersComeBackTheSame) {
     for (size_t k = 0; k < ds.clusters.size(); ++k) {
         std::vector<uint8_t> bytes = serialize_cluster(ds.clusters[k], ds.values[k]);
         Cluster c;
-        std::vector<float> values;
+        std::vector<double> values;
         deserialize_cluster(bytes, c, values);
         EXPECT_EQ(c.name, ds.clusters[k].name);
         EXPECT_EQ(c.piece, ds.clusters[k].piece);

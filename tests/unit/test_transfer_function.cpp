@@ -37,8 +37,8 @@ TransferFunction everything() {
     tf.name = "Everything";
     tf.color_space = "HSV";
     tf.nan_color = {0.25f, 0.5f, 0.75f};
-    tf.rgb = {{-2.5f, 0.1f, 0.2f, 0.3f}, {0.125f, 0.9f, 0.05f, 0.0f}, {7.0f, 1.0f, 1.0f, 0.6f}};
-    tf.opacity = {{-3.0f, 0.0f, 0.3f, 0.0f}, {1.5f, 0.37f, 0.5f, 0.8f}, {7.0f, 0.91f, 0.5f, 0.0f}};
+    tf.rgb = {{-2.5, 0.1, 0.2, 0.3}, {0.125, 0.9, 0.05, 0.0}, {7.0, 1.0, 1.0, 0.6}};
+    tf.opacity = {{-3.0, 0.0f, 0.3f, 0.0f}, {1.5, 0.37f, 0.5f, 0.8f}, {7.0, 0.91f, 0.5f, 0.0f}};
     return tf;
 }
 
@@ -63,7 +63,7 @@ void expect_vtk_colours(const TransferFunction& tf, const std::string& what) {
     if (tf.color_space == "Diverging") ctf->SetColorSpaceToDiverging();
     if (tf.color_space == "Lab") ctf->SetColorSpaceToLab();
     if (tf.color_space == "HSV") ctf->SetColorSpaceToHSV();
-    for (const glm::vec4& p : tf.rgb) ctf->AddRGBPoint(p.x, p.y, p.z, p.w);
+    for (const glm::dvec4& p : tf.rgb) ctf->AddRGBPoint(p.x, p.y, p.z, p.w);
     double lo = tf.rgb.front().x, hi = tf.rgb.back().x, margin = 0.1 * (hi - lo);
     for (int i = 0; i <= 4000; ++i) {
         double x = lo - margin + (hi - lo + 2 * margin) * i / 4000.0, want[3];
@@ -121,7 +121,7 @@ TEST(TransferFunctionJson, WritesOneParaViewMapWithOpacityOnlyInPoints) {
     EXPECT_EQ(map["Name"], "Everything");
     EXPECT_EQ(map["ColorSpace"], "HSV");
     EXPECT_EQ(map["NanColor"], (std::vector<double>{0.25, 0.5, 0.75}));
-    // Written as the shortest decimals that read back as the same floats.
+    // Written as the shortest decimals that read back as the same doubles (RGBPoints, x) and floats.
     EXPECT_EQ(map["RGBPoints"], (std::vector<double>{-2.5, 0.1, 0.2, 0.3, 0.125, 0.9, 0.05, 0, 7, 1, 1, 0.6}));
     EXPECT_EQ(map["Points"], (std::vector<double>{-3, 0, 0.3, 0, 1.5, 0.37, 0.5, 0.8, 7, 0.91, 0.5, 0}));
 }
@@ -132,7 +132,7 @@ TEST(TransferFunctionJson, ReadsOneMapOrTheFirstOfManyWithParaViewDefaults) {
         TransferFunction tf = parse_transfer_function(j, "session.json: tf");
         EXPECT_EQ(tf.color_space, "RGB");
         EXPECT_EQ(tf.nan_color, glm::vec3(1, 1, 0));
-        EXPECT_EQ(tf.rgb, (std::vector<glm::vec4>{{0, 0, 0, 1}, {2, 1, 0, 0}}));
+        EXPECT_EQ(tf.rgb, (std::vector<glm::dvec4>{{0, 0, 0, 1}, {2, 1, 0, 0}}));
         // No Points: a linear ramp over the colour range.
         ASSERT_EQ(tf.opacity.size(), 2u);
         EXPECT_EQ(evaluate(tf, 0.5).a, 0.25f);
@@ -200,8 +200,8 @@ TEST(TransferFunctionPresets, AreParaViewsPointsRescaledToTheRange) {
         EXPECT_EQ(tf.name, p.name);
         EXPECT_EQ(tf.color_space, p.color_space) << p.name;
         EXPECT_EQ(tf.nan_color, p.nan_color) << p.name;
-        EXPECT_EQ(tf.rgb.front(), glm::vec4(250.0f, p.first)) << p.name;
-        EXPECT_EQ(tf.rgb.back(), glm::vec4(350.0f, p.last)) << p.name;
+        EXPECT_EQ(glm::vec4(tf.rgb.front()), glm::vec4(250.0f, p.first)) << p.name;
+        EXPECT_EQ(glm::vec4(tf.rgb.back()), glm::vec4(350.0f, p.last)) << p.name;
         EXPECT_EQ(glm::vec3(evaluate(tf, 0.0)), p.first) << p.name;
         EXPECT_EQ(glm::vec3(evaluate(tf, 1e6)), p.last) << p.name;
         ASSERT_EQ(tf.opacity.size(), 2u);
@@ -211,7 +211,7 @@ TEST(TransferFunctionPresets, AreParaViewsPointsRescaledToTheRange) {
     }
     // Jet is defined on [-1, 1]: its point at -0.015873 lands 49.2% of the way along.
     EXPECT_NEAR(preset("Jet", 250.0, 350.0).rgb[3].x, 250.0 + 100.0 * (1 - 0.015873) / 2, 1e-4);
-    EXPECT_EQ(preset("Jet", 250.0, 350.0).rgb[3], glm::vec4(preset("Jet", 250.0, 350.0).rgb[3].x, 0.5f, 1, 0.5f));
+    EXPECT_EQ(glm::vec4(preset("Jet", 250.0, 350.0).rgb[3]), glm::vec4(float(preset("Jet", 250.0, 350.0).rgb[3].x), 0.5f, 1, 0.5f));
     // A range of one value: a unit range from it, as default_transfer_function always did.
     EXPECT_EQ(preset("Grayscale", 5.0, 5.0).rgb.back().x, 6.0f);
 
