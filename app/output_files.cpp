@@ -1,13 +1,12 @@
 #include "app/output_files.h"
 
 #include "renderer/mesh/dataset.h"
+#include "renderer/text_file.h"
 
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstring>
 #include <filesystem>
 #include <map>
 
@@ -35,35 +34,6 @@ bool is_stream(const std::string& path) {
     return fs::is_symlink(path, ec) && fs::exists(s) && !fs::is_regular_file(s) && !fs::is_directory(s);
 }
 
-std::string folder_of(const fs::path& path) {
-    return path.parent_path().empty() ? "the working directory" : "the folder " + path.parent_path().string();
-}
-
-// errno in words, with the folder where it is the folder that is missing.
-std::string why_not(int error, const fs::path& path) {
-    if (error == ENOSPC) return "the disk is full";
-    if (error == EDQUOT) return "the disk quota is used up";
-    if (error == ENOENT) return folder_of(path) + " does not exist";
-    return std::strerror(error);
-}
-
-// Writes bytes to path: 0, or the errno of the open, write or close that failed.
-int write_bytes(const std::string& path, const std::string& bytes) {
-    int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd < 0) return errno;
-    for (size_t done = 0; done < bytes.size();) {
-        ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            int error = n < 0 ? errno : ENOSPC;
-            close(fd);
-            return error;
-        }
-        done += size_t(n);
-    }
-    return close(fd) == 0 ? 0 : errno;
-}
-
 // Where an output will land, to tell two outputs that are one file apart from two that are not.
 std::string identity(const std::string& path) {
     struct stat st{};
@@ -78,13 +48,13 @@ std::string identity(const std::string& path) {
 void check_output_path(const std::string& option, const std::string& path) {
     auto refuse = [&](const std::string& why) { throw InputError(option + " " + path + ": " + why); };
     if (is_stream(path)) {
-        if (access(path.c_str(), W_OK) != 0) refuse(why_not(errno, path));
+        if (access(path.c_str(), W_OK) != 0) refuse(why_not_written(errno, path));
         return;
     }
     fs::path p = target_of(path);
     std::error_code ec;
     fs::file_status s = fs::status(p, ec);
-    if (ec && ec.value() != ENOENT) refuse(why_not(ec.value(), p));
+    if (ec && ec.value() != ENOENT) refuse(why_not_written(ec.value(), p));
     fs::path folder = p.parent_path().empty() ? fs::path(".") : p.parent_path();
     if (!fs::is_directory(folder, ec)) refuse(folder_of(p) + " does not exist");
     if (access(folder.c_str(), W_OK) != 0) refuse(folder_of(p) + " is not writable");
@@ -99,10 +69,6 @@ void check_distinct_outputs(const std::vector<std::pair<std::string, std::string
         const auto& [option, path] = outputs[first->second];
         throw InputError(option + " " + path + " and " + outputs[i].first + " " + outputs[i].second + " name the same file");
     }
-}
-
-void write_file(const std::string& path, const std::string& bytes, const std::string& what) {
-    if (int error = write_bytes(path, bytes)) throw InputError(path + ": cannot write " + what + ": " + why_not(error, path));
 }
 
 StagedOutputs::~StagedOutputs() {
@@ -130,7 +96,7 @@ void stage_file(StagedOutputs& outputs, const std::string& path, const std::stri
     std::string name = ".shellmarch-" + std::to_string(getpid()) + "-" + std::to_string(outputs.files.size()) + ".partial";
     std::string temporary = (target.parent_path() / name).string();
     outputs.files.emplace_back(temporary, target.string());
-    if (int error = write_bytes(temporary, bytes)) throw InputError(path + ": cannot write " + what + ": " + why_not(error, target));
+    if (int error = write_bytes(temporary, bytes)) throw InputError(path + ": cannot write " + what + ": " + why_not_written(error, target));
 }
 
 void commit_outputs(StagedOutputs& outputs) {

@@ -20,10 +20,6 @@ void check_output_path(const std::string& option, const std::string& path);
 // else by the path its links and folders resolve to: the later would overwrite the earlier.
 void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs);
 
-// Writes bytes to path, checking every write and the close; what names the output in errors
-// ("the PNG"). Throws InputError saying what went wrong (the disk is full, the folder is gone).
-void write_file(const std::string& path, const std::string& bytes, const std::string& what);
-
 // A run's outputs: (temporary, final path) in the order they were staged, the streams (outputs
 // that cannot be staged: a link to a device or FIFO, such as /dev/stdout), and the folders the run
 // made for them. Removes the temporaries, then those folders, when destroyed uncommitted.

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <limits>
 #include <type_traits>
-#include <fstream>
 #include <sstream>
 
 namespace sm {
@@ -190,9 +189,7 @@ void write_view_state(const ViewState& s, const std::string& path) {
                           {"ao_radius", s.shading.ao_radius},
                           {"shadow_step", s.shading.shadow_step}}},
                         {"transfer_functions", tfs}};
-    std::ofstream out(path);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(path + ": cannot write the session file");
+    write_file(path, j.dump(2) + "\n", "the session file");
 }
 
 TransferFunction shown_transfer_function(const ViewState& s) {

@@ -4,6 +4,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -45,6 +50,38 @@ nlohmann::json parse_json(const std::string& text, const std::string& where) {
     } catch (const nlohmann::json::exception& e) {
         throw InputError(where + ": not valid JSON (" + e.what() + ")");
     }
+}
+
+std::string folder_of(const std::string& path) {
+    fs::path folder = fs::path(path).parent_path();
+    return folder.empty() ? "the working directory" : "the folder " + folder.string();
+}
+
+std::string why_not_written(int error, const std::string& path) {
+    if (error == ENOSPC) return "the disk is full";
+    if (error == EDQUOT) return "the disk quota is used up";
+    if (error == ENOENT) return folder_of(path) + " does not exist";
+    return std::strerror(error);
+}
+
+int write_bytes(const std::string& path, const std::string& bytes) {
+    int fd = open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) return errno;
+    for (size_t done = 0; done < bytes.size();) {
+        ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            int error = n < 0 ? errno : ENOSPC;
+            close(fd);
+            return error;
+        }
+        done += size_t(n);
+    }
+    return close(fd) == 0 ? 0 : errno;
+}
+
+void write_file(const std::string& path, const std::string& bytes, const std::string& what) {
+    if (int error = write_bytes(path, bytes)) throw InputError(path + ": cannot write " + what + ": " + why_not_written(error, path));
 }
 
 }  // namespace sm

@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 
 namespace sm {
 namespace {
@@ -347,10 +346,7 @@ TransferFunction read_transfer_function(const std::string& path) {
 std::string transfer_function_json(const TransferFunction& tf) { return json_text(tf, "transfer function '" + tf.name + "'"); }
 
 void write_transfer_function(const TransferFunction& tf, const std::string& path) {
-    std::string text = json_text(tf, path);
-    std::ofstream out(path);
-    out << text;
-    if (!out) throw InputError(path + ": cannot write the transfer function");
+    write_file(path, json_text(tf, path), "the transfer function");
 }
 
 TransferFunction rescale(const TransferFunction& tf, double lo, double hi) {

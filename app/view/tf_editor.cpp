@@ -1,6 +1,5 @@
 #include "app/view/tf_editor.h"
 
-#include "app/output_files.h"
 #include "renderer/mesh/dataset.h"
 
 #include <imgui.h>
@@ -151,7 +150,7 @@ TfEdit edit_transfer_function(TfEditor& e, TransferFunction& tf, float& opacity_
     ImGui::SameLine();
     if (ImGui::Button("export")) {
         try {
-            write_file(e.path, transfer_function_json(tf), "the transfer function");
+            write_transfer_function(tf, e.path);
             e.message = std::string("wrote ") + e.path;
         } catch (const InputError& error) {
             e.message = error.what();

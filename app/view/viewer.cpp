@@ -2,7 +2,6 @@
 
 #include "app/image_io.h"
 #include "app/render.h"
-#include "app/output_files.h"
 #include "app/session.h"
 #include "app/view/camera.h"
 #include "app/view/script.h"
@@ -10,6 +9,7 @@
 #include "app/view/window.h"
 #include "app/view_state.h"
 #include "renderer/mesh/progress.h"
+#include "renderer/text_file.h"
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -20,7 +20,6 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdlib>
-#include <fstream>
 #include <mutex>
 #include <thread>
 
@@ -452,7 +451,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
     } else if (verb == "load-session") {
         load_session(v, t, a.words[0], prefetch);
     } else if (verb == "export-tf") {
-        write_file(a.words[0], transfer_function_json(shown_tf(v)), "the transfer function");
+        write_transfer_function(shown_tf(v), a.words[0]);
     } else if (verb == "import-tf") {
         shown_tf(v) = read_transfer_function(a.words[0]);
         touch(v);
@@ -636,9 +635,7 @@ glm::ivec2 parse_size(const std::string& text) {
 
 void write_stats(const Viewer& v, const std::string& path) {
     nlohmann::json j = {{"frames", v.frames}, {"timestep_changes", v.value_changes}, {"ranks", v.session->job->size}};
-    std::ofstream out(path);
-    out << j.dump(2) << "\n";
-    if (!out) throw InputError(path + ": cannot write the statistics");
+    write_file(path, j.dump(2) + "\n", "the statistics");
 }
 
 void ui_loop(Viewer& v, RenderThread& t, ViewerWindow& w, ScriptRun& script, bool prefetch) {

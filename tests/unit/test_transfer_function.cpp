@@ -181,6 +181,13 @@ TEST(TransferFunctionJson, BadMapsNameTheFileAndTheProblem) {
     EXPECT_NE(input_error([&] { evaluate(bad, 0.0); }).find("'Lab/CIEDE2000' is not one of"), std::string::npos);
 }
 
+// The text is smaller than the stream's buffer, so only the close can find the disk full.
+TEST(TransferFunctionJson, AWriteThatFailsAtTheCloseSaysWhy) {
+    EXPECT_NE(input_error([&] { write_transfer_function(everything(), "/dev/full"); })
+                  .find("/dev/full: cannot write the transfer function: the disk is full"),
+              std::string::npos);
+}
+
 TEST(TransferFunctionPresets, AreParaViewsPointsRescaledToTheRange) {
     struct Published {
         const char* name;

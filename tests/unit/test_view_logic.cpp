@@ -213,4 +213,19 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
     }
 }
 
+// The text is smaller than the stream's buffer, so only the close can find the disk full.
+TEST(ViewState, AWriteThatFailsAtTheCloseSaysWhy) {
+    ViewState s;
+    s.field = "T";
+    s.dt = 0.1f;
+    s.tfs["T"] = default_transfer_function(0, 1);
+    std::string message;
+    try {
+        write_view_state(s, "/dev/full");
+    } catch (const InputError& e) {
+        message = e.what();
+    }
+    EXPECT_NE(message.find("/dev/full: cannot write the session file: the disk is full"), std::string::npos) << message;
+}
+
 }  // namespace
