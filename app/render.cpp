@@ -56,10 +56,7 @@ View parse_camera(const std::string& text) {
     v.look = {l[0], l[1], l[2]};
     v.up = {u[0], u[1], u[2]};
     v.fovy_deg = numbers("--camera fovy", parts[3], ',', 1)[0];
-    if (!(v.fovy_deg > 0.0f && v.fovy_deg < 180.0f)) throw InputError("--camera: fovy must be between 0 and 180 degrees");
-    glm::vec3 f = v.look - v.eye;
-    if (glm::length(f) == 0.0f) throw InputError("--camera: the eye and the look-at point are the same");
-    if (glm::length(glm::cross(f, v.up)) == 0.0f) throw InputError("--camera: the up vector is parallel to the view direction");
+    check_view(v, "--camera");
     return v;
 }
 
@@ -173,15 +170,14 @@ CheckedOptions check_options(const RenderOptions& o, int ranks) {
     if (o.camera) s.view = parse_camera(*o.camera);
     for (const auto& [option, value] : {std::pair{"--dt", o.dt}, std::pair{"--unit-distance", o.unit_distance}})
         if (value) checked_length(*value, option);
-    parse_fragments(o.fragments, s);
+    parse_fragments(o.fragments, s, "--fragments");
     if (o.shading != "none" && o.shading != "phong") throw InputError("--shading: expected none or phong, got '" + o.shading + "'");
     s.shading.model = o.shading == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
     auto phong = numbers("--phong", o.phong, ',', 4);
-    s.shading.ambient = phong[0];
-    s.shading.diffuse = phong[1];
-    s.shading.specular = phong[2];
-    s.shading.shininess = phong[3];
-    check_shading(s.shading, "--phong");
+    s.shading.ambient = checked_phong(phong[0], 1.0, "--phong ambient");
+    s.shading.diffuse = checked_phong(phong[1], 1.0, "--phong diffuse");
+    s.shading.specular = checked_phong(phong[2], 1.0, "--phong specular");
+    s.shading.shininess = checked_phong(phong[3], 1000.0, "--phong shininess");
     s.shading.shadows = o.shadows;
     s.shading.ao_rays = checked_ao_rays(o.ao, "--ao");
     if (o.ao_radius) {
@@ -206,9 +202,8 @@ CheckedOptions check_options(const RenderOptions& o, int ranks) {
         if (!(c.tf_range[1] > c.tf_range[0])) throw InputError("--tf-range: expected lo,hi with lo < hi");
     }
     auto bg = numbers("--background", o.background, ',', 3);
-    for (float x : bg)
-        if (x < 0.0f || x > 1.0f) throw InputError("--background: each of r,g,b must be between 0 and 1");
     c.background = {bg[0], bg[1], bg[2]};
+    check_background(c.background, "--background");
     if (o.compositor != "deep" && o.compositor != "single")
         throw InputError("--compositor: expected deep or single, got '" + o.compositor + "'");
     if (!o.tf.empty()) c.tf = read_transfer_function(o.tf);
@@ -409,8 +404,10 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
     const View start = request.settings.view;
     // An orbit keeps the eye's distance from the look-at point, so its first view stands for all.
     float least = smallest_dt(session.data.lo, session.data.hi, start.eye);
+    // A session's dt is its file's, not an option's.
+    const std::string dt = o.session.empty() ? o.path + ": --dt" : o.session + ": \"dt\"";
     if (request.settings.dt < least)
-        throw InputError(o.path + ": --dt " + shortest(request.settings.dt) + " would take more than " +
+        throw InputError(dt + " " + shortest(request.settings.dt) + " would take more than " +
                          shortest(SAMPLE_BUDGET) + " samples a ray; the smallest dt for this mesh and camera is " + shortest(least));
     nlohmann::json frames = nlohmann::json::array(), error_stats;
     FrameResult last;
@@ -499,7 +496,8 @@ int run_render(const RenderOptions& given, const MpiJob& job) {
         // Thesis 3.4: the effects march rays that leave a rank's clusters.
         const Shading& sh = checked.settings.shading;
         if (lit(sh) && job.size > 1)
-            throw InputError(std::string(sh.model != SM_SHADING_NONE ? "--shading phong" : sh.shadows ? "--shadows" : "--ao") +
+            throw InputError((!o.session.empty() ? o.session + ": \"shading\""
+                              : sh.model != SM_SHADING_NONE ? "--shading phong" : sh.shadows ? "--shadows" : "--ao") +
                              ": lighting needs the whole mesh on one rank (thesis 3.4); run without mpirun, or with -np 1");
     } catch (const InputError& e) {
         throw OptionError(e.what());

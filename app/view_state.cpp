@@ -3,6 +3,7 @@
 #include "renderer/mesh/dataset.h"
 #include "renderer/text_file.h"
 
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -16,41 +17,101 @@ namespace {
 
 nlohmann::json vec(glm::vec3 v) { return {v.x, v.y, v.z}; }
 
+// Where a value sits in a session file, as messages name it: the file, then the keys down to
+// it (s.json: "shading"."ao_rays").
+struct Where {
+    std::string file, keys;
+    Where operator[](const std::string& key) const { return {file, keys + (keys.empty() ? "" : ".") + "\"" + key + "\""}; }
+    std::string name() const { return file + ": " + keys; }
+};
+
 // A JSON number as a T, refused unless it is finite, fits T and, for an integer T, is whole:
 // converting 2e47 to an int is undefined (found by tests/fuzz/fuzz_session).
 template <class T>
 T checked(const nlohmann::json& v, const std::string& what) {
     constexpr bool whole = std::is_integral_v<T>;
-    if (!v.is_number()) throw InputError(what + " must be a number");
+    if (!v.is_number()) throw InputError(what + ": must be a number");
     double x = v.get<double>();
     if (!std::isfinite(x) || x < double(std::numeric_limits<T>::lowest()) || x > double(std::numeric_limits<T>::max()) ||
         (whole && x != std::floor(x)))
-        throw InputError(what + " must be a " + (whole ? "whole number" : "number") + " that fits, not " + v.dump());
+        throw InputError(what + ": must be a " + (whole ? "whole number" : "number") + " that fits, not " + v.dump());
     return T(x);
 }
 
-glm::vec3 vec(const nlohmann::json& j, const std::string& where) {
-    if (!j.is_array() || j.size() != 3) throw InputError(where + ": expected three numbers");
-    return {checked<float>(j[0], where + "[0]"), checked<float>(j[1], where + "[1]"), checked<float>(j[2], where + "[2]")};
+// j[key], of the kind each asks for, or InputError naming the key: missing, or of another kind.
+const nlohmann::json& member(const nlohmann::json& j, const char* key, const Where& at) {
+    auto it = j.find(key);
+    if (it == j.end()) throw InputError(at[key].name() + ": missing");
+    return *it;
+}
+
+const nlohmann::json& object(const nlohmann::json& j, const char* key, const Where& at) {
+    const nlohmann::json& v = member(j, key, at);
+    if (!v.is_object()) throw InputError(at[key].name() + ": must be an object");
+    return v;
+}
+
+std::string text(const nlohmann::json& j, const char* key, const Where& at) {
+    const nlohmann::json& v = member(j, key, at);
+    if (!v.is_string()) throw InputError(at[key].name() + ": must be a string");
+    return v.get<std::string>();
 }
 
 template <class T>
-T number(const nlohmann::json& j, const char* key, const std::string& path) {
-    if (!j.contains(key)) throw InputError(path + ": '" + key + "' must be a number");
-    return checked<T>(j[key], path + ": '" + key + "'");
+T number(const nlohmann::json& j, const char* key, const Where& at) {
+    return checked<T>(member(j, key, at), at[key].name());
+}
+
+bool flag(const nlohmann::json& j, const char* key, const Where& at) {
+    const nlohmann::json& v = member(j, key, at);
+    if (!v.is_boolean()) throw InputError(at[key].name() + ": must be true or false");
+    return v.get<bool>();
+}
+
+glm::vec3 vec(const nlohmann::json& j, const char* key, const Where& at) {
+    const nlohmann::json& v = member(j, key, at);
+    const std::string name = at[key].name();
+    if (!v.is_array() || v.size() != 3) throw InputError(name + ": expected three numbers");
+    return {checked<float>(v[0], name + "[0]"), checked<float>(v[1], name + "[1]"), checked<float>(v[2], name + "[2]")};
+}
+
+// The optional shading block: sessions saved before shadows and point lights have neither key.
+Shading read_shading(const nlohmann::json& j, const Where& at) {
+    Shading s;
+    std::string model = text(j, "model", at);
+    if (model != "none" && model != "phong") throw InputError(at["model"].name() + ": must be none or phong, not '" + model + "'");
+    s.model = model == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
+    s.ambient = checked_phong(number<double>(j, "ambient", at), 1.0, at["ambient"].name());
+    s.diffuse = checked_phong(number<double>(j, "diffuse", at), 1.0, at["diffuse"].name());
+    s.specular = checked_phong(number<double>(j, "specular", at), 1.0, at["specular"].name());
+    s.shininess = checked_phong(number<double>(j, "shininess", at), 1000.0, at["shininess"].name());
+    s.light = vec(j, "light", at);
+    if (j.contains("point_light")) s.point_light = flag(j, "point_light", at);
+    if (j.contains("shadows")) s.shadows = flag(j, "shadows", at);
+    if (j.contains("ao_rays")) s.ao_rays = checked_ao_rays(number<double>(j, "ao_rays", at), at["ao_rays"].name());
+    if (j.contains("ao_radius")) s.ao_radius = number<float>(j, "ao_radius", at);
+    if (s.ao_radius != 0.0f) checked_length(s.ao_radius, at["ao_radius"].name() + " (0: the default)");
+    if (j.contains("shadow_step")) s.shadow_step = checked_shadow_step(number<double>(j, "shadow_step", at), at["shadow_step"].name());
+    return s;
 }
 
 }  // namespace
 
-void check_shading(const Shading& s, const std::string& where) {
-    for (float w : {s.ambient, s.diffuse, s.specular})
-        if (!(w >= 0.0f && w <= 1.0f)) throw InputError(where + ": ambient, diffuse and specular must each be between 0 and 1");
-    if (!(s.shininess >= 0.0f && s.shininess <= 1000.0f)) throw InputError(where + ": shininess must be between 0 and 1000");
-    if (!std::isfinite(s.light.x) || !std::isfinite(s.light.y) || !std::isfinite(s.light.z))
-        throw InputError(where + ": the light's " + (s.point_light ? "position" : "direction") + " must be finite");
-    checked_ao_rays(s.ao_rays, where + ": ao_rays");
-    if (s.ao_radius != 0.0f) checked_length(s.ao_radius, where + ": ao_radius (0: the default)");
-    checked_shadow_step(s.shadow_step, where + ": shadow_step");
+float checked_phong(double x, double most, const std::string& name) {
+    if (!(x >= 0.0 && x <= most)) throw InputError(name + ": must be between 0 and " + shortest(most) + ", got " + shortest(x));
+    return float(x);
+}
+
+void check_view(const View& v, const std::string& name) {
+    if (!(v.fovy_deg > 0.0f && v.fovy_deg < 180.0f)) throw InputError(name + ": fovy must be between 0 and 180 degrees");
+    glm::vec3 f = v.look - v.eye;
+    if (glm::length(f) == 0.0f) throw InputError(name + ": the eye and the look-at point are the same");
+    if (glm::length(glm::cross(f, v.up)) == 0.0f) throw InputError(name + ": the up vector is parallel to the view direction");
+}
+
+void check_background(glm::vec3 c, const std::string& name) {
+    for (float x : {c.x, c.y, c.z})
+        if (!(x >= 0.0f && x <= 1.0f)) throw InputError(name + ": each of r, g, b must be between 0 and 1");
 }
 
 uint checked_ao_rays(double n, const std::string& name) {
@@ -77,7 +138,7 @@ float checked_shadow_step(double f, const std::string& name) {
     return float(f);
 }
 
-void parse_fragments(const std::string& text, FrameSettings& s) {
+void parse_fragments(const std::string& text, FrameSettings& s, const std::string& name) {
     if (text == "two-pass") {
         s.list_mode = SM_LISTS_STORE;
         return;
@@ -95,7 +156,7 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
     } catch (const std::exception&) {
     }
     if (kind != "fixed" || capacity < 1 || capacity > 1024 || (policy != "drop" && policy != "merge"))
-        throw InputError("--fragments: expected two-pass or fixed:K:drop|merge with 1 <= K <= 1024, got '" + text + "'");
+        throw InputError(name + ": expected two-pass or fixed:K:drop|merge with 1 <= K <= 1024, got '" + text + "'");
     s.capacity = uint(capacity);
     s.list_mode = policy == "drop" ? SM_LISTS_FIXED_DROP : SM_LISTS_FIXED_MERGE;
 }
@@ -103,62 +164,37 @@ void parse_fragments(const std::string& text, FrameSettings& s) {
 ViewState read_view_state(const std::string& path) {
     nlohmann::json j = parse_json(read_text_file(path, "a session file"), path);
     if (!j.is_object() || !j.contains("shellmarch_session")) throw InputError(path + ": not a shellmarch session file");
+    const Where at{path, ""};
     ViewState s;
-    try {
-        const nlohmann::json& c = j.at("camera");
-        s.view.eye = vec(c.at("eye"), path + ": camera.eye");
-        s.view.look = vec(c.at("look_at"), path + ": camera.look_at");
-        s.view.up = vec(c.at("up"), path + ": camera.up");
-        s.view.fovy_deg = number<float>(c, "fovy_deg", path + ": camera");
-        s.field = j.at("field").get<std::string>();
-        s.timestep = number<int>(j, "timestep", path);
-        const nlohmann::json& size = j.at("size");
-        s.width = checked<uint>(size.at(0), path + ": size[0]");
-        s.height = checked<uint>(size.at(1), path + ": size[1]");
-        s.dt = number<float>(j, "dt", path);
-        s.unit_distance = number<float>(j, "unit_distance", path);
-        s.fragments = j.at("fragments").get<std::string>();
-        s.compositor = j.at("compositor").get<std::string>();
-        s.background = vec(j.at("background"), path + ": background");
-        s.opacity_scale = number<float>(j, "opacity_scale", path);
-        if (j.contains("shading")) {
-            const nlohmann::json& sh = j.at("shading");
-            const std::string where = path + ": shading";
-            std::string model = sh.at("model").get<std::string>();
-            if (model != "none" && model != "phong") throw InputError(where + ": model must be none or phong, not '" + model + "'");
-            s.shading.model = model == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
-            s.shading.ambient = number<float>(sh, "ambient", where);
-            s.shading.diffuse = number<float>(sh, "diffuse", where);
-            s.shading.specular = number<float>(sh, "specular", where);
-            s.shading.shininess = number<float>(sh, "shininess", where);
-            s.shading.light = vec(sh.at("light"), where + ".light");
-            // Optional: sessions saved before shadows and point lights have neither.
-            s.shading.point_light = sh.value("point_light", false);
-            s.shading.shadows = sh.value("shadows", false);
-            s.shading.ao_rays = sh.value("ao_rays", 0u);
-            s.shading.ao_radius = sh.value("ao_radius", 0.0f);
-            s.shading.shadow_step = sh.value("shadow_step", Shading{}.shadow_step);
-            check_shading(s.shading, where);
-        }
-        for (const auto& [field, tf] : j.at("transfer_functions").items())
-            s.tfs[field] = parse_transfer_function(tf, path + ": transfer_functions." + field);
-    } catch (const nlohmann::json::exception& e) {
-        throw InputError(path + ": a session needs camera (eye, look_at, up, fovy_deg), field, timestep, size, dt, "
-                         "unit_distance, fragments, compositor, background, opacity_scale and transfer_functions (" +
-                         e.what() + ")");
-    }
-    if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384) throw InputError(path + ": size must be 1 to 16384 each way");
-    if (!(s.dt > 0) || !(s.unit_distance > 0)) throw InputError(path + ": dt and unit_distance must be positive");
-    if (!(s.opacity_scale >= 0)) throw InputError(path + ": opacity_scale must not be negative");
-    if (s.timestep < 0) throw InputError(path + ": timestep must not be negative");
-    if (s.compositor != "deep" && s.compositor != "single") throw InputError(path + ": compositor must be deep or single");
+    const nlohmann::json& c = object(j, "camera", at);
+    s.view.eye = vec(c, "eye", at["camera"]);
+    s.view.look = vec(c, "look_at", at["camera"]);
+    s.view.up = vec(c, "up", at["camera"]);
+    s.view.fovy_deg = number<float>(c, "fovy_deg", at["camera"]);
+    check_view(s.view, at["camera"].name());
+    s.field = text(j, "field", at);
+    s.timestep = number<int>(j, "timestep", at);
+    if (s.timestep < 0) throw InputError(at["timestep"].name() + ": must not be negative");
+    const nlohmann::json& size = member(j, "size", at);
+    if (!size.is_array() || size.size() != 2) throw InputError(at["size"].name() + ": expected the width and the height");
+    s.width = checked<uint>(size[0], at["size"].name() + "[0]");
+    s.height = checked<uint>(size[1], at["size"].name() + "[1]");
+    if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384) throw InputError(at["size"].name() + ": must be 1 to 16384 each way");
+    s.dt = checked_length(number<double>(j, "dt", at), at["dt"].name());
+    s.unit_distance = checked_length(number<double>(j, "unit_distance", at), at["unit_distance"].name());
+    s.fragments = text(j, "fragments", at);
     FrameSettings check;
-    try {
-        parse_fragments(s.fragments, check);
-    } catch (const InputError& e) {
-        throw InputError(path + ": " + e.what());
-    }
-    if (!s.tfs.count(s.field)) throw InputError(path + ": no transfer function for the field '" + s.field + "'");
+    parse_fragments(s.fragments, check, at["fragments"].name());
+    s.compositor = text(j, "compositor", at);
+    if (s.compositor != "deep" && s.compositor != "single") throw InputError(at["compositor"].name() + ": must be deep or single");
+    s.background = vec(j, "background", at);
+    check_background(s.background, at["background"].name());
+    s.opacity_scale = number<float>(j, "opacity_scale", at);
+    if (!(s.opacity_scale >= 0)) throw InputError(at["opacity_scale"].name() + ": must not be negative");
+    if (j.contains("shading")) s.shading = read_shading(object(j, "shading", at), at["shading"]);
+    for (const auto& [field, tf] : object(j, "transfer_functions", at).items())
+        s.tfs[field] = parse_transfer_function(tf, at["transfer_functions"][field].name());
+    if (!s.tfs.count(s.field)) throw InputError(at["transfer_functions"].name() + ": none for the field '" + s.field + "'");
     return s;
 }
 

@@ -26,9 +26,16 @@ struct ViewState {
     Shading shading;                     // optional in the file: none when absent
 };
 
-// Throws InputError, naming `where`, unless Phong's weights are 0 to 1, its shininess 0 to 1000
-// and the light finite.
-void check_shading(const Shading& s, const std::string& where);
+// A Phong weight (0 to 1) or the shininess (0 to 1000), named by `name`: x as a float, or
+// InputError where it is not 0 to `most`.
+float checked_phong(double x, double most, const std::string& name);
+
+// Throws InputError, naming `name` (--camera, a session's "camera"), unless fovy is between 0
+// and 180 degrees, the eye is not the look-at point and up is not along the view.
+void check_view(const View& v, const std::string& name);
+
+// Throws InputError, naming `name`, unless each of r, g, b is 0 to 1.
+void check_background(glm::vec3 c, const std::string& name);
 
 // The shadow and occlusion rays' sample spacing in dt, as each way in gives it (render
 // --shadow-step, a script's shadow-step, a session's shadow_step, named by `name`): f itself, or
@@ -47,10 +54,11 @@ float checked_length(double x, const std::string& name);
 // A number as a message shows it: six digits at most.
 std::string shortest(double x);
 
-// two-pass, or fixed:K:drop|merge, into the settings' list mode and capacity. Throws InputError.
-void parse_fragments(const std::string& text, FrameSettings& s);
+// two-pass, or fixed:K:drop|merge, into the settings' list mode and capacity. Throws InputError
+// naming `name`.
+void parse_fragments(const std::string& text, FrameSettings& s, const std::string& name);
 
-// Throw InputError naming the file and the problem.
+// Throw InputError naming the file and the problem; a mistake in a session file, by its key.
 ViewState read_view_state(const std::string& path);
 void write_view_state(const ViewState& state, const std::string& path);
 

@@ -217,7 +217,7 @@ FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t lev
     // Zoomed far out, a dt the sample index cannot count in a float is raised to the least it can.
     s.dt = std::max(v.state.dt * float(1u << level), smallest_dt(v.session->data.lo, v.session->data.hi, s.view.eye));
     s.unit_distance = v.state.unit_distance;
-    parse_fragments(v.state.fragments, s);
+    parse_fragments(v.state.fragments, s, "fragments");
     // Lighting multiplies a frame's work: it is left out of the coarse frames shown while moving,
     // and out altogether where the mesh is spread over ranks (thesis 3.4).
     s.shading = v.state.shading;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -174,6 +175,22 @@ inline ::testing::AssertionResult rejects(const RunResult& r, const std::string&
     if (lower(r.err).find(lower(what)) == std::string::npos)
         return ::testing::AssertionFailure() << "stderr does not name '" << what << "'" << r.describe();
     return ::testing::AssertionSuccess();
+}
+
+// A session file's JSON that renders the flange's T at 16x16: what a test breaks one key of.
+inline nlohmann::json flange_session() {
+    return {{"shellmarch_session", 1},
+            {"camera", {{"eye", {0, 0, 1}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fovy_deg", 30}}},
+            {"field", "T"},
+            {"timestep", 0},
+            {"size", {16, 16}},
+            {"dt", 0.01},
+            {"unit_distance", 0.01},
+            {"fragments", "fixed:8:merge"},
+            {"compositor", "deep"},
+            {"background", {0, 0, 0}},
+            {"opacity_scale", 1},
+            {"transfer_functions", {{"T", {{"RGBPoints", {273, 0, 0, 1, 573, 1, 0, 0}}}}}}};
 }
 
 // A folder of the test's own, removed with everything in it when the test ends.

@@ -35,6 +35,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <thread>
+#include <tuple>
 #include <unistd.h>
 #include <vector>
 
@@ -662,6 +663,27 @@ TEST(render_cli_BadInput, ADtTooFineForTheMeshNamesTheSmallest) {
         RunResult r = ranks > 1 ? run_mpi(ranks, args, 60) : run(args, 60);
         EXPECT_TRUE(rejects(r, "the smallest dt for this mesh and camera is")) << ranks << " ranks";
         EXPECT_FALSE(fs::exists(dir / "x.raw"));
+    }
+}
+
+// A session's mistakes are named by its file and key, not by the option each stands in for;
+// a dt too fine for the flange is found only after loading.
+TEST(render_cli_Session, ErrorsNameTheFileAndTheKeyNotTheOption) {
+    TempDir dir;
+    const json good = flange_session();
+    const std::string path = dir / "s.json";
+    for (const auto& [key, value, what] : std::vector<std::tuple<std::string, json, std::string>>{
+             {"camera", {{"eye", {0, 0, 1}}, {"look_at", {0, 0, 1}}, {"up", {0, 1, 0}}, {"fovy_deg", 30}}, "\"camera\": the eye"},
+             {"background", {2, 0, 0}, "\"background\": each of r, g, b"},
+             {"dt", 1e-40, "\"dt\": must be a positive number"},
+             {"dt", 1e-9, "\"dt\" 1e-09 would take more than"}}) {
+        SCOPED_TRACE(key + " " + value.dump());
+        json s = good;
+        s[key] = value;
+        std::ofstream(path) << s.dump(2);
+        RunResult r = run({"render", flange, "--session", path, "--out-raw", dir / "x.raw", "-q"}, 60);
+        EXPECT_TRUE(rejects(r, path + ": " + what));
+        EXPECT_EQ(r.err.find("--"), std::string::npos) << r.describe();
     }
 }
 

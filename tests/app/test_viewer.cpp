@@ -238,6 +238,17 @@ TEST(Viewer, NoDisplayIsAClearError) {
     EXPECT_TRUE(rejects(r, "no display"));
 }
 
+// view --session names a mistake in the file by its key, as render --session does, before it
+// needs a display.
+TEST(Viewer, ASessionsMistakeNamesTheFileAndTheKey) {
+    unsetenv("DISPLAY");
+    TempDir dir;
+    nlohmann::json s = flange_session();
+    s["camera"]["look_at"] = s["camera"]["eye"];
+    std::ofstream(dir / "s.json") << s.dump(2);
+    EXPECT_TRUE(rejects(run({"view", flange, "--session", dir / "s.json"}, 60), dir / "s.json" + ": \"camera\": the eye"));
+}
+
 TEST(Viewer, BadScriptsAreRejectedBeforeLoading) {
     TempDir dir;
     std::ofstream(dir / "bad.txt") << "wait-frame\norbit 10\n";

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
+#include <functional>
 #include <iterator>
 
 #include <tuple>
@@ -154,7 +157,7 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
     for (const auto& [text, what] : std::vector<std::pair<std::string, std::string>>{
              {"{", "not valid JSON"},
              {"[]", "not a shellmarch session file"},
-             {R"({"shellmarch_session": 1})", "a session needs camera"},
+             {R"({"shellmarch_session": 1})", "\"camera\": missing"},
          }) {
         std::ofstream(path) << text;
         try {
@@ -185,12 +188,12 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
     std::ifstream in(path);
     const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     for (const auto& [key, value, what] : std::vector<std::tuple<std::string, std::string, std::string>>{
-             {"\"timestep\": ", "2e47", "'timestep' must be a whole number that fits"},
-             {"\"timestep\": ", "1.5", "'timestep' must be a whole number"},
-             {"\"dt\": ", "1e300", "'dt' must be a number that fits"},
-             {"\"shadow_step\": ", "0.5", "shadow_step: expected 1 to 64 sample spacings"},
-             {"\"ao_rays\": ", "65", "ao_rays: expected 0 to 64 rays, got 65"},
-             {"\"ao_radius\": ", "-1", "ao_radius (0: the default): must be a positive number of world units"}}) {
+             {"\"timestep\": ", "2e47", "\"timestep\": must be a whole number that fits"},
+             {"\"timestep\": ", "1.5", "\"timestep\": must be a whole number"},
+             {"\"dt\": ", "1e300", "\"dt\": must be a positive number of world units that a float holds"},
+             {"\"shadow_step\": ", "0.5", "\"shading\".\"shadow_step\": expected 1 to 64 sample spacings"},
+             {"\"ao_rays\": ", "65", "\"shading\".\"ao_rays\": expected 0 to 64 rays, got 65"},
+             {"\"ao_radius\": ", "-1", "\"shading\".\"ao_radius\" (0: the default): must be a positive number of world units"}}) {
         SCOPED_TRACE(key + value);
         std::string text = good;
         size_t at = text.find(key);
@@ -210,6 +213,49 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
             },
             InputError);
         EXPECT_NE(message.find(what), std::string::npos) << message;
+    }
+}
+
+// Every mistake in a session file names the file and its JSON key, whichever command reads it
+// (render --session named --camera, --dt, --fragments and --background for some).
+TEST(ViewState, EveryErrorNamesTheFileAndTheKey) {
+    ViewState s;
+    s.view = start();
+    s.field = "T";
+    s.dt = 0.1f;
+    s.tfs["T"] = default_transfer_function(0, 1);
+    std::string path = temp_path("shellmarch_session_keys.json");
+    write_view_state(s, path);
+    std::ifstream in(path);
+    const nlohmann::json good = nlohmann::json::parse(in);
+    using Edit = std::function<void(nlohmann::json&)>;
+    for (const auto& [edit, key] : std::vector<std::pair<Edit, std::string>>{
+             {[](nlohmann::json& j) { j["camera"]["look_at"] = j["camera"]["eye"]; }, "\"camera\": the eye and the look-at point"},
+             {[](nlohmann::json& j) { j["camera"]["fovy_deg"] = 200; }, "\"camera\": fovy must be between"},
+             {[](nlohmann::json& j) { j["camera"]["up"] = "up"; }, "\"camera\".\"up\": expected three numbers"},
+             {[](nlohmann::json& j) { j["dt"] = 1e-40; }, "\"dt\": must be a positive number"},
+             {[](nlohmann::json& j) { j.erase("unit_distance"); }, "\"unit_distance\": missing"},
+             {[](nlohmann::json& j) { j["background"] = {2, 0, 0}; }, "\"background\": each of r, g, b must be between 0 and 1"},
+             {[](nlohmann::json& j) { j["fragments"] = "fixed:0:merge"; }, "\"fragments\": expected two-pass or fixed:K"},
+             {[](nlohmann::json& j) { j["field"] = 5; }, "\"field\": must be a string"},
+             {[](nlohmann::json& j) { j["size"] = {0, 10}; }, "\"size\": must be 1 to 16384 each way"},
+             {[](nlohmann::json& j) { j["compositor"] = "icet"; }, "\"compositor\": must be deep or single"},
+             {[](nlohmann::json& j) { j["shading"]["ambient"] = 2; }, "\"shading\".\"ambient\": must be between 0 and 1"},
+             {[](nlohmann::json& j) { j["shading"]["ao_rays"] = "x"; }, "\"shading\".\"ao_rays\": must be a number"},
+             {[](nlohmann::json& j) { j["shading"]["shadows"] = 3; }, "\"shading\".\"shadows\": must be true or false"},
+         }) {
+        nlohmann::json j = good;
+        edit(j);
+        SCOPED_TRACE(j.dump());
+        std::ofstream(path) << j.dump(2);
+        std::string message;
+        try {
+            read_view_state(path);
+        } catch (const InputError& e) {
+            message = e.what();
+        }
+        EXPECT_NE(message.find(path + ": " + key), std::string::npos) << message;
+        EXPECT_EQ(message.find("--"), std::string::npos) << message;
     }
 }
 
