@@ -123,11 +123,10 @@ RankPart load_rank_part(Session& s, LoadOptions load, Progress& progress) {
 std::vector<FieldRange> reduce_fields(const std::vector<Field>& mine) {
     std::string names;
     for (const Field& f : mine) names += f.name + '\n';
-    std::vector<char> bytes(names.begin(), names.end());
-    broadcast(bytes);
+    broadcast_text(names);
     std::vector<FieldRange> fields;
     std::string name;
-    for (char c : bytes) {
+    for (char c : names) {
         if (c != '\n') {
             name += c;
             continue;
@@ -326,9 +325,8 @@ void open_session(Session& s, const SessionOptions& options, const MpiJob& job, 
     if ((job.size == 1 || job.rank != 0) && !options.reference) device = pick_device(job.local_rank, options.device);
     RankPart part = load_rank_part(s, options.load, progress);
     // A worker given only clusters rank 0 cut has read no file: the field is rank 0's word.
-    std::vector<char> field(part.field.begin(), part.field.end());
-    broadcast(field);
-    s.field.assign(field.begin(), field.end());
+    s.field = part.field;
+    broadcast_text(s.field);
     s.data.fields = reduce_fields(part.fields);
     const bool whole = job.size == 1;
     if (!part.clusters.empty()) {

@@ -41,6 +41,13 @@ void broadcast(std::vector<T>& v) {
     broadcast_bytes(v.data(), n * sizeof(T));
 }
 
+// Rank 0's text, on every rank.
+inline void broadcast_text(std::string& text) {
+    std::vector<char> bytes(text.begin(), text.end());
+    broadcast(bytes);
+    text.assign(bytes.begin(), bytes.end());
+}
+
 // Rank 0's value, on every rank.
 template <class T>
 void broadcast_value(T& value) {

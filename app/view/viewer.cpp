@@ -8,6 +8,7 @@
 #include "app/view/tf_editor.h"
 #include "app/view/window.h"
 #include "app/view_state.h"
+#include "mpi/exchange.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/text_file.h"
 
@@ -19,7 +20,6 @@
 
 #include <chrono>
 #include <condition_variable>
-#include <cstdlib>
 #include <mutex>
 #include <thread>
 
@@ -617,13 +617,6 @@ void request_frames(Viewer& v, RenderThread& t, glm::ivec2 framebuffer, bool dra
     else if (!moving && v.posted_level > 0) post_frame(v, t, framebuffer, 0);
 }
 
-void check_display() {
-    const char* display = std::getenv("DISPLAY");
-    const char* wayland = std::getenv("WAYLAND_DISPLAY");
-    if ((!display || !*display) && (!wayland || !*wayland))
-        throw InputError("no display (DISPLAY is not set): view needs a window; use shellmarch render for frames on disk");
-}
-
 glm::ivec2 parse_size(const std::string& text) {
     unsigned w = 0, h = 0;
     char x = 0, extra = 0;
@@ -688,7 +681,11 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     } catch (const InputError& e) {
         throw OptionError(e.what());
     }
-    if (job.rank == 0) check_display();  // not an option error: only rank 0 needs a display
+    // Only rank 0 needs a display. It says whether it has one before anything loads, so that
+    // every rank ends alike with its message, as for a mistake in the options.
+    std::string display = job.rank == 0 ? display_problem() : "";
+    broadcast_text(display);
+    if (!display.empty()) throw OptionError(display);
     Progress progress(!o.quiet && job.rank == 0);
     SessionOptions so;
     so.path = o.path;

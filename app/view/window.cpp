@@ -25,6 +25,14 @@ std::string glfw_error;
 
 void on_glfw_error(int, const char* description) { glfw_error = description; }
 
+// Why glfwInit failed: no display named, or the named one does not answer.
+std::string no_display() {
+    const char* display = std::getenv("DISPLAY");
+    std::string why = display && *display ? "cannot open display '" + std::string(display) + "' (" + glfw_error + ")"
+                                          : "no display (DISPLAY is not set)";
+    return why + ": view needs a window; use shellmarch render for frames on disk";
+}
+
 // ImGui's backend reports through a plain function pointer: a failure ends the viewer as any
 // other Vulkan failure does.
 void on_imgui_vk_result(VkResult result) {
@@ -501,17 +509,19 @@ void copy_pixels(uint8_t* dst, const uint8_t* src, size_t n, bool swap) {
 
 }  // namespace
 
+std::string display_problem() {
+    glfwSetErrorCallback(on_glfw_error);
+    if (!glfwInit()) return no_display();
+    glfwTerminate();
+    return "";
+}
+
 std::unique_ptr<ViewerWindow> open_window(const std::string& title, int width, int height, bool validation,
                                           const DeviceDescription* renders_on) {
     auto w = std::make_unique<ViewerWindow>();
     try {
         glfwSetErrorCallback(on_glfw_error);
-        if (!glfwInit()) {
-            const char* display = std::getenv("DISPLAY");
-            throw std::runtime_error("no display: cannot open a window (" +
-                                     (display && *display ? glfw_error : std::string("DISPLAY is not set")) +
-                                     "); use shellmarch render for headless frames");
-        }
+        if (!glfwInit()) throw std::runtime_error(no_display());
         w->glfw_initialised = true;
         if (!glfwVulkanSupported()) throw std::runtime_error("GLFW finds no Vulkan loader with surface support: " + glfw_error);
         glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);

@@ -101,6 +101,10 @@ struct ViewerWindow {
     std::atomic<uint32_t> validation_errors{0};
 };
 
+// Why no window can open here, "" when one can: DISPLAY unset, or an X server that does not
+// answer. GLFW connects and lets go again, so that this costs no load of the mesh to find out.
+std::string display_problem();
+
 // Opens a window of width x height screen pixels with a Vulkan device that can present to it and
 // Dear ImGui (GLFW and Vulkan backends, fonts uploaded). With validation, VK_LAYER_KHRONOS_validation
 // is on and its errors are counted; a missing layer is an error. Throws sm::VulkanError, or

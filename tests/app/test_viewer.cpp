@@ -238,6 +238,26 @@ TEST(Viewer, NoDisplayIsAClearError) {
     EXPECT_TRUE(rejects(r, "no display"));
 }
 
+// A display number that no X server holds: no lock file, no socket.
+std::string unreachable_display() {
+    for (int n = 300; n < 1000; ++n)
+        if (!fs::exists("/tmp/.X" + std::to_string(n) + "-lock") && !fs::exists("/tmp/.X11-unix/X" + std::to_string(n)))
+            return ":" + std::to_string(n);
+    throw std::runtime_error("every display number from :300 to :999 is taken");
+}
+
+// A display that does not answer is found before the mesh loads (a missing mesh would be said
+// first otherwise), and at three ranks it ends the whole job with its message once, exit 1.
+TEST(Viewer, AnUnreachableDisplayIsRefusedBeforeLoading) {
+    const std::string display = unreachable_display();
+    setenv("DISPLAY", display.c_str(), 1);
+    const std::string what = "cannot open display '" + display + "'";
+    EXPECT_TRUE(rejects(run({"view", "/nonexistent/mesh.vtu"}, 60), what));
+    RunResult r = run_mpi(3, {"view", flange, "--partition", "4", "-q"}, 60);
+    EXPECT_TRUE(rejects(r, what));
+    EXPECT_EQ(r.err.find(what), r.err.rfind(what)) << "said more than once" << r.describe();
+}
+
 // view --session names a mistake in the file by its key, as render --session does, before it
 // needs a display.
 TEST(Viewer, ASessionsMistakeNamesTheFileAndTheKey) {
