@@ -331,12 +331,14 @@ void load_session(Viewer& v, RenderThread& t, const std::string& path, bool pref
 int script_timestep(const Viewer& v, double k, const std::string& what) {
     size_t n = v.session->data.timesteps;
     if (!(k >= 0 && k < double(n) && k == std::floor(k)))
-        throw InputError(what + ": expected a whole number from 0 to " + std::to_string(n - 1) + ", the dataset's timesteps");
+        throw InputError(what + ": expected a whole number from 0 to " + std::to_string(n - 1) + ", the dataset's timesteps, not " +
+                         shortest(k));
     return int(k);
 }
 
 // One action a frame; a wait holds the script, not the window.
 struct ScriptRun {
+    std::string path;  // the script's file, for messages
     std::vector<ScriptAction> actions;
     size_t next = 0;
     Clock::time_point waiting_since = Clock::now();
@@ -348,7 +350,16 @@ struct ScriptRun {
 void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool prefetch) {
     if (s.next >= s.actions.size()) return;
     const ScriptAction& a = s.actions[s.next];
-    auto where = [&] { return "script line " + std::to_string(a.line) + ": "; };
+    // Named as read_script names a line: the file, the line and the action; errors from elsewhere
+    // (a file, the dataset) get the same name.
+    const std::string at = s.path + ":" + std::to_string(a.line) + ": " + a.verb;
+    auto named = [&](auto&& action) {
+        try {
+            action();
+        } catch (const InputError& e) {
+            throw InputError(at + ": " + e.what());
+        }
+    };
     if (!s.waiting) {
         s.waiting = true;
         s.waiting_since = Clock::now();
@@ -359,7 +370,7 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         if (!full_frame_shown(v, t)) return;
     } else if (verb == "wait-orbit") {
         if (v.real_moves == s.moves_at_wait) {
-            if (seconds_since(s.waiting_since) > a.number(0)) throw InputError(where() + "no mouse input moved the camera");
+            if (seconds_since(s.waiting_since) > a.number(0)) throw InputError(at + ": no mouse input moved the camera");
             return;
         }
     } else if (verb == "sleep") {
@@ -386,17 +397,17 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         v.state.view = v.home;
         touch(v);
     } else if (verb == "field") {
-        field_range(v.session->data, a.words[0]);
+        named([&] { field_range(v.session->data, a.words[0]); });
         v.state.field = a.words[0];
         post_values(v, t, prefetch);
     } else if (verb == "timestep") {
-        set_timestep(v, t, script_timestep(v, a.number(0), where() + "timestep " + a.words[0]), prefetch);
+        set_timestep(v, t, script_timestep(v, a.number(0), at), prefetch);
     } else if (verb == "play") {
         v.playing = a.words[0] == "on";
     } else if (verb == "rate") {
         v.rate = float(std::max(0.1, a.number(0)));
     } else if (verb == "preset") {
-        shown_tf(v) = apply_preset(shown_tf(v), a.words[0]);
+        named([&] { shown_tf(v) = apply_preset(shown_tf(v), a.words[0]); });
         touch(v);
     } else if (verb == "opacity-point") {
         add_opacity_point(shown_tf(v), float(a.number(0)), float(a.number(1)));
@@ -405,55 +416,55 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         v.state.opacity_scale = float(std::max(0.0, a.number(0)));
         touch(v);
     } else if (verb == "range") {
-        if (!(a.number(1) > a.number(0))) throw InputError(where() + "range: expected LO < HI");
+        if (!(a.number(1) > a.number(0))) throw InputError(at + ": expected LO < HI");
         shown_tf(v) = rescale(shown_tf(v), a.number(0), a.number(1));
         touch(v);
     } else if (verb == "compositor") {
         v.state.compositor = a.words[0];
         touch(v);
     } else if (verb == "shading") {
-        if (a.words[0] != "none" && a.words[0] != "phong") throw InputError(where() + "shading: expected none or phong");
-        if (a.words[0] == "phong" && v.session->job->size > 1) throw InputError(where() + "shading phong: lighting needs one rank");
+        if (a.words[0] != "none" && a.words[0] != "phong") throw InputError(at + ": expected none or phong");
+        if (a.words[0] == "phong" && v.session->job->size > 1) throw InputError(at + ": phong lighting needs one rank");
         v.state.shading.model = a.words[0] == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
         touch(v);
     } else if (verb == "light") {
-        parse_light(a.words[0], v.state.shading, where() + "light");
+        parse_light(a.words[0], v.state.shading, at);
         touch(v);
     } else if (verb == "ao") {
-        uint rays = checked_ao_rays(a.number(0), where() + "ao");
-        if (rays > 0 && v.session->job->size > 1) throw InputError(where() + "ao: ambient occlusion needs one rank");
+        uint rays = checked_ao_rays(a.number(0), at);
+        if (rays > 0 && v.session->job->size > 1) throw InputError(at + ": ambient occlusion needs one rank");
         v.state.shading.ao_rays = rays;
         touch(v);
     } else if (verb == "ao-radius") {
-        v.state.shading.ao_radius = checked_length(a.number(0), where() + "ao-radius");
+        v.state.shading.ao_radius = checked_length(a.number(0), at);
         touch(v);
     } else if (verb == "shadow-step") {
-        v.state.shading.shadow_step = checked_shadow_step(a.number(0), where() + "shadow-step");
+        v.state.shading.shadow_step = checked_shadow_step(a.number(0), at);
         touch(v);
     } else if (verb == "shadows") {
-        if (a.words[0] == "on" && v.session->job->size > 1) throw InputError(where() + "shadows on: shadows need one rank");
+        if (a.words[0] == "on" && v.session->job->size > 1) throw InputError(at + ": shadows need one rank");
         v.state.shading.shadows = a.words[0] == "on";
         touch(v);
     } else if (verb == "heatmap") {
         v.heatmap = a.words[0] == "on";
         touch(v);
     } else if (verb == "screenshot") {
-        screenshot(v, a.words[0]);
+        named([&] { screenshot(v, a.words[0]); });
     } else if (verb == "capture") {
         std::optional<CapturedFrame> c = take_capture(w);
         if (!c) {
             request_capture(w);
             return;
         }
-        write_file(a.words[0], png_rgba8(c->rgba8, c->width, c->height), "the capture");
+        named([&] { write_file(a.words[0], png_rgba8(c->rgba8, c->width, c->height), "the capture"); });
     } else if (verb == "save-session") {
-        save_session(v, a.words[0], image_size(framebuffer_size(w)));
+        named([&] { save_session(v, a.words[0], image_size(framebuffer_size(w))); });
     } else if (verb == "load-session") {
-        load_session(v, t, a.words[0], prefetch);
+        named([&] { load_session(v, t, a.words[0], prefetch); });
     } else if (verb == "export-tf") {
-        write_transfer_function(shown_tf(v), a.words[0]);
+        named([&] { write_transfer_function(shown_tf(v), a.words[0]); });
     } else if (verb == "import-tf") {
-        shown_tf(v) = read_transfer_function(a.words[0]);
+        named([&] { shown_tf(v) = read_transfer_function(a.words[0]); });
         touch(v);
     } else if (verb == "quit") {
         v.quit = true;
@@ -675,6 +686,7 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     std::optional<ViewState> start;
     try {
         size = parse_size(o.size);
+        script.path = o.script;
         if (!o.script.empty()) script.actions = read_script(o.script);
         if (!o.session.empty()) start = read_view_state(o.session);
         if (!job.threads) throw InputError("this MPI has no MPI_THREAD_SERIALIZED support, which view needs");

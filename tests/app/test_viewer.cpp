@@ -305,7 +305,7 @@ TEST(Viewer, ATimestepBeyondTheLastIsAScriptError) {
     TempDir dir;
     for (int ranks : {1, 3}) {
         RunResult r = run_failing_script(ranks, dir, "wait-frame\ntimestep 11\nquit\n");
-        EXPECT_TRUE(rejects(r, "script line 2: timestep 11")) << ranks << " ranks";
+        EXPECT_TRUE(rejects(r, dir / "script.txt" + ":2: timestep: expected a whole number")) << ranks << " ranks";
         EXPECT_TRUE(rejects(r, "0 to 10")) << ranks << " ranks";
     }
 }
@@ -318,6 +318,29 @@ TEST(Viewer, ExportTfThatCannotBeWrittenIsAScriptError) {
                         "/dev/full: cannot write the transfer function: the disk is full"));
     EXPECT_TRUE(rejects(run_failing_script(1, dir, "export-tf " + dir / "gone/tf.json" + "\nquit\n"),
                         "the folder " + dir / "gone" + " does not exist"));
+}
+
+// An action that reads or writes a file and fails at run time names the script's file and line,
+// as read_script names a line it refuses, at one rank and at three.
+TEST(Viewer, FileActionsThatFailAtRunTimeNameTheScriptLine) {
+    Xvfb x;
+    setenv("DISPLAY", x.display.c_str(), 1);
+    TempDir dir;
+    std::ofstream(dir / "broken.json") << "[{\"RGBPoints\": [0, 1";
+    const std::string at = dir / "script.txt" + ":2: ";
+    const std::vector<std::pair<std::string, std::string>> failures{
+        {"export-tf /dev/full", "export-tf: /dev/full: cannot write the transfer function: the disk is full"},
+        {"screenshot /dev/full", "screenshot: /dev/full: cannot write the screenshot: the disk is full"},
+        {"save-session /dev/full", "save-session: /dev/full: cannot write the session file: the disk is full"},
+        {"capture /dev/full", "capture: /dev/full: cannot write the capture: the disk is full"},
+        {"load-session " + dir / "none.json", "load-session: " + dir / "none.json" + ": no such file"},
+        {"import-tf " + dir / "broken.json", "import-tf: " + dir / "broken.json" + ": not valid JSON"},
+    };
+    for (const auto& [line, what] : failures)
+        EXPECT_TRUE(rejects(run_failing_script(1, dir, "wait-frame\n" + line + "\nquit\n"), at + what)) << line;
+    for (size_t i : {0, 1})
+        EXPECT_TRUE(rejects(run_failing_script(3, dir, "wait-frame\n" + failures[i].first + "\nquit\n"), at + failures[i].second))
+            << failures[i].first << " at 3 ranks";
 }
 
 }  // namespace
