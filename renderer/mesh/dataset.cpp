@@ -51,7 +51,10 @@ bool usable_point(const double p[3]) {
     return true;
 }
 
-// Dataset::origin from one piece: the centre of its usable points' bounds; none if it has none.
+// Dataset::origin from one piece: the centre of its usable points' bounds, or zero where that is
+// within 16 of its diagonals of zero (a float then holds its points to a millionth of its size),
+// so that a mesh near zero keeps its points bit for bit however it is split into pieces; none if
+// it has no usable point.
 std::optional<glm::dvec3> piece_origin(vtkUnstructuredGrid* grid) {
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
     for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
@@ -62,7 +65,8 @@ std::optional<glm::dvec3> piece_origin(vtkUnstructuredGrid* grid) {
         hi = glm::max(hi, glm::dvec3(p[0], p[1], p[2]));
     }
     if (!(lo.x <= hi.x)) return std::nullopt;
-    return 0.5 * lo + 0.5 * hi;
+    glm::dvec3 centre = 0.5 * lo + 0.5 * hi;
+    return glm::length(centre) <= 16.0 * glm::length(hi - lo) ? glm::dvec3(0.0) : centre;
 }
 
 // Cell i of the grid, if every point of it is usable: the cells convert_piece keeps (it tests

@@ -56,7 +56,8 @@ struct InputReport {
 struct Dataset {
     std::string path;
     // Subtracted from every point in double before it becomes a float, so that a small mesh far
-    // from zero (UTM coordinates) keeps its cells apart: the centre of the first piece's bounds.
+    // from zero (UTM coordinates) keeps its cells apart: the centre of the first piece's bounds,
+    // or zero where those are near zero.
     glm::dvec3 origin{0.0};
     std::vector<double> times;          // one per timestep
     std::vector<Field> fields;

@@ -1204,11 +1204,13 @@ TEST(info_cli_BadInput, PvdTimestepsMustBeFiniteNumbers) {
     }
 }
 
-TEST(info_cli_Points, FarAndTinyMeshesAreNamed) {
+TEST(info_cli_Points, HugeAndTinyMeshesAreNamedAndFarOnesAreNot) {
     TempDir dir;
+    // Far from zero is no longer a problem: points are taken relative to an origin in double.
     for (const auto& [name, scale, offset, words] :
-         std::vector<std::tuple<std::string, double, double, std::string>>{{"far", 1.0, 1e15, "coordinates reach"},
-                                                                          {"tiny", 1e-14, 0.0, "across"}}) {
+         std::vector<std::tuple<std::string, double, double, std::string>>{{"huge", 1e14, 0.0, "across"},
+                                                                          {"tiny", 1e-14, 0.0, "across"},
+                                                                          {"far", 1.0, 1e15, ""}}) {
         SCOPED_TRACE(name);
         Grid g = hex_block(2, 2, 1);
         for (vtkIdType i = 0; i < g->GetNumberOfPoints(); ++i) {
@@ -1220,7 +1222,8 @@ TEST(info_cli_Points, FarAndTinyMeshesAreNamed) {
         write_vtu(g, file);
         RunResult r = info_run(file);
         EXPECT_TRUE(exits_with(r, 0));
-        EXPECT_TRUE(err_has_all(r, {words, "rescale"}));
+        if (words.empty()) EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.describe();
+        else EXPECT_TRUE(err_has_all(r, {words, "rescale"}));
     }
 }
 

@@ -39,6 +39,7 @@
 #include <string>
 #include <sys/wait.h>
 #include <thread>
+#include <tuple>
 #include <unistd.h>
 #include <vector>
 
@@ -550,11 +551,25 @@ std::string flange_moved(const TempDir& dir, const std::string& name, glm::dvec3
     return path;
 }
 
-// a and b the same image but for float rounding: within 2/255 everywhere, and a shows the mesh.
+// a and b the same image but for float rounding, and a shows the mesh: within 2/255 but for at
+// most one in a hundred of a's pixels (points that round about another origin can tip a ray that
+// grazes an edge, as a partition can), and within 0.25/255 on average.
 ::testing::AssertionResult same_image(const Image& a, const Image& b) {
-    if (a.covered() < 50) return ::testing::AssertionFailure() << "the reference image is nearly blank: " << a.covered() << " pixels";
-    float d = max_diff(a, b);
-    if (d > 2.0f * one_level) return ::testing::AssertionFailure() << diff_text(a, b);
+    const int covered = a.covered();
+    if (covered < 50) return ::testing::AssertionFailure() << "the reference image is nearly blank: " << covered << " pixels";
+    if (a.rgba.size() != b.rgba.size()) return ::testing::AssertionFailure() << "the images differ in size";
+    int off = 0;
+    double sum = 0.0;
+    for (size_t p = 0; p < a.rgba.size() / 4; ++p) {
+        float d = 0.0f;
+        for (size_t c = 0; c < 4; ++c) d = std::max(d, std::fabs(a.rgba[4 * p + c] - b.rgba[4 * p + c]));
+        off += d > 2.0f * one_level;
+        sum += d;
+    }
+    double mean = sum / double(a.rgba.size() / 4);
+    if (off * 100 > covered || mean > 0.25 * one_level)
+        return ::testing::AssertionFailure() << off << " of " << covered << " covered pixels over 2/255, mean " << mean * 255.0
+                                             << "/255, " << diff_text(a, b);
     return ::testing::AssertionSuccess();
 }
 
@@ -787,6 +802,27 @@ TEST(render_cli_BadInput, ADtTooFineForTheMeshNamesTheSmallest) {
         RunResult r = ranks > 1 ? run_mpi(ranks, args, 60) : run(args, 60);
         EXPECT_TRUE(rejects(r, "the smallest dt for this mesh and camera is")) << ranks << " ranks";
         EXPECT_FALSE(fs::exists(dir / "x.raw"));
+    }
+}
+
+// A session's mistakes are named by its file and key, not by the option each stands in for;
+// a dt too fine for the flange is found only after loading.
+TEST(render_cli_Session, ErrorsNameTheFileAndTheKeyNotTheOption) {
+    TempDir dir;
+    const json good = flange_session();
+    const std::string path = dir / "s.json";
+    for (const auto& [key, value, what] : std::vector<std::tuple<std::string, json, std::string>>{
+             {"camera", {{"eye", {0, 0, 1}}, {"look_at", {0, 0, 1}}, {"up", {0, 1, 0}}, {"fovy_deg", 30}}, "\"camera\": the eye"},
+             {"background", {2, 0, 0}, "\"background\": each of r, g, b"},
+             {"dt", 1e-40, "\"dt\": must be a positive number"},
+             {"dt", 1e-9, "\"dt\" 1e-09 would take more than"}}) {
+        SCOPED_TRACE(key + " " + value.dump());
+        json s = good;
+        s[key] = value;
+        std::ofstream(path) << s.dump(2);
+        RunResult r = run({"render", flange, "--session", path, "--out-raw", dir / "x.raw", "-q"}, 60);
+        EXPECT_TRUE(rejects(r, path + ": " + what));
+        EXPECT_EQ(r.err.find("--"), std::string::npos) << r.describe();
     }
 }
 
