@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
 
 namespace sm {
@@ -138,10 +139,17 @@ int run_info(const InfoOptions& options) {
     std::printf("; on faces no winding makes agree: %llu cells\n", (unsigned long long)unorientable);
     std::printf("\nfields\n");
     for (const Field& f : ds.fields) {
-        std::printf("  %-24s %-26s [%g, %g]", f.name.c_str(),
+        // Six digits, or as many as tell the ends apart: a pressure near 1e5 varying by 0.02.
+        int digits = 6;
+        char lo[32], hi[32];
+        do {
+            std::snprintf(lo, sizeof lo, "%.*g", digits, f.range[0]);
+            std::snprintf(hi, sizeof hi, "%.*g", digits, f.range[1]);
+        } while (f.range[0] != f.range[1] && std::strcmp(lo, hi) == 0 && ++digits <= 17);
+        std::printf("  %-24s %-26s [%s, %s]", f.name.c_str(),
                     f.source == FieldSource::Point ? (f.components > 1 ? "point, vector magnitude" : "point")
                                                    : (f.components > 1 ? "cell->point, vector magnitude" : "cell->point"),
-                    f.range[0], f.range[1]);
+                    lo, hi);
         if (f.non_finite) std::printf(", %llu NaN or infinite", (unsigned long long)f.non_finite);
         std::printf("\n");
     }
