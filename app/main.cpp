@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
     view_cmd->add_option("--size", view.size, "window size WxH in screen pixels")->capture_default_str();
     view_cmd->add_option("--session", view.session, "start from a session file saved by the viewer");
     view_cmd->add_option("--script", view.script,
-                         "UI actions, one per line, run while the window is live (see the README: wait-frame, orbit, "
+                         "UI actions, one per line, run while the window is live (see docs/cli.md: wait-frame, orbit, "
                          "preset, timestep, screenshot, save-session, quit, ...)");
     view_cmd->add_option("--stats", view.stats,
                          "JSON written at exit: one entry per frame shown (frame_ms, level, integrate/exchange/composite ms, "

@@ -134,10 +134,10 @@ void rewind(Cluster& c, ClusterTopology& topo, uint code) {
     }
 }
 
-// Orientation from topology (DESIGN.md, "Orientation"): over each face-connected component, one
-// winding propagated breadth first, so that neighbours list shared faces in opposite directions;
-// then the component's signed volume chooses its sign. Folded cells agree with their neighbours
-// and keep their winding.
+// Orientation from topology (docs/rendering-contract.md, "Orientation"): over each
+// face-connected component, one winding propagated breadth first, so that neighbours list shared
+// faces in opposite directions; then the component's signed volume chooses its sign. Folded cells
+// agree with their neighbours and keep their winding.
 void orient(Cluster& c, ClusterTopology& topo, const SlotFlags& direction) {
     // Below this fraction of its size cubed a cell has no volume to speak of.
     constexpr double degenerate_ratio = 1e-9;

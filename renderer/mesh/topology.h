@@ -21,7 +21,7 @@ struct ClusterTopology {
     std::vector<WedRecord> wedges;
     std::vector<HexRecord> hexes;
     uint64_t nonmanifold_faces = 0;    // faces of three or more elements; they stay on the shell
-    // Orientation, taken from the face graph (DESIGN.md, "Orientation").
+    // Orientation, taken from the face graph (docs/rendering-contract.md, "Orientation").
     std::array<uint64_t, SM_ELEMENT_TYPES> rewound{};  // per type: cells re-wound to agree with their neighbours
     uint64_t unorientable_cells = 0;  // cells on a face that no winding makes agree; it stays on the shell
     uint64_t inverted_cells = 0;      // negative volume after orientation: folded cells

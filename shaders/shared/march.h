@@ -1,7 +1,7 @@
-// The marcher (thesis 3.2-3.3) under the rendering contract of DESIGN.md, written once for the
-// GPU (shaders/march.comp) and the CPU reference (renderer/reference/). Before including this
-// file each side defines the buffer accessors (among them sm_vertex: a point's x, y, z and its
-// value in w, read together) and the two shell queries:
+// The marcher (thesis 3.2-3.3) under the rendering contract of docs/rendering-contract.md,
+// written once for the GPU (shaders/march.comp) and the CPU reference (renderer/reference/).
+// Before including this file each side defines the buffer accessors (among them sm_vertex: a
+// point's x, y, z and its value in w, read together) and the two shell queries:
 //   bool sm_find_exit(SM_SCENE scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim,
 //                     out uint entry)
 //     the nearest shell triangle at t >= tmin that the ray leaves through (front faces culled);

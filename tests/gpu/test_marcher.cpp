@@ -271,8 +271,9 @@ TEST(Marcher, ShadowsAndOcclusionOnRealMeshesMatchTheReference) {
 
 TEST(Marcher, ShellFacingConventionOnOneTet) {
     // Outward shell triangles: the ray query culling front faces must find the face the ray
-    // leaves by, and the backward query the face it entered by (DESIGN.md, "Facing"). One tet,
-    // one ray through it: one fragment, whose depth is where the ray meets the front face.
+    // leaves by, and the backward query the face it entered by (docs/rendering-contract.md,
+    // "Facing"). One tet, one ray through it: one fragment, whose depth is where the ray meets
+    // the front face.
     Cluster c;
     c.name = "one tet";
     c.points = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
