@@ -78,7 +78,7 @@ add_library(shellmarch_renderer STATIC
   renderer/rank_renderer.cpp
   renderer/bvh.cpp
   renderer/hull.cpp
-  renderer/text_file.cpp
+  core/text_file.cpp
   renderer/transfer_function.cpp
   renderer/reference/cpu_marcher.cpp
   renderer/vk/accel.cpp

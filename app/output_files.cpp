@@ -1,7 +1,7 @@
 #include "app/output_files.h"
 
-#include "renderer/mesh/dataset.h"
-#include "renderer/text_file.h"
+#include "core/errors.h"
+#include "core/text_file.h"
 
 #include <sys/stat.h>
 #include <unistd.h>

@@ -44,12 +44,6 @@ struct RenderOptions {
     bool quiet = false;
 };
 
-// A mistake in the command line: every rank finds it alike, before any rank waits for another, or
-// rank 0 finds it in the loaded mesh and lets the workers go first.
-struct OptionError : InputError {
-    using InputError::InputError;
-};
-
 // headlight, x,y,z toward a directional light, or point:x,y,z, a point light's position (world
 // units), into s's light; throws InputError naming `what`, leaving s as it was.
 void parse_light(const std::string& text, Shading& s, const std::string& what);

@@ -1,7 +1,7 @@
 #include "app/view_state.h"
 
-#include "renderer/mesh/dataset.h"
-#include "renderer/text_file.h"
+#include "core/errors.h"
+#include "core/text_file.h"
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>

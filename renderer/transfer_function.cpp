@@ -1,7 +1,7 @@
 #include "renderer/transfer_function.h"
 
-#include "renderer/mesh/dataset.h"
-#include "renderer/text_file.h"
+#include "core/errors.h"
+#include "core/text_file.h"
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>

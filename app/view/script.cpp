@@ -1,7 +1,7 @@
 #include "app/view/script.h"
 
-#include "renderer/mesh/dataset.h"
-#include "renderer/text_file.h"
+#include "core/errors.h"
+#include "core/text_file.h"
 
 #include <cmath>
 #include <map>

@@ -1,6 +1,6 @@
 #include "app/view/tf_editor.h"
 
-#include "renderer/mesh/dataset.h"
+#include "core/errors.h"
 
 #include <imgui.h>
 

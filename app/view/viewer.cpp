@@ -10,7 +10,7 @@
 #include "app/view_state.h"
 #include "mpi/exchange.h"
 #include "renderer/mesh/progress.h"
-#include "renderer/text_file.h"
+#include "core/text_file.h"
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>

@@ -1,6 +1,7 @@
 // A loaded volume dataset: its clusters (topology and points), its fields and its timesteps.
 #pragma once
 
+#include "core/errors.h"
 #include "shaders/shared/elements.h"
 
 #include <glm/vec3.hpp>
@@ -18,11 +19,6 @@ namespace sm {
 
 class Progress;
 struct Series;
-
-// A problem with the user's input. The message names the file and says what is wrong.
-struct InputError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
 
 // The cells one BLAS will cover. Clusters need not be convex or connected.
 struct Cluster {

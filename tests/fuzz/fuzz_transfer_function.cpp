@@ -1,7 +1,7 @@
 // libFuzzer target: a transfer-function JSON as --tf reads it (parse_json's nesting bound, then
 // ParaView's colour-map fields). Bad input must end in InputError.
 #include "renderer/mesh/dataset.h"
-#include "renderer/text_file.h"
+#include "core/text_file.h"
 #include "renderer/transfer_function.h"
 
 #include <nlohmann/json.hpp>

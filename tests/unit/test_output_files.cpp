@@ -2,7 +2,7 @@
 // write and close checked.
 #include "app/output_files.h"
 #include "renderer/mesh/dataset.h"
-#include "renderer/text_file.h"
+#include "core/text_file.h"
 
 #include <gtest/gtest.h>
 

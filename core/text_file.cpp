@@ -1,6 +1,6 @@
-#include "renderer/text_file.h"
+#include "core/text_file.h"
 
-#include "renderer/mesh/dataset.h"
+#include "core/errors.h"
 
 #include <nlohmann/json.hpp>
 
