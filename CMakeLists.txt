@@ -129,6 +129,9 @@ target_link_libraries(gpu_check_tool PRIVATE nlohmann_json::nlohmann_json)
 add_executable(bench_march_profile bench/march_profile.cpp)
 target_include_directories(bench_march_profile PRIVATE ${SHADER_OUT})
 target_link_libraries(bench_march_profile PRIVATE shellmarch_renderer)
+# bench/soak.sh's random viewer scripts.
+add_executable(bench_soak_script bench/soak_script.cpp app/view/random_script.cpp)
+target_link_libraries(bench_soak_script PRIVATE shellmarch_renderer)
 
 if(SHELLMARCH_FUZZ)
   add_executable(fuzz_mesh tests/fuzz/fuzz_mesh.cpp)
@@ -137,7 +140,13 @@ if(SHELLMARCH_FUZZ)
   target_link_libraries(fuzz_transfer_function PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
   add_executable(fuzz_session tests/fuzz/fuzz_session.cpp app/view_state.cpp)
   target_link_libraries(fuzz_session PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
-  foreach(target fuzz_mesh fuzz_transfer_function fuzz_session)
+  # The viewer's scripted actions through the pure functions its run_script calls (parse_light is
+  # render's, the opacity and preset edits the editor's, whose file links ImGui).
+  add_executable(fuzz_view_actions tests/fuzz/fuzz_view_actions.cpp app/view/random_script.cpp app/view/script.cpp
+    app/view/camera.cpp app/view/tf_editor.cpp app/view_state.cpp app/render.cpp app/session.cpp app/output_files.cpp
+    app/image_io.cpp)
+  target_link_libraries(fuzz_view_actions PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json PkgConfig::VIEWER)
+  foreach(target fuzz_mesh fuzz_transfer_function fuzz_session fuzz_view_actions)
     target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)
   endforeach()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds shellmarch twice (release, and ASan+UBSan), and runs the
 # tests: everything in the release build, the unit tests in the sanitizer build; then builds the
-# libFuzzer targets with clang and runs the transfer-function and session ones for 30 s each.
+# libFuzzer targets with clang and runs the transfer-function, session and viewer-action ones for
+# 30 s each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,5 +25,5 @@ cmake --build build-asan -j "$jobs"
   ctest --output-on-failure -j "$jobs" -L unit)
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHELLMARCH_FUZZ=ON
-cmake --build build-fuzz -j "$jobs" --target fuzz_mesh fuzz_transfer_function fuzz_session
-bash tests/fuzz/run.sh build-fuzz 30 mesh transfer_function session
+cmake --build build-fuzz -j "$jobs" --target fuzz_mesh fuzz_transfer_function fuzz_session fuzz_view_actions
+bash tests/fuzz/run.sh build-fuzz 30 mesh transfer_function session view_actions

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs libFuzzer targets for SECONDS each (default 30) from seed corpora made of real files:
-#   bash tests/fuzz/run.sh BUILD_DIR [SECONDS [TARGET...]]   (targets: mesh transfer_function session)
+#   bash tests/fuzz/run.sh BUILD_DIR [SECONDS [TARGET...]]   (targets: mesh transfer_function session view_actions)
 # BUILD_DIR is a clang build configured with -DSHELLMARCH_FUZZ=ON. A target that crashes, trips a
 # sanitizer or throws anything but InputError fails the run; its reproducer is left in
 # BUILD_DIR/fuzz/findings/. Prints each target's executions per second.
@@ -10,11 +10,12 @@ root=$(cd "$here/../.." && pwd)
 build=$(cd "$1" && pwd)
 seconds=${2:-30}
 targets=("${@:3}")
-[ ${#targets[@]} -gt 0 ] || targets=(mesh transfer_function session)
+[ ${#targets[@]} -gt 0 ] || targets=(mesh transfer_function session view_actions)
 shared=$root/../shared/data
 work=$build/fuzz
 rm -rf "$work/corpus"
-mkdir -p "$work/corpus/mesh" "$work/corpus/transfer_function" "$work/corpus/session" "$work/findings"
+mkdir -p "$work/corpus/mesh" "$work/corpus/transfer_function" "$work/corpus/session" "$work/corpus/view_actions" \
+  "$work/findings"
 
 # Mesh seeds: the format byte (0 .vtu, 1 .vtk, 2 .pvd) and the file.
 seed() { { printf "\\$(printf '%03o' "$1")"; cat "$2"; } >"$work/corpus/mesh/$(basename "$2").$1"; }
@@ -35,6 +36,8 @@ text_seed 0 components.vtu '<VTKFile type="UnstructuredGrid" version="1.0" byte_
 printf '[{"Name":"seed","ColorSpace":"Diverging","RGBPoints":[0,0.23,0.3,0.75, 0.5,0.86,0.86,0.86, 1,0.7,0.016,0.15],"Points":[0,0,0.5,0, 1,1,0.5,0],"NanColor":[1,1,0]}]\n' \
   >"$work/corpus/transfer_function/cool_to_warm.json"
 cp "$here/seed_session.json" "$work/corpus/session/"
+# The action generator reads any bytes as a script: one seed of every byte value starts it off.
+printf "$(printf '\\%03o' $(seq 0 255))" >"$work/corpus/view_actions/bytes"
 
 status=0
 export LSAN_OPTIONS="suppressions=$here/lsan.supp:print_suppressions=0"
