@@ -45,7 +45,7 @@ fi
 viewer=$!
 
 # Each rank's pid: the viewer itself, or mpirun's children by their OMPI_COMM_WORLD_RANK.
-declare -A pid_of
+declare -A pid_of=()
 for _ in $(seq 600); do
   if [ "$ranks" -eq 1 ]; then pid_of[0]=$viewer; else
     for p in $(pgrep -P "$viewer" || true); do
