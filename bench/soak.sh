@@ -3,8 +3,10 @@
 # random script (bench_soak_script, seed SEED) for MINUTES, at RANKS ranks (under mpirun above 1).
 # Every rank's VmRSS goes to OUT/rss.csv every STEP seconds; then Escape ends the viewer as a
 # person would. Fails unless every rank exits 0, stderr has no Vulkan validation error and each
-# rank's RSS at the end is within 5% of its RSS at minute 1. Not a ctest: it takes MINUTES.
-#   MINUTES=20 RANKS=1 SEED=1 STEP=5 OUT=DIR bash bench/soak.sh [MESH]
+# rank's RSS at the end is within 5% of its RSS at minute 1; the report also goes to
+# OUT/report.md. STATS=1 counts the frames shown (view --stats, which keeps an entry a frame on
+# rank 0). Not a ctest: it takes MINUTES.
+#   MINUTES=20 RANKS=1 SEED=1 STEP=5 STATS=0 OUT=DIR bash bench/soak.sh [MESH]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mesh=${1:-data/flange/flange.pvd}
@@ -35,12 +37,13 @@ export DISPLAY=:$n SHELLMARCH_VALIDATION=1
 
 run=(./build/shellmarch)
 extra=()
+[ "${STATS:-0}" = 1 ] && extra+=(--stats "$out/stats.json")
 if [ "$ranks" -gt 1 ]; then
   export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
   run=(mpirun --oversubscribe -np "$ranks" ./build/shellmarch)
-  extra=(--partition 4)  # as tests/app/test_viewer.cpp runs it: clusters for every worker
+  extra+=(--partition 4)  # as tests/app/test_viewer.cpp runs it: clusters for every worker
 fi
-"${run[@]}" view "$mesh" --size 768x480 --script "$work/script.txt" --stats "$out/stats.json" "${extra[@]}" \
+"${run[@]}" view "$mesh" --size 768x480 --script "$work/script.txt" "${extra[@]}" \
   >"$out/stdout.log" 2>"$out/stderr.log" &
 viewer=$!
 
@@ -73,7 +76,7 @@ fi
 status=0
 wait "$viewer" || status=$?
 
-python3 - "$out" "$status" "$minutes" <<'PY'
+python3 - "$out" "$status" "$minutes" <<'PY' | tee "$out/report.md"
 import collections, csv, json, sys
 out, status, minutes = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
 rss = collections.defaultdict(list)  # rank: [(t_s, kB)]
@@ -99,7 +102,7 @@ try:
     full = [f for f in frames if f["level"] == 0]
     print(f"{len(frames)} frames shown ({len(full)} at full resolution), the last at {frames[-1]['t_s']:.0f} s")
 except (OSError, ValueError, IndexError, KeyError):
-    print("no stats written")
+    print("frames not counted (STATS=1 counts them)")
 print(f"exit status {status}, {errors} validation errors")
 sys.exit(1 if failed or errors else 0)
 PY

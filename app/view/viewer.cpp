@@ -116,6 +116,7 @@ struct Viewer {
     FrameResult last_full;       // the last full-resolution one: what screenshots write
     uint64_t real_moves = 0;     // camera moves by mouse input
     std::vector<nlohmann::json> frames, value_changes;
+    bool keep_stats = false;     // --stats: every entry of frames and value_changes, for the file
     Clock::time_point start = Clock::now();
     bool quit = false;
     std::string message;
@@ -260,6 +261,13 @@ nlohmann::json frame_entry(const Viewer& v, const FrameResult& r) {
             {"fragments", t.fragments}, {"t_s", seconds_since(v.start)}};
 }
 
+// Adds e to one of the lists --stats writes. Without --stats only the last entry stays, for the
+// panel: a long session would grow by over a kilobyte a frame (issue 35's soak).
+void record(const Viewer& v, std::vector<nlohmann::json>& list, nlohmann::json e) {
+    if (!v.keep_stats) list.clear();
+    list.push_back(std::move(e));
+}
+
 // Takes what the render thread finished.
 void collect(Viewer& v, RenderThread& t, ViewerWindow& w) {
     std::optional<FrameResult> frame;
@@ -275,12 +283,12 @@ void collect(Viewer& v, RenderThread& t, ViewerWindow& w) {
     if (values) {
         v.histogram = values->histogram;
         v.values_pending = false;
-        v.value_changes.push_back({{"timestep", v.state.timestep}, {"stall_ms", values->stall_ms}, {"prefetched", values->prefetched}});
+        record(v, v.value_changes, {{"timestep", v.state.timestep}, {"stall_ms", values->stall_ms}, {"prefetched", values->prefetched}});
     }
     if (!frame) return;
     std::vector<uint8_t> bytes = display_bytes(v, *frame);
     set_display_image(w, bytes.data(), frame->width, frame->height);
-    v.frames.push_back(frame_entry(v, *frame));
+    record(v, v.frames, frame_entry(v, *frame));
     v.shown_version = version;
     v.shown_level = frame->level;
     if (frame->level == 0) {
@@ -708,6 +716,7 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
 
     Viewer v;
     v.session = &session;
+    v.keep_stats = !o.stats.empty();
     FrameSettings defaults = default_settings(session.data, session.field);
     v.home = defaults.view;
     v.state.view = defaults.view;
