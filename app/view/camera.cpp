@@ -39,8 +39,13 @@ View pan(const View& v, float right, float up) {
 }
 
 View zoom(const View& v, float factor) {
+    glm::vec3 offset = v.eye - v.look;
+    float d = glm::length(offset);
+    // The eye stays where floats still tell it from the look-at point and square its distance:
+    // 28 scripted zooms of 2 put it on the point, and the next orbit or pan divided by zero.
+    float to = std::clamp(d / std::max(factor, 1e-3f), std::max(1e-15f, 1e-4f * glm::length(v.look)), 1e15f);
     View out = v;
-    out.eye = v.look + (v.eye - v.look) / std::max(factor, 1e-3f);
+    out.eye = v.look + offset * (to / d);
     return out;
 }
 

@@ -12,7 +12,8 @@ View orbit(const View& v, float yaw_deg, float pitch_deg);
 // Moves eye and look-at together across the view, by fractions of the view's height at the
 // look-at point.
 View pan(const View& v, float right, float up);
-// Moves the eye toward the look-at point: the distance is divided by `factor` (> 1 closer).
+// Moves the eye toward the look-at point: the distance is divided by `factor` (> 1 closer), and
+// kept from 1e-4 of the look-at point's distance from the origin (at least 1e-15) to 1e15.
 View zoom(const View& v, float factor);
 
 }  // namespace sm

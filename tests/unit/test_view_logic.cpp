@@ -11,6 +11,7 @@
 #include <tuple>
 #include <glm/geometric.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -63,6 +64,20 @@ TEST(Camera, PanMovesEyeAndLookAlikeAndZoomDividesTheDistance) {
     View z = zoom(v, 2.0f);
     EXPECT_NEAR(glm::length(z.eye - z.look), 0.5f * glm::length(v.eye - v.look), 1e-5f);
     EXPECT_LT(glm::length(glm::normalize(z.eye - z.look) - glm::normalize(v.eye - v.look)), 1e-5f);
+}
+
+// Issue 35: 28 zooms of 2 put the eye on a look-at point at 0.5 and the next orbit made it NaN.
+TEST(Camera, ZoomNeverPutsTheEyeOnTheLookAtPointNorAtInfinity) {
+    for (float factor : {2.0f, 0.5f}) {
+        View v = start();
+        v.look = glm::vec3(0.5f);
+        for (int i = 0; i < 300; ++i) v = zoom(v, factor);
+        float d = glm::length(v.eye - v.look);
+        EXPECT_GT(d, 0.0f) << factor;
+        EXPECT_TRUE(std::isfinite(d)) << factor;
+        View o = pan(orbit(v, 10.0f, 5.0f), 0.1f, 0.1f);
+        EXPECT_TRUE(std::isfinite(o.eye.x) && std::isfinite(o.eye.y) && std::isfinite(o.eye.z)) << factor;
+    }
 }
 
 TEST(Script, ReadsEveryActionAndKeepsTheRestOfALine) {
