@@ -39,8 +39,13 @@ View pan(const View& v, float right, float up) {
 }
 
 View zoom(const View& v, float factor) {
+    glm::dvec3 offset = v.eye - v.look;
+    double d = glm::length(offset);
+    // The eye stays where doubles still tell it from the look-at point and square its distance:
+    // 28 scripted zooms of 2 once put it on the point, and the next orbit or pan divided by zero.
+    double to = std::clamp(d / double(std::max(factor, 1e-3f)), std::max(1e-15, 1e-12 * glm::length(v.look)), 1e15);
     View out = v;
-    out.eye = v.look + (v.eye - v.look) / double(std::max(factor, 1e-3f));
+    out.eye = v.look + offset * (to / d);
     return out;
 }
 

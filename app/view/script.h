@@ -19,6 +19,8 @@
 //   compositor deep|single
 //   heatmap on|off
 //   reduce on|off              render at reduced resolution while anything moves (default on)
+//   shading none|phong / shadows on|off / light headlight|x,y,z|point:x,y,z
+//   ao N / ao-radius R / shadow-step F   as render's options of those names (one rank only)
 //   screenshot PATH            the last full-resolution frame over the background, as render --out writes it
 //   capture PATH               the window, UI included
 //   save-session PATH
