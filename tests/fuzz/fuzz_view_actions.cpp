@@ -8,7 +8,7 @@
 #include "app/view/script.h"
 #include "app/view/tf_editor.h"
 #include "app/view_state.h"
-#include "renderer/text_file.h"
+#include "core/text_file.h"
 #include "renderer/transfer_function.h"
 
 #include <fuzzer/FuzzedDataProvider.h>
