@@ -108,8 +108,8 @@ target_link_libraries(shellmarch_mpi PUBLIC shellmarch_renderer MPI::MPI_CXX)
 # The viewer's window: Debian's libimgui.a holds its GLFW and Vulkan backends.
 pkg_check_modules(VIEWER REQUIRED IMPORTED_TARGET glfw3 imgui)
 
-add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/output_files.cpp app/render.cpp app/session.cpp app/view_state.cpp
-  app/view/camera.cpp app/view/script.cpp app/view/tf_editor.cpp app/view/viewer.cpp app/view/window.cpp)
+add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/output_files.cpp app/render.cpp app/session.cpp app/session_file.cpp
+  app/camera.cpp app/view/script.cpp app/view/tf_editor.cpp app/view/viewer.cpp app/view/window.cpp)
 target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json CLI11::CLI11
   PkgConfig::VIEWER)
 
@@ -138,12 +138,12 @@ if(SHELLMARCH_FUZZ)
   target_link_libraries(fuzz_mesh PRIVATE shellmarch_renderer)
   add_executable(fuzz_transfer_function tests/fuzz/fuzz_transfer_function.cpp)
   target_link_libraries(fuzz_transfer_function PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
-  add_executable(fuzz_session tests/fuzz/fuzz_session.cpp app/view_state.cpp)
+  add_executable(fuzz_session tests/fuzz/fuzz_session.cpp app/session_file.cpp)
   target_link_libraries(fuzz_session PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
   # The viewer's scripted actions through the pure functions its run_script calls (parse_light is
   # render's, the opacity and preset edits the editor's, whose file links ImGui).
   add_executable(fuzz_view_actions tests/fuzz/fuzz_view_actions.cpp app/view/random_script.cpp app/view/script.cpp
-    app/view/camera.cpp app/view/tf_editor.cpp app/view_state.cpp app/render.cpp app/session.cpp app/output_files.cpp
+    app/camera.cpp app/view/tf_editor.cpp app/session_file.cpp app/render.cpp app/session.cpp app/output_files.cpp
     app/image_io.cpp)
   target_link_libraries(fuzz_view_actions PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json PkgConfig::VIEWER)
   foreach(target fuzz_mesh fuzz_transfer_function fuzz_session fuzz_view_actions)

@@ -4,8 +4,8 @@
 #include "app/memory_json.h"
 #include "app/output_files.h"
 #include "app/session.h"
-#include "app/view/camera.h"
-#include "app/view_state.h"
+#include "app/camera.h"
+#include "app/session_file.h"
 #include "renderer/mesh/progress.h"
 
 #include <nlohmann/json.hpp>
@@ -45,13 +45,13 @@ std::vector<double> numbers(const std::string& option, const std::string& text, 
     return v;
 }
 
-View parse_camera(const std::string& text) {
+CameraPose parse_camera(const std::string& text) {
     std::vector<std::string> parts;
     std::stringstream in(text);
     std::string item;
     while (std::getline(in, item, ':')) parts.push_back(item);
     if (parts.size() != 4) throw InputError("--camera: expected ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy, got '" + text + "'");
-    View v;
+    CameraPose v;
     auto e = numbers("--camera eye", parts[0], ',', 3), l = numbers("--camera look-at", parts[1], ',', 3),
          u = numbers("--camera up", parts[2], ',', 3);
     v.eye = {e[0], e[1], e[2]};
@@ -229,7 +229,7 @@ CheckedOptions check_options(const RenderOptions& o, int ranks) {
 // --session: the options its file sets, as if given on the command line, and its transfer function.
 RenderOptions with_session(const RenderOptions& given, std::optional<TransferFunction>& tf) {
     if (given.session.empty()) return given;
-    ViewState v = read_view_state(given.session);
+    SessionFile v = read_session_file(given.session);
     RenderOptions o = given;
     char camera[512];
     std::snprintf(camera, sizeof camera, "%.17g,%.17g,%.17g:%.17g,%.17g,%.17g:%.17g,%.17g,%.17g:%.9g", v.view.eye.x, v.view.eye.y,
@@ -405,7 +405,7 @@ void render_frames(const RenderOptions& o, const CheckedOptions& c, Session& ses
     if (!c.timesteps.empty() && size_t(c.timesteps.back()) >= session.data.timesteps)
         throw InputError(o.path + ": --timesteps goes to " + std::to_string(c.timesteps.back()) + ", but the file has timesteps 0 to " +
                          std::to_string(session.data.timesteps - 1));
-    const View start = request.settings.view;
+    const CameraPose start = request.settings.view;
     // An orbit keeps the eye's distance from the look-at point, so its first view stands for all.
     float least = smallest_dt(session.data.lo, session.data.hi, start.eye);
     // A session's dt is its file's, not an option's.

@@ -1,8 +1,8 @@
-// The BVHs of shaders/shared/bvh.h over a rank's scene, built on the host.
+// The BVHs of shaders/shared/bvh_nodes.h over a rank's scene, built on the host.
 #pragma once
 
 #include "renderer/frame.h"
-#include "shaders/shared/bvh.h"
+#include "shaders/shared/bvh_nodes.h"
 
 #include <vector>
 

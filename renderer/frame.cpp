@@ -52,8 +52,8 @@ Scene dataset_scene(Dataset ds) {
     return make_scene(std::move(ds.clusters), stored_values(ds.values, map), ds.origin, map);
 }
 
-ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology) {
-    ClusterGpu g{};
+ClusterRecord cluster_record(const Cluster& cluster, const ClusterTopology& topology) {
+    ClusterRecord g{};
     glm::vec3 lo = cluster.points.front(), hi = lo;
     for (const glm::vec3& p : cluster.points) {
         lo = glm::min(lo, p);
@@ -69,8 +69,8 @@ ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology) 
     return g;
 }
 
-View default_view(glm::dvec3 lo, glm::dvec3 hi) {
-    View v;
+CameraPose default_pose(glm::dvec3 lo, glm::dvec3 hi) {
+    CameraPose v;
     glm::dvec3 centre = 0.5 * (lo + hi);
     double radius = 0.5 * glm::length(hi - lo);
     v.look = centre;
@@ -83,7 +83,7 @@ View default_view(glm::dvec3 lo, glm::dvec3 hi) {
 
 FrameSettings default_settings(glm::dvec3 lo, glm::dvec3 hi, uint64_t cells, double value_lo, double value_hi) {
     FrameSettings s;
-    s.view = default_view(lo, hi);
+    s.view = default_pose(lo, hi);
     float diagonal = float(glm::length(hi - lo));
     s.dt = diagonal / 500.0f;
     s.unit_distance = diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));

@@ -4,7 +4,7 @@
 
 #include "renderer/mesh/topology.h"
 #include "renderer/transfer_function.h"
-#include "shaders/shared/frame.h"
+#include "shaders/shared/abi.h"
 
 #include <glm/ext/vector_double3.hpp>
 #include <glm/vec4.hpp>
@@ -13,7 +13,7 @@ namespace sm {
 
 // The GPU ABI as scalar block layout lays it out (offsets of 8-byte references stay 8-aligned).
 static_assert(sizeof(Camera) == 64, "Camera");
-static_assert(sizeof(ClusterGpu) == 136, "ClusterGpu: 12 buffer references, then 10 uints");
+static_assert(sizeof(ClusterRecord) == 136, "ClusterRecord: 12 buffer references, then 10 uints");
 static_assert(sizeof(Fragment) == 20, "Fragment: premultiplied RGBA and a depth");
 static_assert(sizeof(FrameParams) == 264, "FrameParams");
 static_assert(sizeof(BvhNode) == 32 && sizeof(BvhTriangle) == 48 && sizeof(BvhElement) == 12, "BVH nodes, triangles, elements");
@@ -49,18 +49,18 @@ Scene make_scene(std::vector<Cluster> clusters, std::vector<std::vector<float>> 
 // their field's range.
 Scene dataset_scene(Dataset ds);
 
-// A cluster's ClusterGpu without its buffer addresses, which each renderer fills in: sizes, the
+// A cluster's ClusterRecord without its buffer addresses, which each renderer fills in: sizes, the
 // shell layout and Δ of thesis 3.2 (entries closer than this to their exit are rejected).
-ClusterGpu cluster_gpu(const Cluster& cluster, const ClusterTopology& topology);
+ClusterRecord cluster_record(const Cluster& cluster, const ClusterTopology& topology);
 
 // In the file's units, in double: a camera near a mesh far from zero must keep its place.
-struct View {
+struct CameraPose {
     glm::dvec3 eye{0.0}, look{0.0, 0.0, -1.0}, up{0.0, 1.0, 0.0};
     float fovy_deg = 30.0f;
 };
 
 // Looks at the centre of the bounds (world units) from far enough away that they fill most of the height.
-View default_view(glm::dvec3 lo, glm::dvec3 hi);
+CameraPose default_pose(glm::dvec3 lo, glm::dvec3 hi);
 
 // How samples are lit (thesis 3.4); none and no shadows: emission and absorption only.
 struct Shading {
@@ -84,7 +84,7 @@ bool uses_light(const Shading& s);
 float default_ao_radius(glm::dvec3 lo, glm::dvec3 hi);
 
 struct FrameSettings {
-    View view;
+    CameraPose view;
     uint width = 512, height = 512;
     float dt = 0.0f;              // world units
     float unit_distance = 1.0f;   // world units

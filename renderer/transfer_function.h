@@ -3,7 +3,7 @@
 // and written to ParaView's colour-map JSON, and ParaView's presets.
 #pragma once
 
-#include "shaders/shared/frame.h"
+#include "shaders/shared/abi.h"
 
 #include <glm/ext/vector_double4.hpp>
 #include <glm/vec3.hpp>

@@ -7,7 +7,7 @@ namespace sm {
 // RayQuery: ray queries against a TLAS of per-cluster BLAS (VK_KHR_ray_query). Pipeline: the
 // same queries as traces from a ray-generation shader (VK_KHR_ray_tracing_pipeline), for GPUs
 // with pipelines but no ray queries (A100, H100). Compute: a compute-shader search of a
-// host-built BVH (shaders/shared/bvh.h), for any Vulkan 1.2 device; the CPU reference searches
+// host-built BVH (shaders/shared/bvh_nodes.h), for any Vulkan 1.2 device; the CPU reference searches
 // it too. Auto: what fits the device (auto_traversal, renderer/vk/device_choice.h).
 enum class Traversal { Auto, RayQuery, Pipeline, Compute };
 

@@ -6,7 +6,7 @@
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require
 
-#include "shared/frame.h"
+#include "shared/abi.h"
 
 layout(local_size_x = SM_BLOCK_SIZE) in;
 layout(push_constant, scalar) uniform Push { CompositeParams p; };

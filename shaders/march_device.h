@@ -7,7 +7,7 @@
 #ifndef SM_MARCH_DEVICE_H
 #define SM_MARCH_DEVICE_H
 
-#include "shared/frame.h"
+#include "shared/abi.h"
 
 #ifndef SM_TRAVERSAL_PIPELINE
 layout(local_size_x = SM_LOCAL_SIZE, local_size_y = SM_LOCAL_SIZE) in;
@@ -42,10 +42,10 @@ layout(buffer_reference, scalar, buffer_reference_align = 8) readonly buffer Wor
 uvec4 sm_words(Word64Ref r, uint i) { return uvec4(unpackUint2x32(r.w[i]), unpackUint2x32(r.w[i + 1u])); }
 
 // A point and its value share 16 bytes: one load where two buffers took two.
-vec4 sm_vertex(ClusterGpu c, uint i) { return uintBitsToFloat(sm_words(Word64Ref(c.points), 2u * i)); }
-vec3 sm_point(ClusterGpu c, uint i) { return vec3(sm_vertex(c, i)); }
-TetRecord sm_tet(ClusterGpu c, uint i) { return c.tets.e[i]; }
-PyrRecord sm_pyr(ClusterGpu c, uint i) {
+vec4 sm_vertex(ClusterRecord c, uint i) { return uintBitsToFloat(sm_words(Word64Ref(c.points), 2u * i)); }
+vec3 sm_point(ClusterRecord c, uint i) { return vec3(sm_vertex(c, i)); }
+TetRecord sm_tet(ClusterRecord c, uint i) { return c.tets.e[i]; }
+PyrRecord sm_pyr(ClusterRecord c, uint i) {
     uvec4 a = sm_words(Word64Ref(c.pyramids), 2u * i);
     PyrRecord r;
     r.dx = a.x;
@@ -53,30 +53,30 @@ PyrRecord sm_pyr(ClusterGpu c, uint i) {
     r.top = a.w;
     return r;
 }
-WedRecord sm_wed(ClusterGpu c, uint i) {
+WedRecord sm_wed(ClusterRecord c, uint i) {
     uvec4 a = sm_words(Word64Ref(c.wedges), 2u * i);
     WedRecord r;
     r.dx = uint[2](a.x, a.y);
     r.diag = uint[2](a.z, a.w);
     return r;
 }
-HexRecord sm_hex(ClusterGpu c, uint i) {
+HexRecord sm_hex(ClusterRecord c, uint i) {
     Word64Ref r = Word64Ref(c.hexes);
     uvec4 a = sm_words(r, 4u * i), b = sm_words(r, 4u * i + 2u);
     HexRecord h;
     h.v = uint[8](a.x, a.y, a.z, a.w, b.x, b.y, b.z, b.w);
     return h;
 }
-uint sm_neighbor(ClusterGpu c, uint type, uint slot) { return c.neighbors[type].u[slot]; }
-ShellTriangle sm_shell(ClusterGpu c, uint i) {
+uint sm_neighbor(ClusterRecord c, uint type, uint slot) { return c.neighbors[type].u[slot]; }
+ShellTriangle sm_shell(ClusterRecord c, uint i) {
     uvec4 a = sm_words(Word64Ref(c.shell), 2u * i);
     ShellTriangle t;
     t.v = uint[3](a.x, a.y, a.z);
     t.element = a.w;
     return t;
 }
-uint sm_hull_word(ClusterGpu c, uint i) { return c.hull.u[i]; }
-ClusterGpu sm_cluster(FrameParams f, uint i) { return f.clusters.c[i]; }
+uint sm_hull_word(ClusterRecord c, uint i) { return c.hull.u[i]; }
+ClusterRecord sm_cluster(FrameParams f, uint i) { return f.clusters.c[i]; }
 vec4 sm_tf_entry(FrameParams f, uint i) { return texelFetch(tf_texels, int(i)); }
 Fragment sm_fragment(FrameParams f, uint i) { return f.fragments.f[i]; }
 void sm_set_fragment(FrameParams f, uint i, Fragment fr) { f.fragments.f[i] = fr; }

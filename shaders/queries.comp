@@ -25,7 +25,7 @@ void main() {
         uint cluster, prim, entry;
         if (!sm_find_exit(0u, frame.camera.eye, d, t_from, t_exit, cluster, prim, entry) || cluster >= frame.cluster_count) break;
         t_from = t_exit + max(1e-6 * abs(t_exit), 1e-12);
-        ClusterGpu c = sm_cluster(frame, cluster);
+        ClusterRecord c = sm_cluster(frame, cluster);
         if (entry != SM_NO_ELEMENT ||
             sm_find_entry(0u, frame.camera.eye + t_exit * d, -d, c.min_segment, cluster, entry))
             ++segments;

@@ -25,7 +25,7 @@ shellmarch_test(test_device_choice unit unit/test_device_choice.cpp)
 shellmarch_test(test_readers unit unit/test_readers.cpp)
 shellmarch_test(test_transfer_function unit unit/test_transfer_function.cpp)
 shellmarch_test(test_output_files unit unit/test_output_files.cpp ../app/output_files.cpp)
-shellmarch_test(test_view_logic unit unit/test_view_logic.cpp ../app/view/camera.cpp ../app/view/script.cpp ../app/view_state.cpp)
+shellmarch_test(test_view_logic unit unit/test_view_logic.cpp ../app/camera.cpp ../app/view/script.cpp ../app/session_file.cpp)
 shellmarch_test(test_info_cli app app/test_info_cli.cpp)
 add_dependencies(test_info_cli shellmarch)
 

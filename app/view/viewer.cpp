@@ -3,11 +3,11 @@
 #include "app/image_io.h"
 #include "app/render.h"
 #include "app/session.h"
-#include "app/view/camera.h"
+#include "app/camera.h"
 #include "app/view/script.h"
 #include "app/view/tf_editor.h"
 #include "app/view/window.h"
-#include "app/view_state.h"
+#include "app/session_file.h"
 #include "mpi/exchange.h"
 #include "renderer/mesh/progress.h"
 #include "core/text_file.h"
@@ -93,8 +93,8 @@ struct ShownFrame {
 // Everything the window shows and edits; what a session file saves.
 struct Viewer {
     const Session* session = nullptr;
-    ViewState state;
-    View home;                   // reset-view goes back here
+    SessionFile state;
+    CameraPose home;                   // reset-view goes back here
     uint64_t version = 1;        // bumped by every change the image shows
     Clock::time_point changed = Clock::now();
     bool heatmap = false;
@@ -317,14 +317,14 @@ void screenshot(const Viewer& v, const std::string& path) {
 }
 
 void save_session(Viewer& v, const std::string& path, glm::ivec2 image) {
-    ViewState s = v.state;
+    SessionFile s = v.state;
     s.width = uint(image.x);
     s.height = uint(image.y);
-    write_view_state(s, path);
+    write_session_file(s, path);
 }
 
 void load_session(Viewer& v, RenderThread& t, const std::string& path, bool prefetch) {
-    ViewState s = read_view_state(path);
+    SessionFile s = read_session_file(path);
     field_range(v.session->data, s.field);  // an error now if the dataset lacks the field
     if (size_t(s.timestep) >= v.session->data.timesteps)
         throw InputError(path + ": timestep " + std::to_string(s.timestep) + ", but the dataset has " +
@@ -692,12 +692,12 @@ void ui_loop(Viewer& v, RenderThread& t, ViewerWindow& w, ScriptRun& script, boo
 int run_view(const ViewOptions& o, const MpiJob& job) {
     glm::ivec2 size{0};
     ScriptRun script;
-    std::optional<ViewState> start;
+    std::optional<SessionFile> start;
     try {
         size = parse_size(o.size);
         script.path = o.script;
         if (!o.script.empty()) script.actions = read_script(o.script);
-        if (!o.session.empty()) start = read_view_state(o.session);
+        if (!o.session.empty()) start = read_session_file(o.session);
         if (!job.threads) throw InputError("this MPI has no MPI_THREAD_SERIALIZED support, which view needs");
     } catch (const InputError& e) {
         throw OptionError(e.what());

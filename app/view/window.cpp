@@ -334,7 +334,7 @@ void pick_display_path(ViewerWindow& w) {
 }
 
 void make_frames(ViewerWindow& w) {
-    for (ViewerFrame& f : w.frames) {
+    for (InFlightFrame& f : w.frames) {
         VkCommandPoolCreateInfo pci{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
         pci.flags = VK_COMMAND_POOL_CREATE_TRANSIENT_BIT;
         pci.queueFamilyIndex = w.queue_family;
@@ -401,7 +401,7 @@ void init_imgui(ViewerWindow& w) {
 }
 
 void destroy_display(ViewerWindow& w) {
-    for (ViewerFrame& f : w.frames) destroy_host_buffer(w, f.staging);
+    for (InFlightFrame& f : w.frames) destroy_host_buffer(w, f.staging);
     if (w.display) vkDestroyImage(w.device, w.display, nullptr);
     if (w.display_memory) vkFreeMemory(w.device, w.display_memory, nullptr);
     w.display = VK_NULL_HANDLE;
@@ -426,7 +426,7 @@ void make_display(ViewerWindow& w, uint32_t width, uint32_t height) {
     vkGetImageMemoryRequirements(w.device, w.display, &req);
     allocate(w, req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, w.display_memory);
     VK_CHECK(vkBindImageMemory(w.device, w.display, w.display_memory, 0));
-    for (ViewerFrame& f : w.frames) make_host_buffer(w, f.staging, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    for (InFlightFrame& f : w.frames) make_host_buffer(w, f.staging, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
     w.display_width = width;
     w.display_height = height;
 }
@@ -565,7 +565,7 @@ void set_display_image(ViewerWindow& w, const uint8_t* rgba8, uint32_t width, ui
         destroy_display(w);
         make_display(w, width, height);
     }
-    ViewerFrame& f = w.frames[w.frame];
+    InFlightFrame& f = w.frames[w.frame];
     VK_CHECK(vkWaitForFences(w.device, 1, &f.done, VK_TRUE, UINT64_MAX));  // its last upload read this staging buffer
     // A copy cannot reorder channels, so without a blit the bytes go in the swapchain's order.
     copy_pixels(f.staging.mapped, rgba8, size_t(width) * height, !w.blit && w.bgra);
@@ -577,7 +577,7 @@ void end_frame(ViewerWindow& w, float background_r, float background_g, float ba
     ImDrawData* draw_data = ImGui::GetDrawData();
     if (w.rebuild || !w.swapchain || draw_data->DisplaySize.x <= 0.0f || draw_data->DisplaySize.y <= 0.0f) return;
 
-    ViewerFrame& f = w.frames[w.frame];
+    InFlightFrame& f = w.frames[w.frame];
     VK_CHECK(vkWaitForFences(w.device, 1, &f.done, VK_TRUE, UINT64_MAX));
     uint32_t index = 0;
     VkResult acquired = vkAcquireNextImageKHR(w.device, w.swapchain, UINT64_MAX, f.acquired, VK_NULL_HANDLE, &index);
@@ -682,7 +682,7 @@ uint32_t close_window(std::unique_ptr<ViewerWindow>& owned) {
     if (w.device) {
         destroy_host_buffer(w, w.capture_buffer);
         destroy_display(w);
-        for (ViewerFrame& f : w.frames) {
+        for (InFlightFrame& f : w.frames) {
             if (f.acquired) vkDestroySemaphore(w.device, f.acquired, nullptr);
             if (f.done) vkDestroyFence(w.device, f.done, nullptr);
             if (f.pool) vkDestroyCommandPool(w.device, f.pool, nullptr);  // frees f.cmd

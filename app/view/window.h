@@ -30,7 +30,7 @@ struct HostBuffer {
 };
 
 // What one frame in flight owns; reused once its fence says the GPU is done with it.
-struct ViewerFrame {
+struct InFlightFrame {
     VkCommandPool pool = VK_NULL_HANDLE;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
     VkFence done = VK_NULL_HANDLE;           // signalled when the frame's commands have run
@@ -84,7 +84,7 @@ struct ViewerWindow {
     std::vector<VkSemaphore> render_finished;
     bool rebuild = false;
 
-    std::array<ViewerFrame, 2> frames;
+    std::array<InFlightFrame, 2> frames;
     uint32_t frame = 0;  // index into frames; moves on only when a frame is submitted
 
     // The image shown under the UI: remade only when its size changes.

@@ -15,16 +15,16 @@ const T* host(uint64_t address) {
     return reinterpret_cast<const T*>(address);
 }
 
-inline vec3 sm_point(ClusterGpu c, uint i) { return host<vec3>(c.points)[i]; }
-inline vec4 sm_vertex(ClusterGpu c, uint i) { return vec4(sm_point(c, i), host<float>(c.scalars)[i]); }
-inline TetRecord sm_tet(ClusterGpu c, uint i) { return host<TetRecord>(c.tets)[i]; }
-inline PyrRecord sm_pyr(ClusterGpu c, uint i) { return host<PyrRecord>(c.pyramids)[i]; }
-inline WedRecord sm_wed(ClusterGpu c, uint i) { return host<WedRecord>(c.wedges)[i]; }
-inline HexRecord sm_hex(ClusterGpu c, uint i) { return host<HexRecord>(c.hexes)[i]; }
-inline uint sm_neighbor(ClusterGpu c, uint type, uint slot) { return host<uint>(c.neighbors[type])[slot]; }
-inline ShellTriangle sm_shell(ClusterGpu c, uint i) { return host<ShellTriangle>(c.shell)[i]; }
-inline uint sm_hull_word(ClusterGpu c, uint i) { return host<uint>(c.hull)[i]; }
-inline ClusterGpu sm_cluster(FrameParams f, uint i) { return host<ClusterGpu>(f.clusters)[i]; }
+inline vec3 sm_point(ClusterRecord c, uint i) { return host<vec3>(c.points)[i]; }
+inline vec4 sm_vertex(ClusterRecord c, uint i) { return vec4(sm_point(c, i), host<float>(c.scalars)[i]); }
+inline TetRecord sm_tet(ClusterRecord c, uint i) { return host<TetRecord>(c.tets)[i]; }
+inline PyrRecord sm_pyr(ClusterRecord c, uint i) { return host<PyrRecord>(c.pyramids)[i]; }
+inline WedRecord sm_wed(ClusterRecord c, uint i) { return host<WedRecord>(c.wedges)[i]; }
+inline HexRecord sm_hex(ClusterRecord c, uint i) { return host<HexRecord>(c.hexes)[i]; }
+inline uint sm_neighbor(ClusterRecord c, uint type, uint slot) { return host<uint>(c.neighbors[type])[slot]; }
+inline ShellTriangle sm_shell(ClusterRecord c, uint i) { return host<ShellTriangle>(c.shell)[i]; }
+inline uint sm_hull_word(ClusterRecord c, uint i) { return host<uint>(c.hull)[i]; }
+inline ClusterRecord sm_cluster(FrameParams f, uint i) { return host<ClusterRecord>(f.clusters)[i]; }
 inline vec4 sm_tf_entry(FrameParams f, uint i) { return host<vec4>(f.tf)[i]; }
 inline Fragment sm_fragment(FrameParams f, uint i) { return host<Fragment>(f.fragments)[i]; }
 inline void sm_set_fragment(FrameParams f, uint i, Fragment fr) { reinterpret_cast<Fragment*>(f.fragments)[i] = fr; }
@@ -57,13 +57,13 @@ FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings) { re
 
 namespace {
 
-// Every cluster's ClusterGpu, its references host pointers into the scene.
-std::vector<ClusterGpu> host_clusters(const Scene& scene) {
-    std::vector<ClusterGpu> table;
+// Every cluster's ClusterRecord, its references host pointers into the scene.
+std::vector<ClusterRecord> host_clusters(const Scene& scene) {
+    std::vector<ClusterRecord> table;
     for (size_t i = 0; i < scene.clusters.size(); ++i) {
         const Cluster& c = scene.clusters[i];
         const ClusterTopology& t = scene.topology[i];
-        ClusterGpu g = cluster_gpu(c, t);
+        ClusterRecord g = cluster_record(c, t);
         auto addr = [](const auto& v) { return uint64_t(reinterpret_cast<uintptr_t>(v.data())); };
         g.points = addr(c.points);
         g.scalars = addr(scene.scalars[i]);
@@ -129,7 +129,7 @@ HostElement element_at(const Scene& scene, glm::vec3 x) {
 // sm_light_reaching's shadow and ambient light at x, seen along d, with the settings' frame
 // parameters pointing into the scene.
 std::pair<float, float> light_reaching_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3 x, glm::vec3 d) {
-    std::vector<ClusterGpu> table = host_clusters(scene);
+    std::vector<ClusterRecord> table = host_clusters(scene);
     const ShellBvh bvh = build_shell_bvh(scene);
     FrameParams fp = frame_params(scene, settings);
     fp.clusters = uint64_t(reinterpret_cast<uintptr_t>(table.data()));
@@ -152,7 +152,7 @@ float occlusion_cpu(const Scene& scene, const FrameSettings& settings, glm::vec3
 }
 
 FragmentLists render_cpu(const Scene& scene, const FrameSettings& settings, const ShellBvh& bvh) {
-    std::vector<ClusterGpu> table = host_clusters(scene);
+    std::vector<ClusterRecord> table = host_clusters(scene);
     const size_t pixels = size_t(settings.width) * settings.height;
     FragmentLists lists;
     lists.width = settings.width;

@@ -1,7 +1,7 @@
 #include "renderer/vk/compute.h"
 
 #include "shaders/march_rgen.spv.h"
-#include "shaders/shared/frame.h"
+#include "shaders/shared/abi.h"
 #include "shaders/shell_hit_rahit.spv.h"
 #include "shaders/shell_hit_rchit.spv.h"
 #include "shaders/shell_hit_rmiss.spv.h"

@@ -56,12 +56,12 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
     const bool rq = traversal == Traversal::RayQuery || traversal == Traversal::Pipeline;  // a TLAS of per-cluster BLAS
     // Only with the extension may a buffer be an acceleration-structure build input.
     const VkBufferUsageFlags input = rq ? storage | as_input : storage;
-    std::vector<ClusterGpu> table;
+    std::vector<ClusterRecord> table;
     std::vector<AccelStructure> blas;
     for (size_t i = 0; i < scene.clusters.size(); ++i) {
         const Cluster& c = scene.clusters[i];
         const ClusterTopology& t = scene.topology[i];
-        GpuCluster g;
+        ClusterBuffers g;
         if (scene.scalars[i].size() != c.points.size()) throw std::invalid_argument("create_gpu_marcher: not one value per point");
         std::vector<glm::vec4> points(c.points.size());
         for (size_t k = 0; k < points.size(); ++k) points[k] = glm::vec4(c.points[k], scene.scalars[i][k]);
@@ -87,7 +87,7 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
             m.resident_bytes += g.blas.storage.size;
         }
 
-        ClusterGpu cg = cluster_gpu(c, t);
+        ClusterRecord cg = cluster_record(c, t);
         cg.points = g.points.address;
         cg.tets = g.tets.address;
         cg.pyramids = g.pyramids.address;
@@ -151,7 +151,7 @@ MarchPipeline& lit_pipeline(GpuMarcher& m, const Scene& scene) {
     }
     if (m.traversal == Traversal::Pipeline) {
         ShellBvh bvh = build_shell_bvh(scene);
-        auto* table = static_cast<ClusterGpu*>(m.cluster_table.mapped);
+        auto* table = static_cast<ClusterRecord*>(m.cluster_table.mapped);
         for (size_t i = 0; i < m.clusters.size(); ++i) table[i].bvh_root = bvh.cluster_roots[i];
         m.bvh_nodes = upload(ctx, m.resident_bytes, bvh.nodes);
         m.bvh_triangles = upload(ctx, m.resident_bytes, bvh.triangles);
@@ -168,7 +168,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     destroy_pipeline(ctx, m.pipeline);
     if (m.lit_pipeline.pipeline) destroy_pipeline(ctx, m.lit_pipeline);
     destroy_list_passes(ctx, m.lists);
-    FrameTargets& t = m.targets;
+    FrameBuffers& t = m.targets;
     vkDestroyBufferView(ctx.device, t.tf_texels, nullptr);
     for (Buffer* b : {&t.frame, &t.tf, &t.counts, &t.offsets, &t.fragments, &t.packed_offsets, &t.packed}) destroy_buffer(ctx, *b);
     destroy_accel(ctx, m.tlas);
@@ -178,7 +178,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
     destroy_buffer(ctx, m.element_ids);
     destroy_buffer(ctx, m.cluster_table);
     destroy_buffer(ctx, m.march_stats);
-    for (GpuCluster& g : m.clusters) {
+    for (ClusterBuffers& g : m.clusters) {
         destroy_accel(ctx, g.blas);
         for (Buffer* b : {&g.points, &g.tets, &g.pyramids, &g.wedges, &g.hexes, &g.shell, &g.hull, &g.indices}) destroy_buffer(ctx, *b);
         for (Buffer& b : g.neighbors) destroy_buffer(ctx, b);
@@ -189,7 +189,7 @@ void destroy_gpu_marcher(GpuMarcher& m) {
 void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values) {
     if (values.size() != m.clusters.size()) throw std::invalid_argument("set_values: not one list of values per cluster");
     for (size_t i = 0; i < values.size(); ++i) {
-        if (values[i].size() != static_cast<const ClusterGpu*>(m.cluster_table.mapped)[i].point_count)
+        if (values[i].size() != static_cast<const ClusterRecord*>(m.cluster_table.mapped)[i].point_count)
             throw std::invalid_argument("set_values: not one value per point");
         auto* points = static_cast<glm::vec4*>(m.clusters[i].points.mapped);
         for (size_t k = 0; k < values[i].size(); ++k) points[k].w = values[i][k];
@@ -204,7 +204,7 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 // Scans the frame's counts into `into` on the device, adding the time to compact_ms; returns the total.
 uint64_t prefix_sum(GpuMarcher& m, const Buffer& into, uint64_t pixels, double& compact_ms) {
-    const FrameTargets& t = m.targets;
+    const FrameBuffers& t = m.targets;
     auto t0 = Clock::now();
     submit_and_wait(*m.ctx, [&](VkCommandBuffer cmd) { record_prefix_sum(*m.ctx, cmd, m.lists, t.counts.address, into.address, pixels); });
     compact_ms += ms_since(t0);
@@ -224,7 +224,7 @@ MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings&
     GpuFrameTimes& times = marched.times;
     CompactParams& lists = marched.lists;
     const VulkanContext& ctx = *m.ctx;
-    FrameTargets& t = m.targets;
+    FrameBuffers& t = m.targets;
     const size_t pixels = size_t(settings.width) * settings.height;
     check_frame_fits(m, settings);
     FrameParams fp = frame_params(scene, settings);
@@ -278,7 +278,7 @@ MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings&
 
 FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
-    FrameTargets& t = m.targets;
+    FrameBuffers& t = m.targets;
     MarchedFrame marched = march_frame(m, scene, settings);
     CompactParams& c = marched.lists;
     GpuFrameTimes& tm = marched.times;
@@ -308,7 +308,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
 
 GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
-    FrameTargets& t = m.targets;
+    FrameBuffers& t = m.targets;
     const size_t pixels = size_t(settings.width) * settings.height;
     // The compositor's own output buffer (composite_on_device's), which a one-rank job has no other use for.
     Buffer& image = m.lists.image;

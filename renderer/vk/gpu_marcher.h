@@ -7,7 +7,7 @@
 
 namespace sm {
 
-struct GpuCluster {
+struct ClusterBuffers {
     Buffer tets, pyramids, wedges, hexes, shell, hull, indices;
     Buffer neighbors[4];
     Buffer points;  // per point x, y, z and the shown timestep's value (SM_DEVICE_POINT_BYTES)
@@ -16,7 +16,7 @@ struct GpuCluster {
 
 // What a frame writes, made at the first frame and grown only when a frame needs more (a larger
 // size, more fragments): never allocated per frame.
-struct FrameTargets {
+struct FrameBuffers {
     Buffer frame;                         // FrameParams
     Buffer tf;                            // TransferTable::entries, made with the marcher: it has a view
     VkBufferView tf_texels = VK_NULL_HANDLE;  // tf as RGBA32F texels, as the marcher reads it (SM_BINDING_TF)
@@ -29,8 +29,8 @@ struct GpuMarcher {
     Traversal traversal = Traversal::RayQuery;  // never Auto once made
     uint64_t traversal_bytes = 0;        // the BLAS, their index buffers and the TLAS, or the BVH's nodes and triangles
     uint64_t resident_bytes = 0;         // every buffer made with the marcher, the traversal's among them
-    std::vector<GpuCluster> clusters;
-    Buffer cluster_table;                // ClusterGpu[], host-visible
+    std::vector<ClusterBuffers> clusters;
+    Buffer cluster_table;                // ClusterRecord[], host-visible
     Buffer march_stats;                  // uint[SM_STAT_COUNT], host-visible
     AccelStructure tlas;                 // ray-query traversal
     Buffer bvh_nodes, bvh_triangles;     // compute traversal; bvh_nodes the element BVH for point queries
@@ -40,7 +40,7 @@ struct GpuMarcher {
     MarchPipeline lit_pipeline;          // lit frames' variant (SM_LIGHTING), made on the first
     Sampler sampler = Sampler::March;
     ListPasses lists;
-    FrameTargets targets;
+    FrameBuffers targets;
 };
 
 // Throws VulkanError when traversal is RayQuery and the device has no ray queries. The

@@ -1,4 +1,4 @@
-// The two shell queries of shared/march.h answered from the BVH of shared/bvh.h, with the rules a
+// The two shell queries of shared/march.h answered from the BVH of shared/bvh_nodes.h, with the rules a
 // ray query culling front faces follows: a triangle counts only where the ray leaves through it
 // (its normal along the ray), at tmin <= t, the nearest first; a ray through an edge or vertex
 // hits every triangle there (the watertight test of Woop, Benthin and Wald 2013, which also decides
@@ -10,7 +10,7 @@
 #ifndef SM_BVH_SEARCH_H
 #define SM_BVH_SEARCH_H
 
-#include "bvh.h"
+#include "bvh_nodes.h"
 #include "elements.h"
 
 SM_BEGIN

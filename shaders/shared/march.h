@@ -15,7 +15,7 @@
 #ifndef SM_MARCH_H
 #define SM_MARCH_H
 
-#include "frame.h"
+#include "abi.h"
 #include "interpolate.h"
 
 // Which frames the marcher is compiled for: 0 unlit only, 1 lit only (fp.shading, thesis 3.4.1),
@@ -110,15 +110,15 @@ SM_INLINE vec3 sm_phong(FrameParams f, vec3 colour, vec3 g, vec3 l, vec3 d, floa
 
 // Two axes across the ray; with the ray direction they form a right-handed frame, so a
 // triangle in outward order that the ray leaves through projects counter-clockwise.
-struct RayFrame {
+struct RayBasis {
     vec3 o;
     vec3 d;
     vec3 u;
     vec3 w;
 };
 
-SM_INLINE RayFrame sm_ray_frame(vec3 o, vec3 d) {
-    RayFrame r;
+SM_INLINE RayBasis sm_ray_basis(vec3 o, vec3 d) {
+    RayBasis r;
     r.o = o;
     r.d = d;
     vec3 a = abs(d.x) < 0.9f ? vec3(1.0f, 0.0f, 0.0f) : vec3(0.0f, 1.0f, 0.0f);
@@ -127,7 +127,7 @@ SM_INLINE RayFrame sm_ray_frame(vec3 o, vec3 d) {
     return r;
 }
 
-SM_INLINE vec2 sm_project(RayFrame r, vec3 p) {
+SM_INLINE vec2 sm_project(RayBasis r, vec3 p) {
     vec3 q = p - r.o;
     return vec2(dot(q, r.u), dot(q, r.w));
 }
@@ -223,7 +223,7 @@ SM_CONST uint SM_PASS_MISSES = 1u;
 
 // Tries triangle (a, b, c) of face f, in outward order, given by its points, projections and ids,
 // in that pass; entry: f is the entry face.
-SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa, vec2 qb, vec2 qc, uint ia, uint ib, uint ic,
+SM_INLINE void sm_try_triangle(RayBasis ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa, vec2 qb, vec2 qc, uint ia, uint ib, uint ic,
                                uint f, bool entry, uint pass, SM_INOUT(ElementExit) x) {
     // The three tests taken together, not one after another: a chain of && over calls compiles to
     // a chain of branches, which a SIMD driver runs under masks, testing at each whether any lane
@@ -255,7 +255,7 @@ SM_INLINE void sm_try_triangle(RayFrame ray, vec3 pa, vec3 pb, vec3 pc, vec2 qa,
 // f (and, unlit, type), so that every array index below is a constant: private arrays indexed at
 // run time are spilled to memory (and gathered per lane on a SIMD CPU driver).
 SM_INLINE void sm_try_face(uint type, uint f, uint pass, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
-                           SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_INOUT(ElementExit) x) {
+                           SM_IN_ARRAY(uint, K, 4), uint n, RayBasis ray, SM_INOUT(ElementExit) x) {
     if (x.crossed) return;
     bool entry = sm_is_entry(type, f, v, K, n);
     if (entry && pass == SM_PASS_MISSES) return;
@@ -284,7 +284,7 @@ SM_INLINE void sm_try_face(uint type, uint f, uint pass, SM_IN_ARRAY(vec3, p, 8)
 
 // One pass over the element's faces.
 SM_INLINE void sm_try_faces(uint type, uint pass, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
-                            SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray, SM_INOUT(ElementExit) x) {
+                            SM_IN_ARRAY(uint, K, 4), uint n, RayBasis ray, SM_INOUT(ElementExit) x) {
     sm_try_face(type, 0u, pass, p, q, v, K, n, ray, x);
     sm_try_face(type, 1u, pass, p, q, v, K, n, ray, x);
     sm_try_face(type, 2u, pass, p, q, v, K, n, ray, x);
@@ -301,7 +301,7 @@ SM_INLINE void sm_try_faces(uint type, uint pass, SM_IN_ARRAY(vec3, p, 8), SM_IN
 // element the tests agree with.
 // face is SM_NO_ELEMENT only for an element with no faces to leave by.
 SM_INLINE ElementExit sm_exit_face(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARRAY(vec2, q, 8), SM_IN_ARRAY(uint, v, 8),
-                                   SM_IN_ARRAY(uint, K, 4), uint n, RayFrame ray) {
+                                   SM_IN_ARRAY(uint, K, 4), uint n, RayBasis ray) {
     ElementExit x;
     x.face = SM_NO_ELEMENT;
     x.t = 0.0f;
@@ -340,7 +340,7 @@ struct RayVertex {
     float f;
 };
 
-SM_INLINE RayVertex sm_ray_vertex(ClusterGpu c, RayFrame r, uint id) {
+SM_INLINE RayVertex sm_ray_vertex(ClusterRecord c, RayBasis r, uint id) {
     vec4 pf = sm_vertex(c, id);
     vec3 x = vec3(pf) - r.o;
     RayVertex rv;
@@ -378,7 +378,7 @@ SM_INLINE float sm_tet_entry_value(SM_IN_ARRAY(uint, K, 4), SM_IN_ARRAY(RayVerte
 // K[m+1] and K[m+2] differ. On return K and rv are the neighbour's entry face, out_point.x the
 // exit's t and out_point.y its value. False, with nothing changed, when the apex's three tests agree: then the
 // ray does not pass inside the entry face by these tests, and the general step decides.
-SM_INLINE bool sm_tet_step(ClusterGpu c, RayFrame ray, uint e, SM_INOUT_ARRAY(uint, K, 4), SM_INOUT_ARRAY(RayVertex, rv, 3),
+SM_INLINE bool sm_tet_step(ClusterRecord c, RayBasis ray, uint e, SM_INOUT_ARRAY(uint, K, 4), SM_INOUT_ARRAY(RayVertex, rv, 3),
                            SM_OUT(uint) face, SM_OUT(vec2) out_point) {
     face = 0u;
     out_point = vec2(0.0f);
@@ -421,7 +421,7 @@ SM_INLINE bool sm_tet_step(ClusterGpu c, RayFrame ray, uint e, SM_INOUT_ARRAY(ui
 
 // The element's ids in VTK order; false for an element or an id that does not exist, which only
 // a broken mesh produces.
-SM_INLINE bool sm_element_vertices(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, SM_OUT_ARRAY(uint, v, 8)) {
+SM_INLINE bool sm_element_vertices(ClusterRecord c, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, SM_OUT_ARRAY(uint, v, 8)) {
     if (e >= c.element_count[type]) return false;
     bool ok = true;
     if (type == SM_TET) ok = sm_tet_vertices(sm_tet(c, e), K, n, v);
@@ -504,7 +504,7 @@ SM_INLINE vec4 sm_element_gradient(uint type, SM_IN_ARRAY(vec3, p, 8), SM_IN_ARR
 
 // The points and values (less offset) of an element of this type with ids v, zero past its
 // vertex count.
-SM_INLINE void sm_load_element(ClusterGpu c, uint type, SM_IN_ARRAY(uint, v, 8), float offset, SM_OUT_ARRAY(vec3, p, 8),
+SM_INLINE void sm_load_element(ClusterRecord c, uint type, SM_IN_ARRAY(uint, v, 8), float offset, SM_OUT_ARRAY(vec3, p, 8),
                                SM_OUT_ARRAY(float, f, 8)) {
     for (uint i = 0u; i < 8u; ++i) {
         bool used = i < SM_VERTEX_COUNT[type];
@@ -527,9 +527,9 @@ SM_CONST uint SM_MAX_PROBE_STEPS = 16u;
 // extrapolated from an element that does not hold the point would not be. Values
 // are taken relative to one of x's own so that the taps' difference does not cancel away the
 // precision of a field far from zero (CPU and GPU then agree on the normal).
-SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 8), vec3 x, vec3 dir, float h,
+SM_INLINE float sm_probe(ClusterRecord c, uint type, uint e, SM_IN_ARRAY(uint, v0, 8), vec3 x, vec3 dir, float h,
                          SM_OUT(float) reached) {
-    RayFrame ray = sm_ray_frame(x, dir);
+    RayBasis ray = sm_ray_basis(x, dir);
     uint start_type = type;
     float offset = sm_vertex(c, v0[0]).w;
     uint v[8];
@@ -584,7 +584,7 @@ SM_INLINE float sm_probe(ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v0, 
 // The gradient at x, in element (type, e) with ids v: central differences over fp.gradient_step
 // along each axis, each tap marched to (sm_probe), so that taps in other elements are still
 // right. At the shell the difference is one-sided.
-SM_INLINE vec3 sm_gradient(FrameParams fp, ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v, 8), vec3 x) {
+SM_INLINE vec3 sm_gradient(FrameParams fp, ClusterRecord c, uint type, uint e, SM_IN_ARRAY(uint, v, 8), vec3 x) {
     // One probe call in a loop over the six taps, not six calls: each call is a copy of the march.
     vec3 rise = vec3(0.0f), run = vec3(0.0f);
     for (uint k = 0u; k < 6u; ++k) {
@@ -612,7 +612,7 @@ SM_CONST uint SM_MAX_STALLED_STEPS = 32u;
 // and no further on than the element's bounding box allows. False when the march cannot go on:
 // no face to leave by, or lost (missed, stalled: the counts of the steps in a row that found no
 // crossing exit or did not advance).
-SM_INLINE bool sm_exit_through(ClusterGpu c, RayFrame ray, uint type, SM_IN_ARRAY(uint, v, 8), SM_IN_ARRAY(uint, K, 4), uint n,
+SM_INLINE bool sm_exit_through(ClusterRecord c, RayBasis ray, uint type, SM_IN_ARRAY(uint, v, 8), SM_IN_ARRAY(uint, K, 4), uint n,
                                float t_in, SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT_ARRAY(vec3, p, 8),
                                SM_OUT_ARRAY(float, f, 8), SM_OUT(ElementExit) x, SM_OUT(float) t_out) {
     t_out = t_in;
@@ -647,7 +647,7 @@ SM_INLINE bool sm_exit_through(ClusterGpu c, RayFrame ray, uint type, SM_IN_ARRA
 }
 
 // sm_exit_through for element e, entered by face K, which gives its ids v; false for a broken one.
-SM_INLINE bool sm_element_exit(ClusterGpu c, RayFrame ray, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, float t_in,
+SM_INLINE bool sm_element_exit(ClusterRecord c, RayBasis ray, uint type, uint e, SM_IN_ARRAY(uint, K, 4), uint n, float t_in,
                                SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT_ARRAY(uint, v, 8), SM_OUT_ARRAY(vec3, p, 8),
                                SM_OUT_ARRAY(float, f, 8), SM_OUT(ElementExit) x, SM_OUT(float) t_out) {
     for (uint i = 0u; i < 8u; ++i) v[i] = 0u;
@@ -661,7 +661,7 @@ SM_INLINE bool sm_element_exit(ClusterGpu c, RayFrame ray, uint type, uint e, SM
 
 // Whether shell triangle i of cluster c is on the hull of the rank's shells (renderer/hull.h): no
 // shell triangle lies beyond its plane, so a ray that leaves through it meets none again.
-SM_INLINE bool sm_on_hull(ClusterGpu c, uint i) { return i < c.shell_count && ((sm_hull_word(c, i >> 5u) >> (i & 31u)) & 1u) != 0u; }
+SM_INLINE bool sm_on_hull(ClusterRecord c, uint i) { return i < c.shell_count && ((sm_hull_word(c, i >> 5u) >> (i & 31u)) & 1u) != 0u; }
 
 // The next segment along the ray o + t d after t_from (thesis 3.2): the exit after t_from, then,
 // backward from it, the entry face of the same cluster, K (n ids), with the element behind it,
@@ -675,7 +675,7 @@ SM_CONST uint SM_SEGMENT_SKIP = 1u;
 SM_CONST uint SM_SEGMENT_FOUND = 2u;
 
 SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, float t_from, SM_OUT(float) t_exit,
-                               SM_OUT(ClusterGpu) c, SM_OUT_ARRAY(uint, K, 4), SM_OUT(uint) n, SM_OUT(uint) code,
+                               SM_OUT(ClusterRecord) c, SM_OUT_ARRAY(uint, K, 4), SM_OUT(uint) n, SM_OUT(uint) code,
                                SM_OUT(float) t_entry, SM_OUT(bool) last) {
     for (uint i = 0u; i < 4u; ++i) K[i] = SM_NO_ELEMENT;
     n = 3u;
@@ -734,7 +734,7 @@ SM_INLINE uint sm_next_segment(SM_SCENE scene, FrameParams fp, vec3 o, vec3 d, f
 // sm_march_segment marches (every type through the general step, since this runs inside a lit
 // sample). From the element behind entry face K (n ids), or, where n = 0, from inside element
 // `code` with ids `inside`. t_end: where the march stopped (the shell, t_hi or a lost way).
-SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4),
+SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterRecord c, RayBasis ray, uint code, SM_IN_ARRAY(uint, entry, 4),
                                          uint n, SM_IN_ARRAY(uint, inside, 8), float t_in, float t_lo, float t_hi,
                                          SM_OUT(float) t_end) {
     float through = 1.0f;
@@ -787,9 +787,9 @@ SM_INLINE float sm_segment_transmittance(FrameParams fp, ClusterGpu c, RayFrame 
 // volume is dimmed only by what lies before it. From the shell on, each segment is found as a
 // primary ray finds it. code = SM_NO_ELEMENT: o is in no element known, and every segment is
 // found that way, from t = 0.
-SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint code, SM_IN_ARRAY(uint, v, 8), vec3 o, vec3 d,
+SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterRecord c, uint code, SM_IN_ARRAY(uint, v, 8), vec3 o, vec3 d,
                                  float reach) {
-    RayFrame ray = sm_ray_frame(o, d);
+    RayBasis ray = sm_ray_basis(o, d);
     float through = 1.0f;
     float t_from = 0.0f;
     float t_floor = 0.0f;
@@ -799,7 +799,7 @@ SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterGpu c, u
         float t_exit = reach, t_entry = 0.0f, t_lo = 0.0f;
         uint n = 0u;
         uint K[4] = SM_ARRAY(uint, 4) SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT, SM_NO_ELEMENT SM_ARRAY_END;
-        ClusterGpu segment_cluster = c;
+        ClusterRecord segment_cluster = c;
         if (!inside) {
             uint found = sm_next_segment(scene, fp, o, d, t_from, t_exit, segment_cluster, K, n, code, t_entry, last);
             if (found == SM_SEGMENT_NONE) break;
@@ -834,11 +834,11 @@ SM_INLINE float sm_transmittance(SM_SCENE scene, FrameParams fp, ClusterGpu c, u
 //   cos(theta) = 1 - (i + 1/2) / n from the way back to the eye (even in solid angle), turned i
 //   golden angles about it.
 // Each is 1 where the frame does not ask for it.
-SM_INLINE void sm_light_reaching(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint code, SM_IN_ARRAY(uint, v, 8), vec3 x, vec3 d,
+SM_INLINE void sm_light_reaching(SM_SCENE scene, FrameParams fp, ClusterRecord c, uint code, SM_IN_ARRAY(uint, v, 8), vec3 x, vec3 d,
                                  SM_OUT(float) shadow, SM_OUT(float) ambient) {
     shadow = 1.0f;
     ambient = 1.0f;
-    RayFrame axes = sm_ray_frame(x, -d);
+    RayBasis axes = sm_ray_basis(x, -d);
     uint n = min(fp.ao_rays, SM_MAX_AO_RAYS);
     float sum = 0.0f;
     for (uint r = fp.shadows != 0u ? 0u : 1u; r <= n; ++r) {  // ray 0: the shadow ray
@@ -871,7 +871,7 @@ SM_INLINE void sm_light_reaching(SM_SCENE scene, FrameParams fp, ClusterGpu c, u
 // volume lets through to x, and the ambient light that reaches it, each where the frame asks for
 // it. A sample that shows nothing is left unlit, since it adds nothing: no gradient and no
 // shadow or occlusion rays.
-SM_INLINE vec4 sm_shade_lit(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint type, uint e, SM_IN_ARRAY(uint, v, 8), vec4 acc,
+SM_INLINE vec4 sm_shade_lit(SM_SCENE scene, FrameParams fp, ClusterRecord c, uint type, uint e, SM_IN_ARRAY(uint, v, 8), vec4 acc,
                             float value, vec3 x, vec3 d) {
     if (isnan(value) || isinf(value)) return acc;
     vec4 s = sm_tf_sample(fp, value);
@@ -891,7 +891,7 @@ SM_INLINE vec4 sm_shade_lit(SM_SCENE scene, FrameParams fp, ClusterGpu c, uint t
 // below are indexed by constants only), entered by face K (n ids) at t_in: finds its exit face,
 // takes the samples k dt before min(exit, t_hi), and sets K and n to the face the next element is
 // entered by. False when the march cannot go on (sm_element_exit).
-SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterGpu c, RayFrame ray, uint type, uint e,
+SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterRecord c, RayBasis ray, uint type, uint e,
                                SM_INOUT_ARRAY(uint, K, 4), SM_INOUT(uint) n, float t_in, float t_hi, SM_INOUT(int) k,
                                SM_INOUT(vec4) acc, SM_INOUT(uint) missed, SM_INOUT(uint) stalled, SM_OUT(uint) exit_face,
                                SM_OUT(bool) back, SM_OUT(float) t_out) {
@@ -929,7 +929,7 @@ SM_INLINE bool sm_element_step(SM_SCENE scene, FrameParams fp, ClusterGpu c, Ray
 // element that contains it. t_lo (the previous segment's exit) and t_hi (this segment's exit)
 // keep segments from overlapping where folded or overlapping cells leave internal shell faces.
 // A march that loses its way ends the segment there, and sm_note_segment hears of it.
-SM_INLINE vec4 sm_march_segment(SM_SCENE scene, FrameParams fp, ClusterGpu c, RayFrame ray, uint code, SM_IN_ARRAY(uint, entry, 4),
+SM_INLINE vec4 sm_march_segment(SM_SCENE scene, FrameParams fp, ClusterRecord c, RayBasis ray, uint code, SM_IN_ARRAY(uint, entry, 4),
                                 uint n, float t_in, float t_lo, float t_hi) {
     vec4 acc = vec4(0.0f);
     uint K[4] = SM_ARRAY(uint, 4) entry[0], entry[1], entry[2], entry[3] SM_ARRAY_END;
@@ -1090,7 +1090,7 @@ SM_INLINE void sm_composite_fixed_list(FrameParams fp, uint pixel, uint stored) 
 
 SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py) {
     vec3 d = sm_primary_ray(fp.camera, px, py, fp.width, fp.height);
-    RayFrame ray = sm_ray_frame(fp.camera.eye, d);
+    RayBasis ray = sm_ray_basis(fp.camera.eye, d);
     uint pixel = py * fp.width + px;
     uint stored = 0u;
     uint limit = fp.list_mode == SM_LISTS_STORE ? sm_count(fp, pixel) : fp.capacity;
@@ -1101,7 +1101,7 @@ SM_INLINE void sm_render_pixel(SM_SCENE scene, FrameParams fp, uint px, uint py)
         float t_exit, t_entry;
         uint code, n;
         uint K[4];
-        ClusterGpu c;
+        ClusterRecord c;
         uint found = sm_next_segment(scene, fp, ray.o, d, t_from, t_exit, c, K, n, code, t_entry, last);
         if (found == SM_SEGMENT_NONE) break;
         t_from = t_exit + max(1e-6f * abs(t_exit), 1e-12f);

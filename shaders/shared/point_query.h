@@ -1,6 +1,6 @@
 // The point-query sampler (--sampler point-query): the baseline of Morrical et al. (2019) and
 // Wald et al. (2019) that the thesis measures its marcher against. Every sample t = k dt of the
-// ray through the rank's bounds is located on its own in the BVH of element boxes (shared/bvh.h)
+// ray through the rank's bounds is located on its own in the BVH of element boxes (shared/bvh_nodes.h)
 // and confirmed by its interpolation weights: no shells, no neighbours, no XOR records. The
 // samples and their shading are the marcher's; consecutive samples in one cluster make one
 // fragment, which the compositor takes as it takes the marcher's segments. Included after
@@ -16,7 +16,7 @@ SM_BEGIN
 SM_INLINE bool sm_element_value(SM_SCENE scene, FrameParams fp, BvhElement el, vec3 x, SM_OUT(float) value) {
     value = 0.0f;
     if (el.cluster >= fp.cluster_count || el.type > SM_HEX) return false;
-    ClusterGpu c = sm_cluster(fp, el.cluster);
+    ClusterRecord c = sm_cluster(fp, el.cluster);
     const uint n = SM_VERTEX_COUNT[el.type];
     vec3 p[8];
     float f[8];

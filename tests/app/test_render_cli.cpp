@@ -388,7 +388,7 @@ int png_max_diff(const std::string& a, const std::string& b) {
 }
 
 // The default view turned half way round its up vector (+y) about the look-at point: eye
-// (lx - (ex - lx), ey, lz - (ez - lz)), computed here from the bounds as default_view frames them.
+// (lx - (ex - lx), ey, lz - (ez - lz)), computed here from the bounds as default_pose frames them.
 TEST(render_cli_Orbit, FramesTurnAboutTheLookAtPoint) {
     TempDir dir;
     RunResult r = run({"render", flange, "--field", "T", "--size", "48x40", "--orbit", "4", "--out", dir / "o_%d.png", "--stats",
@@ -401,7 +401,7 @@ TEST(render_cli_Orbit, FramesTurnAboutTheLookAtPoint) {
     EXPECT_LE(png_max_diff(dir / "o_0.png", dir / "one.png"), 1) << "frame 0 is the start view";
     EXPECT_GT(png_max_diff(dir / "o_1.png", dir / "o_0.png"), 20) << "a quarter turn shows";
     auto b = flange_bounds();
-    sm::View v = sm::default_view(glm::dvec3(b[0], b[2], b[4]), glm::dvec3(b[1], b[3], b[5]));
+    sm::CameraPose v = sm::default_pose(glm::dvec3(b[0], b[2], b[4]), glm::dvec3(b[1], b[3], b[5]));
     glm::dvec3 eye = v.look + glm::dvec3(-(v.eye.x - v.look.x), v.eye.y - v.look.y, -(v.eye.z - v.look.z));
     std::string camera = triple(eye.x, eye.y, eye.z) + ":" + triple(v.look.x, v.look.y, v.look.z) + ":0,1,0:" +
                          std::to_string(v.fovy_deg);

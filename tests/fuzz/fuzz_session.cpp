@@ -1,6 +1,6 @@
 // libFuzzer target: a session file as view and render --session read it. Bad input must end in
 // InputError.
-#include "app/view_state.h"
+#include "app/session_file.h"
 #include "renderer/mesh/dataset.h"
 
 #include <unistd.h>
@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
     }
     try {
-        sm::read_view_state(path);
+        sm::read_session_file(path);
     } catch (const sm::InputError&) {
     }
     std::remove(path.c_str());

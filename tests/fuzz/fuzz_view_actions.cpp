@@ -3,11 +3,11 @@
 // actions, applied through the pure functions viewer.cpp's run_script calls, must keep the camera
 // finite and the transfer function valid, and sessions and colour maps must read back as written.
 #include "app/render.h"
-#include "app/view/camera.h"
+#include "app/camera.h"
 #include "app/view/random_script.h"
 #include "app/view/script.h"
 #include "app/view/tf_editor.h"
-#include "app/view_state.h"
+#include "app/session_file.h"
 #include "core/text_file.h"
 #include "renderer/transfer_function.h"
 
@@ -45,8 +45,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                                                  [&](uint32_t n) { return bytes.ConsumeIntegralInRange<uint32_t>(0, n - 1); });
     std::ofstream(dir + "/script.txt") << script;
 
-    sm::ViewState state;
-    const sm::View home = sm::default_view(glm::vec3(-1.0f), glm::vec3(2.0f));
+    sm::SessionFile state;
+    const sm::CameraPose home = sm::default_pose(glm::vec3(-1.0f), glm::vec3(2.0f));
     state.view = home;
     state.field = "T";
     state.dt = 0.01f;  // as the viewer sets it from the mesh: a session needs it positive
@@ -83,11 +83,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         if (verb == "ao") state.shading.ao_rays = sm::checked_ao_rays(a.number(0), "ao");
         if (verb == "ao-radius") state.shading.ao_radius = sm::checked_length(a.number(0), "ao-radius");
         if (verb == "shadow-step") state.shading.shadow_step = sm::checked_shadow_step(a.number(0), "shadow-step");
-        if (verb == "save-session") sm::write_view_state(state, a.words[0]);
+        if (verb == "save-session") sm::write_session_file(state, a.words[0]);
         if (verb == "load-session") {
             const std::string saved = sm::read_text_file(a.words[0], "the session");
-            state = sm::read_view_state(a.words[0]);
-            sm::write_view_state(state, a.words[0]);
+            state = sm::read_session_file(a.words[0]);
+            sm::write_session_file(state, a.words[0]);
             require(sm::read_text_file(a.words[0], "the session") == saved, "the session does not read back as written", a.line);
         }
         if (verb == "export-tf") sm::write_transfer_function(tf, a.words[0]);
@@ -96,7 +96,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             require(sm::transfer_function_json(tf) == sm::read_text_file(a.words[0], "the colour map"),
                     "the colour map does not read back as written", a.line);
         }
-        const sm::View& v = state.view;
+        const sm::CameraPose& v = state.view;
         require(finite(v.eye) && finite(v.look) && finite(v.up) && glm::length(v.eye - v.look) > 0.0f, "the camera is not finite", a.line);
         // After each change to the shown function (its table is 4096 samples, too slow for every
         // line): transfer_function_json checks it, and the table is what a frame renders with.

@@ -66,7 +66,7 @@ inline FrameSettings settings_for(const Scene& scene, const Field& field, uint s
     return s;
 }
 
-inline oracle::Camera oracle_camera(const View& v) {
+inline oracle::Camera oracle_camera(const CameraPose& v) {
     return {{v.eye.x, v.eye.y, v.eye.z}, {v.look.x, v.look.y, v.look.z}, {v.up.x, v.up.y, v.up.z}, v.fovy_deg};
 }
 

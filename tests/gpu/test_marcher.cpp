@@ -358,7 +358,7 @@ TEST(Marcher, RayThatCrossesABentQuadTwiceIsFollowed) {
 TEST(Marcher, FrameBuffersAreMadeOnceAndGrowOnlyForLargerFrames) {
     Loaded l = load(shared + "/flange/flange_010.vtu", "T");
     GpuMarcher m = create_gpu_marcher(vulkan(), l.scene);
-    const FrameTargets& t = m.targets;
+    const FrameBuffers& t = m.targets;
     for (uint list_mode : {SM_LISTS_STORE, SM_LISTS_FIXED_MERGE}) {
         FrameSettings s = settings_for(l.scene, l.field, 48), small = settings_for(l.scene, l.field, 24);
         s.list_mode = small.list_mode = list_mode;

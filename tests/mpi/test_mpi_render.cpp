@@ -37,7 +37,7 @@ std::string triple(glm::vec3 v) {
     return s;
 }
 
-std::string camera_arg(const View& v) {
+std::string camera_arg(const CameraPose& v) {
     char fovy[32];
     std::snprintf(fovy, sizeof fovy, "%.9g", v.fovy_deg);
     return triple(v.eye) + ":" + triple(v.look) + ":" + triple(v.up) + ":" + fovy;

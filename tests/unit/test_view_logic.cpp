@@ -1,7 +1,7 @@
 // The viewer's logic without a window: camera moves, the script reader and session files.
-#include "app/view/camera.h"
+#include "app/camera.h"
 #include "app/view/script.h"
-#include "app/view_state.h"
+#include "app/session_file.h"
 #include "renderer/mesh/dataset.h"
 
 #include <gtest/gtest.h>
@@ -23,8 +23,8 @@ using namespace sm;
 
 namespace {
 
-View start() {
-    View v;
+CameraPose start() {
+    CameraPose v;
     v.eye = {3.0f, 1.0f, 4.0f};
     v.look = {0.5f, -0.5f, 0.25f};
     v.up = {0.0f, 1.0f, 0.0f};
@@ -34,9 +34,9 @@ View start() {
 std::string temp_path(const char* name) { return (std::filesystem::temp_directory_path() / name).string(); }
 
 TEST(Camera, OrbitKeepsTheDistanceAndComesBackAfterAFullTurn) {
-    View v = start();
+    CameraPose v = start();
     float distance = glm::length(v.eye - v.look);
-    View turned = v;
+    CameraPose turned = v;
     for (int i = 0; i < 36; ++i) {
         turned = orbit(turned, 10.0f, 0.0f);
         EXPECT_NEAR(glm::length(turned.eye - turned.look), distance, 1e-4f * distance);
@@ -44,14 +44,14 @@ TEST(Camera, OrbitKeepsTheDistanceAndComesBackAfterAFullTurn) {
     }
     EXPECT_LT(glm::length(turned.eye - v.eye), 1e-3f * distance);
     // A quarter turn of yaw about the up axis (y): the offset's horizontal part turns by 90 degrees.
-    View quarter = orbit(v, 90.0f, 0.0f);
+    CameraPose quarter = orbit(v, 90.0f, 0.0f);
     auto horizontal = [](glm::vec3 o) { return glm::normalize(glm::vec3(o.x, 0.0f, o.z)); };
     EXPECT_NEAR(glm::dot(horizontal(quarter.eye - v.look), horizontal(v.eye - v.look)), 0.0f, 1e-4f);
     EXPECT_NEAR(quarter.eye.y, v.eye.y, 1e-4f);
 }
 
 TEST(Camera, PitchStopsShortOfThePoles) {
-    View v = start();
+    CameraPose v = start();
     for (int i = 0; i < 100; ++i) {
         v = orbit(v, 0.0f, 5.0f);
         float c = glm::dot(glm::normalize(v.eye - v.look), glm::normalize(v.up));
@@ -60,11 +60,11 @@ TEST(Camera, PitchStopsShortOfThePoles) {
 }
 
 TEST(Camera, PanMovesEyeAndLookAlikeAndZoomDividesTheDistance) {
-    View v = start();
-    View p = pan(v, 0.25f, -0.5f);
+    CameraPose v = start();
+    CameraPose p = pan(v, 0.25f, -0.5f);
     EXPECT_LT(glm::length((p.eye - v.eye) - (p.look - v.look)), 1e-5f);
     EXPECT_GT(glm::length(p.eye - v.eye), 0.0f);
-    View z = zoom(v, 2.0f);
+    CameraPose z = zoom(v, 2.0f);
     EXPECT_NEAR(glm::length(z.eye - z.look), 0.5f * glm::length(v.eye - v.look), 1e-5f);
     EXPECT_LT(glm::length(glm::normalize(z.eye - z.look) - glm::normalize(v.eye - v.look)), 1e-5f);
 }
@@ -72,13 +72,13 @@ TEST(Camera, PanMovesEyeAndLookAlikeAndZoomDividesTheDistance) {
 // Issue 35: 28 zooms of 2 put the eye on a look-at point at 0.5 and the next orbit made it NaN.
 TEST(Camera, ZoomNeverPutsTheEyeOnTheLookAtPointNorAtInfinity) {
     for (float factor : {2.0f, 0.5f}) {
-        View v = start();
+        CameraPose v = start();
         v.look = glm::dvec3(0.5);
         for (int i = 0; i < 1100; ++i) v = zoom(v, factor);  // 2^1100 is past a double either way
         double d = glm::length(v.eye - v.look);
         EXPECT_GT(d, 0.0) << factor;
         EXPECT_TRUE(std::isfinite(d)) << factor;
-        View o = pan(orbit(v, 10.0f, 5.0f), 0.1f, 0.1f);
+        CameraPose o = pan(orbit(v, 10.0f, 5.0f), 0.1f, 0.1f);
         EXPECT_TRUE(std::isfinite(o.eye.x) && std::isfinite(o.eye.y) && std::isfinite(o.eye.z)) << factor;
     }
 }
@@ -117,8 +117,8 @@ TEST(Script, MistakesNameTheFileAndLine) {
     EXPECT_THROW(read_script(temp_path("shellmarch_no_such_script.txt")), InputError);
 }
 
-TEST(ViewState, RoundTripsThroughASessionFile) {
-    ViewState s;
+TEST(SessionFile, RoundTripsThroughASessionFile) {
+    SessionFile s;
     s.view = start();
     s.view.fovy_deg = 42.5f;
     s.field = "T";
@@ -135,8 +135,8 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     s.tfs["T"] = preset("Inferno (matplotlib)", 250.0, 600.0);
     s.tfs["p"] = default_transfer_function(-1.0, 1.0);
     std::string path = temp_path("shellmarch_session_roundtrip.json");
-    write_view_state(s, path);
-    ViewState r = read_view_state(path);
+    write_session_file(s, path);
+    SessionFile r = read_session_file(path);
     EXPECT_EQ(r.view.eye, s.view.eye);
     EXPECT_EQ(r.view.look, s.view.look);
     EXPECT_EQ(r.view.fovy_deg, s.view.fovy_deg);
@@ -167,7 +167,7 @@ TEST(ViewState, RoundTripsThroughASessionFile) {
     EXPECT_FLOAT_EQ(shown.opacity[shown.opacity.size() / 2].y, std::min(1.0f, 2.5f * s.tfs["T"].opacity[shown.opacity.size() / 2].y));
 }
 
-TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
+TEST(SessionFile, BadSessionFilesNameTheFileAndTheProblem) {
     std::string path = temp_path("shellmarch_session_bad.json");
     for (const auto& [text, what] : std::vector<std::pair<std::string, std::string>>{
              {"{", "not valid JSON"},
@@ -176,30 +176,30 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
          }) {
         std::ofstream(path) << text;
         try {
-            read_view_state(path);
+            read_session_file(path);
             ADD_FAILURE() << "accepted: " << text;
         } catch (const InputError& e) {
             EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
             EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
         }
     }
-    ViewState s;
+    SessionFile s;
     s.field = "T";
     s.dt = 0.1f;
     s.tfs["T"] = default_transfer_function(0, 1);
     s.fragments = "fixed:0:merge";
-    write_view_state(s, path);
-    EXPECT_THROW(read_view_state(path), InputError);
+    write_session_file(s, path);
+    EXPECT_THROW(read_session_file(path), InputError);
     s.fragments = "fixed:8:merge";
     s.tfs.clear();
     s.tfs["p"] = default_transfer_function(0, 1);
-    write_view_state(s, path);
-    EXPECT_THROW(read_view_state(path), InputError);
+    write_session_file(s, path);
+    EXPECT_THROW(read_session_file(path), InputError);
 
     // Numbers that do not fit where they go (converting them was undefined; fuzz_session found it).
     s.tfs.clear();
     s.tfs["T"] = default_transfer_function(0, 1);
-    write_view_state(s, path);
+    write_session_file(s, path);
     std::ifstream in(path);
     const std::string good((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     for (const auto& [key, value, what] : std::vector<std::tuple<std::string, std::string, std::string>>{
@@ -220,7 +220,7 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
         EXPECT_THROW(
             {
                 try {
-                    read_view_state(path);
+                    read_session_file(path);
                 } catch (const InputError& e) {
                     message = e.what();
                     throw;
@@ -233,14 +233,14 @@ TEST(ViewState, BadSessionFilesNameTheFileAndTheProblem) {
 
 // Every mistake in a session file names the file and its JSON key, whichever command reads it
 // (render --session named --camera, --dt, --fragments and --background for some).
-TEST(ViewState, EveryErrorNamesTheFileAndTheKey) {
-    ViewState s;
+TEST(SessionFile, EveryErrorNamesTheFileAndTheKey) {
+    SessionFile s;
     s.view = start();
     s.field = "T";
     s.dt = 0.1f;
     s.tfs["T"] = default_transfer_function(0, 1);
     std::string path = temp_path("shellmarch_session_keys.json");
-    write_view_state(s, path);
+    write_session_file(s, path);
     std::ifstream in(path);
     const nlohmann::json good = nlohmann::json::parse(in);
     using Edit = std::function<void(nlohmann::json&)>;
@@ -265,7 +265,7 @@ TEST(ViewState, EveryErrorNamesTheFileAndTheKey) {
         std::ofstream(path) << j.dump(2);
         std::string message;
         try {
-            read_view_state(path);
+            read_session_file(path);
         } catch (const InputError& e) {
             message = e.what();
         }
@@ -275,14 +275,14 @@ TEST(ViewState, EveryErrorNamesTheFileAndTheKey) {
 }
 
 // The text is smaller than the stream's buffer, so only the close can find the disk full.
-TEST(ViewState, AWriteThatFailsAtTheCloseSaysWhy) {
-    ViewState s;
+TEST(SessionFile, AWriteThatFailsAtTheCloseSaysWhy) {
+    SessionFile s;
     s.field = "T";
     s.dt = 0.1f;
     s.tfs["T"] = default_transfer_function(0, 1);
     std::string message;
     try {
-        write_view_state(s, "/dev/full");
+        write_session_file(s, "/dev/full");
     } catch (const InputError& e) {
         message = e.what();
     }

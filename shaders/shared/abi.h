@@ -1,9 +1,9 @@
 // The marcher's ABI: every struct, binding and constant that crosses between C++ and GLSL.
 // Scalar block layout on both sides (VK_EXT_scalar_block_layout): no std430 padding rules.
-#ifndef SM_FRAME_H
-#define SM_FRAME_H
+#ifndef SM_ABI_H
+#define SM_ABI_H
 
-#include "bvh.h"
+#include "bvh_nodes.h"
 #include "elements.h"
 
 #ifndef __cplusplus
@@ -56,7 +56,7 @@ struct Camera {
 };
 
 // One cluster's buffers (device addresses on the GPU, host pointers in the CPU reference).
-struct ClusterGpu {
+struct ClusterRecord {
     SM_REF(PointRef) points;       // GPU: x, y, z and the current field's value at its timestep (SM_DEVICE_POINT_BYTES)
     SM_REF(ScalarRef) scalars;     // CPU reference: the current field's values at its timestep (the GPU's are in points)
     SM_REF(TetRef) tets;
@@ -89,7 +89,7 @@ SM_INLINE vec4 sm_blend_under(vec4 acc, vec4 rgba) { return acc + (1.0f - acc.w)
 SM_END
 
 #ifndef __cplusplus
-layout(buffer_reference, scalar) readonly buffer ClusterRef { ClusterGpu c[]; };
+layout(buffer_reference, scalar) readonly buffer ClusterRef { ClusterRecord c[]; };
 layout(buffer_reference, scalar) buffer FragmentRef { Fragment f[]; };
 #endif
 
@@ -110,7 +110,7 @@ struct FrameParams {
     uint max_segments;    // per pixel; bounds the shell traversal
     uint max_steps;       // per segment; bounds the element march
     uint cluster_count;
-    SM_REF(ClusterRef) clusters;    // ClusterGpu[cluster_count], by instance custom index
+    SM_REF(ClusterRef) clusters;    // ClusterRecord[cluster_count], by instance custom index
     SM_REF(Vec4Ref) tf;             // CPU reference: SM_TF_SIZE entries, r, g, b, opacity of one sample (sample_table);
                                     // the GPU reads the same table as texels (SM_BINDING_TF)
     SM_REF(CountRef) counts;        // per pixel: fragments stored (or, counting, segments)
@@ -118,7 +118,7 @@ struct FrameParams {
     SM_REF(FragmentRef) fragments;  // two-pass: at offsets; fixed: capacity per pixel, sorted
     SM_REF(CountRef) march_stats;   // SM_STAT_*: counters for the frame, zeroed before it
     SM_REF(ImageRef) image;         // where composite is 1: premultiplied RGBA per pixel
-    // Compute traversal (shared/bvh.h): the rank's shell BVH, node 0 its top level's root.
+    // Compute traversal (shared/bvh_nodes.h): the rank's shell BVH, node 0 its top level's root.
     // Point-query sampler: bvh_nodes is the element BVH, over bvh_elements and element_ids.
     SM_REF(BvhNodeRef) bvh_nodes;
     SM_REF(BvhTriangleRef) bvh_triangles;

@@ -1,8 +1,8 @@
 // The compute traversal's BVH (--traversal compute): the rank's shell triangles, per cluster, under
 // a top level over the clusters, built on the host (renderer/bvh.cpp) and searched by
 // shared/bvh_search.h on the device and in the CPU reference.
-#ifndef SM_BVH_H
-#define SM_BVH_H
+#ifndef SM_BVH_NODES_H
+#define SM_BVH_NODES_H
 
 #include "glsl_cpp.h"
 

@@ -11,8 +11,8 @@
 
 namespace sm {
 
-struct ViewState {
-    View view;
+struct SessionFile {
+    CameraPose view;
     std::string field;
     int timestep = 0;
     uint width = 512, height = 512;      // pixels of the full-resolution frame
@@ -32,7 +32,7 @@ float checked_phong(double x, double most, const std::string& name);
 
 // Throws InputError, naming `name` (--camera, a session's "camera"), unless fovy is between 0
 // and 180 degrees, the eye is not the look-at point and up is not along the view.
-void check_view(const View& v, const std::string& name);
+void check_view(const CameraPose& v, const std::string& name);
 
 // Throws InputError, naming `name`, unless each of r, g, b is 0 to 1.
 void check_background(glm::vec3 c, const std::string& name);
@@ -59,10 +59,10 @@ std::string shortest(double x);
 void parse_fragments(const std::string& text, FrameSettings& s, const std::string& name);
 
 // Throw InputError naming the file and the problem; a mistake in a session file, by its key.
-ViewState read_view_state(const std::string& path);
-void write_view_state(const ViewState& state, const std::string& path);
+SessionFile read_session_file(const std::string& path);
+void write_session_file(const SessionFile& state, const std::string& path);
 
 // The shown field's function with the opacity scale applied: what the frame renders with.
-TransferFunction shown_transfer_function(const ViewState& state);
+TransferFunction shown_transfer_function(const SessionFile& state);
 
 }  // namespace sm

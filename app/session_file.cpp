@@ -1,4 +1,4 @@
-#include "app/view_state.h"
+#include "app/session_file.h"
 
 #include "core/errors.h"
 #include "core/text_file.h"
@@ -107,7 +107,7 @@ float checked_phong(double x, double most, const std::string& name) {
     return float(x);
 }
 
-void check_view(const View& v, const std::string& name) {
+void check_view(const CameraPose& v, const std::string& name) {
     if (!(v.fovy_deg > 0.0f && v.fovy_deg < 180.0f)) throw InputError(name + ": fovy must be between 0 and 180 degrees");
     glm::dvec3 f = v.look - v.eye;
     if (glm::length(f) == 0.0) throw InputError(name + ": the eye and the look-at point are the same");
@@ -166,11 +166,11 @@ void parse_fragments(const std::string& text, FrameSettings& s, const std::strin
     s.list_mode = policy == "drop" ? SM_LISTS_FIXED_DROP : SM_LISTS_FIXED_MERGE;
 }
 
-ViewState read_view_state(const std::string& path) {
+SessionFile read_session_file(const std::string& path) {
     nlohmann::json j = parse_json(read_text_file(path, "a session file"), path);
     if (!j.is_object() || !j.contains("shellmarch_session")) throw InputError(path + ": not a shellmarch session file");
     const Where at{path, ""};
-    ViewState s;
+    SessionFile s;
     const nlohmann::json& c = object(j, "camera", at);
     s.view.eye = vec(c, "eye", at["camera"]);
     s.view.look = vec(c, "look_at", at["camera"]);
@@ -203,7 +203,7 @@ ViewState read_view_state(const std::string& path) {
     return s;
 }
 
-void write_view_state(const ViewState& s, const std::string& path) {
+void write_session_file(const SessionFile& s, const std::string& path) {
     nlohmann::json tfs = nlohmann::json::object();
     for (const auto& [field, tf] : s.tfs) tfs[field] = nlohmann::json::parse(transfer_function_json(tf))[0];
     nlohmann::json j = {{"shellmarch_session", 1},
@@ -233,7 +233,7 @@ void write_view_state(const ViewState& s, const std::string& path) {
     write_file(path, j.dump(2) + "\n", "the session file");
 }
 
-TransferFunction shown_transfer_function(const ViewState& s) {
+TransferFunction shown_transfer_function(const SessionFile& s) {
     TransferFunction tf = s.tfs.at(s.field);
     for (OpacityPoint& p : tf.opacity) p.y = std::min(1.0f, p.y * s.opacity_scale);
     return tf;
