@@ -4,7 +4,8 @@
 #
 #   bench/effects.sh
 #
-# Environment: SHELLMARCH (default build/shellmarch), OUT (default bench/results/effects), SIZE
+# Environment: SHELLMARCH (default build/shellmarch), OUT (default bench/results/DATE_COMMIT_effects,
+# the UTC date and HEAD's short hash, with _2, _3, ... if a run took it already), SIZE
 # (default 512x512), FRAMES (default 5: the orbit; the first frame is a warm-up and is left out),
 # TRAVERSAL (default compute), DATASETS (default "flange bluntfin"), LIGHT (default 1,2,0.5: toward
 # the directional light that casts the shadows), AO (default 8: ambient occlusion's rays, of the
@@ -12,8 +13,10 @@
 # Writes OUT/table.md, and OUT/NAME_EFFECT.png, each orbit's first frame.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# shellcheck source=bench/results_folder.sh
+source "$root/bench/results_folder.sh"
 shellmarch=${SHELLMARCH:-$root/build/shellmarch}
-out=${OUT:-$root/bench/results/effects}
+out=${OUT:-$root/$(new_results_folder effects)}
 size=${SIZE:-512x512}
 frames=${FRAMES:-5}
 traversal=${TRAVERSAL:-compute}

@@ -6,9 +6,11 @@
 #   bench/mpi_share.sh FILE FIELD SIZE RANKS... [-- RENDER OPTIONS]
 #   e.g. bench/mpi_share.sh ../shared/data/motorBike_100.vtu p 512x512 1 2 4 -- --partition 8
 #
-# Environment: SHELLMARCH (default build/shellmarch), OUT (default bench/out/mpi_NAME_SIZE),
-# RUNS (default 3; the table has each rank count's median frame). Writes OUT/table.md and
-# OUT/scaling.png (the phases stacked per rank count, thesis figure 5.4).
+# Environment: SHELLMARCH (default build/shellmarch), OUT (default bench/results/DATE_COMMIT_mpi,
+# the UTC date and HEAD's short hash, with _2, _3, ... if a run took it already), RUNS (default 3;
+# the table has each rank count's median frame). Writes each run's stats, OUT/ranksN_runR.json,
+# OUT/table.md and OUT/scaling.png (the phases stacked per rank count, thesis figure 5.4); the
+# frames go to bench/out/mpi_NAME_SIZE/.
 # Each run renders two frames (--orbit 2) and the table has the second, past the first frame's
 # buffer set-up. frame_ms is rank 0's time from the frame message to the gathered image, every
 # rank having built its BVH first; compositing share = 1 - (slowest rank's integrate) / frame_ms. Ranks beyond the
@@ -28,16 +30,19 @@ while [ $# -gt 0 ] && [ "$1" != "--" ]; do ranks+=("$1"); shift; done
 extra=("$@")
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+# shellcheck source=bench/results_folder.sh
+source "$root/bench/results_folder.sh"
 shellmarch=${SHELLMARCH:-$root/build/shellmarch}
-out=${OUT:-$root/bench/out/mpi_$(basename "${file%.*}")_$size}
+out=${OUT:-$root/$(new_results_folder mpi)}
+frames=$root/bench/out/mpi_$(basename "${file%.*}")_$size
 runs=${RUNS:-3}
-mkdir -p "$out"
+mkdir -p "$out" "$frames"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 
 for n in "${ranks[@]}"; do
   for run in $(seq 1 "$runs"); do
     mpirun --oversubscribe --mca mpi_yield_when_idle 1 -np "$n" "$shellmarch" render "$file" --field "$field" \
-      --size "$size" --orbit 2 "${extra[@]}" --out "$out/ranks${n}_%d.png" --stats "$out/ranks${n}_run${run}.json" -q
+      --size "$size" --orbit 2 "${extra[@]}" --out "$frames/ranks${n}_%d.png" --stats "$out/ranks${n}_run${run}.json" -q
   done
 done
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The performance comparison of issue 10 in one command: shellmarch against ParaView 5.11's Projected
 # Tetra, Resample To Image and Bunyk ray cast on the same meshes, camera, transfer function, opacity
-# unit distance, image size and orbit, each image's error against the VTK oracle, into bench/results/
-# (table.md, results.json, frame_time_DATASET.png).
+# unit distance, image size and orbit, each image's error against the VTK oracle, into a new folder
+# bench/results/DATE_COMMIT/ (table.md, results.json, frame_time_DATASET.png).
 #
 #   bash bench/run.sh                    (from any folder; the full run takes hours on 2 cores)
 #   DATASETS="bluntfin flange" SIZES="256" FRAMES=4 bash bench/run.sh
@@ -21,7 +21,8 @@
 #                 'oracle not built' without it); ORACLE_LIMIT_S its limit per image (default: 1800)
 #   OPACITY       the opacity ramp's top value, per unit distance (default: 0.6)
 #   SHELLMARCH    the shellmarch binary (default: build/shellmarch)
-#   RESULTS       output folder (default: bench/results); intermediate files go to bench/out/run/
+#   RESULTS       output folder (default: bench/results/DATE_COMMIT, the UTC date and HEAD's short
+#                 hash, with _2, _3, ... if a run took it already); intermediate files go to bench/out/run/
 #                 (remade each run), the oracle's images to bench/out/oracle/ (kept: keyed on their inputs)
 #
 # Datasets: bluntfin (../shared/data/bluntfin_tet.vtu, Density), flange (data/flange/flange.pvd, T,
@@ -56,6 +57,8 @@ for d in ${DATASETS-}; do
 done
 [ -n "${DATASETS+x}" ] && DATASETS=$entries
 cd "$repo"  # every path below is relative to the repository, as the recorded commands are
+# shellcheck source=bench/results_folder.sh
+source bench/results_folder.sh
 
 datasets=${DATASETS-bluntfin flange motorbike wavelet}
 sizes=${SIZES-256 512 1024}
@@ -67,7 +70,8 @@ oracle=${ORACLE:-build/bench_oracle_image}
 oracle_limit=${ORACLE_LIMIT_S:-1800}
 opacity=${OPACITY:-0.6}
 shellmarch=${SHELLMARCH:-build/shellmarch}
-results=${RESULTS:-bench/results}
+# shellcheck disable=SC2119  # no KIND: run.sh's folders are DATE_COMMIT alone
+results=${RESULTS:-$(new_results_folder)}
 run=bench/out/run
 py=/usr/bin/python3  # Debian's python: numpy, PIL and matplotlib come with the paraview package
 pypath=bench/.paraview/root/usr/lib/python3/dist-packages

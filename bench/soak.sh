@@ -5,7 +5,8 @@
 # person would. Fails unless every rank exits 0, stderr has no Vulkan validation error and each
 # rank's RSS at the end is within 5% of its RSS at minute 1; the report also goes to
 # OUT/report.md. STATS=1 counts the frames shown (view --stats, which keeps an entry a frame on
-# rank 0). Not a ctest: it takes MINUTES.
+# rank 0). OUT: default bench/results/DATE_COMMIT_soak_ranksRANKS (the UTC date and HEAD's short
+# hash, with _2, _3, ... if a run took it already). Not a ctest: it takes MINUTES.
 #   MINUTES=20 RANKS=1 SEED=1 STEP=5 STATS=0 OUT=DIR bash bench/soak.sh [MESH]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +14,9 @@ mesh=${1:-data/flange/flange.pvd}
 minutes=${MINUTES:-20}
 ranks=${RANKS:-1}
 step=${STEP:-5}
-out=${OUT:-build/soak-$ranks}
+# shellcheck source=bench/results_folder.sh
+source bench/results_folder.sh
+out=${OUT:-$(new_results_folder "soak_ranks$ranks")}
 mkdir -p "$out"
 work=$(mktemp -d)
 

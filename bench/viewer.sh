@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The viewer's numbers (issue 9), under Xvfb on this machine: frames per second while the camera
 # spins, at the reduced level and at full resolution, in a 768x512 window (SIZE=WxH for
-# another); further arguments go to `shellmarch view` (--traversal ray-query, say).
+# another); further arguments go to `shellmarch view` (--traversal ray-query, say). The figures
+# are printed and added to OUT/viewer.txt (OUT: default bench/results/DATE_COMMIT_viewer, the UTC
+# date and HEAD's short hash; runs on the same day and commit add to the same file).
 #   bash bench/viewer.sh [MESH FIELD [RANKS [VIEW OPTIONS...]]]   (default: the bundled flange, T, 1 rank)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,6 +12,10 @@ field=${2:-T}
 ranks=${3:-1}
 shift $(($# < 3 ? $# : 3))
 size=${SIZE:-768x512}
+# shellcheck source=bench/results_folder.sh
+source bench/results_folder.sh
+results=${OUT:-$(results_folder viewer)}
+mkdir -p "$results"
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 cat > "$out/spin.txt" <<'SCRIPT'
@@ -28,7 +34,7 @@ if [ "$ranks" -gt 1 ]; then
 fi
 xvfb-run -a -s "-screen 0 1280x1024x24" "${run[@]}" view "$mesh" --field "$field" --size "$size" \
   --script "$out/spin.txt" --stats "$out/spin.json" -q "$@"
-python3 - "$out/spin.json" "$mesh" "$ranks" "$size $*" <<'PY'
+python3 - "$out/spin.json" "$mesh" "$ranks" "$size $*" <<'PY' | tee -a "$results/viewer.txt"
 import json, sys
 frames = json.load(open(sys.argv[1]))["frames"]
 # The spin at reduced resolution: its reduced frames; then at full resolution: the level-0
