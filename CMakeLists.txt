@@ -105,13 +105,18 @@ add_library(shellmarch_mpi STATIC mpi/assignment.cpp mpi/compositor.cpp mpi/exch
 target_include_directories(shellmarch_mpi PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shellmarch_mpi PUBLIC shellmarch_renderer MPI::MPI_CXX)
 
-# The viewer's window: Debian's libimgui.a holds its GLFW and Vulkan backends.
-pkg_check_modules(VIEWER REQUIRED IMPORTED_TARGET glfw3 imgui)
+# The commands but main.cpp and the window, for the binary, the tests and the fuzzers.
+add_library(shellmarch_app STATIC app/camera.cpp app/image_io.cpp app/info.cpp app/options.cpp app/output_files.cpp
+  app/render.cpp app/session.cpp app/session_file.cpp app/stats.cpp app/view/random_script.cpp app/view/script.cpp)
+target_link_libraries(shellmarch_app PUBLIC shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json)
 
-add_executable(shellmarch app/main.cpp app/info.cpp app/image_io.cpp app/output_files.cpp app/render.cpp app/session.cpp app/session_file.cpp
-  app/camera.cpp app/view/script.cpp app/view/tf_editor.cpp app/view/viewer.cpp app/view/window.cpp)
-target_link_libraries(shellmarch PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json CLI11::CLI11
-  PkgConfig::VIEWER)
+# The viewer's window and panel: Debian's libimgui.a holds its GLFW and Vulkan backends.
+pkg_check_modules(VIEWER REQUIRED IMPORTED_TARGET glfw3 imgui)
+add_library(shellmarch_viewer STATIC app/view/tf_editor.cpp app/view/viewer.cpp app/view/window.cpp)
+target_link_libraries(shellmarch_viewer PUBLIC shellmarch_app PkgConfig::VIEWER)
+
+add_executable(shellmarch app/main.cpp)
+target_link_libraries(shellmarch PRIVATE shellmarch_viewer CLI11::CLI11)
 
 enable_testing()
 add_subdirectory(tests)
@@ -130,22 +135,20 @@ add_executable(bench_march_profile bench/march_profile.cpp)
 target_include_directories(bench_march_profile PRIVATE ${SHADER_OUT})
 target_link_libraries(bench_march_profile PRIVATE shellmarch_renderer)
 # bench/soak.sh's random viewer scripts.
-add_executable(bench_soak_script bench/soak_script.cpp app/view/random_script.cpp)
-target_link_libraries(bench_soak_script PRIVATE shellmarch_renderer)
+add_executable(bench_soak_script bench/soak_script.cpp)
+target_link_libraries(bench_soak_script PRIVATE shellmarch_app)
 
 if(SHELLMARCH_FUZZ)
   add_executable(fuzz_mesh tests/fuzz/fuzz_mesh.cpp)
   target_link_libraries(fuzz_mesh PRIVATE shellmarch_renderer)
   add_executable(fuzz_transfer_function tests/fuzz/fuzz_transfer_function.cpp)
   target_link_libraries(fuzz_transfer_function PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
-  add_executable(fuzz_session tests/fuzz/fuzz_session.cpp app/session_file.cpp)
-  target_link_libraries(fuzz_session PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
-  # The viewer's scripted actions through the pure functions its run_script calls (parse_light is
-  # render's, the opacity and preset edits the editor's, whose file links ImGui).
-  add_executable(fuzz_view_actions tests/fuzz/fuzz_view_actions.cpp app/view/random_script.cpp app/view/script.cpp
-    app/camera.cpp app/view/tf_editor.cpp app/session_file.cpp app/render.cpp app/session.cpp app/output_files.cpp
-    app/image_io.cpp)
-  target_link_libraries(fuzz_view_actions PRIVATE shellmarch_renderer shellmarch_mpi nlohmann_json::nlohmann_json PkgConfig::VIEWER)
+  add_executable(fuzz_session tests/fuzz/fuzz_session.cpp)
+  target_link_libraries(fuzz_session PRIVATE shellmarch_app)
+  # The viewer's scripted actions through the pure functions its run_script calls (the opacity
+  # and preset edits are the editor's, whose file links ImGui).
+  add_executable(fuzz_view_actions tests/fuzz/fuzz_view_actions.cpp)
+  target_link_libraries(fuzz_view_actions PRIVATE shellmarch_viewer)
   foreach(target fuzz_mesh fuzz_transfer_function fuzz_session fuzz_view_actions)
     target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR})
     target_link_options(${target} PRIVATE -fsanitize=fuzzer)

@@ -1,6 +1,6 @@
 #include "app/info.h"
 
-#include "app/memory_json.h"
+#include "app/stats.h"
 
 #include "renderer/mesh/dataset.h"
 #include "renderer/mesh/progress.h"

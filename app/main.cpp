@@ -1,6 +1,7 @@
 #include "app/info.h"
 #include "app/render.h"
 #include "app/view/viewer.h"
+#include "core/errors.h"
 #include "mpi/exchange.h"
 #include "renderer/vk/context.h"
 
@@ -60,6 +61,28 @@ CLI::Validator whole_from(int least) {
         },
         "INT>=" + std::to_string(least));
 }
+
+// Options whose text becomes a typed value as CLI11 reads it (app/options.h). The first mistake
+// is kept and thrown once MPI is up, so that every rank ends alike and rank 0 alone says it, as
+// for the mistakes that only the options together show.
+struct Typed {
+    CLI::App* command;
+    std::string& mistake;
+    template <class T = std::string, class Set>
+    CLI::Option* add(const std::string& name, Set set, const std::string& help) {
+        std::string& first = mistake;
+        return command->add_option_function<T>(
+            name,
+            [set, &first](const T& value) {
+                try {
+                    set(value);
+                } catch (const sm::InputError& e) {
+                    if (first.empty()) first = e.what();
+                }
+            },
+            help);
+    }
+};
 
 }  // namespace
 
@@ -126,105 +149,125 @@ int main(int argc, char** argv) {
             ->check(CLI::IsMember({"auto", "ray-query", "pipeline", "compute"}));
     };
     sm::RenderOptions render;
+    std::string mistake;  // the first option that did not parse, thrown once MPI is up
+    Typed rt{nullptr, mistake};
     CLI::App* render_cmd = app.add_subcommand(
         "render", "Render one frame headless with the Vulkan marcher, on one rank or under mpirun on N.");
-    render_cmd->add_option("FILE", render.path, "mesh file")->required();
-    render_cmd->add_option("--field", render.field, "field to render (default: the first)");
-    render_cmd->add_option("--timestep", render.timestep, "timestep, from 0")->check(whole_from(0));
-    render_cmd->add_option("--timesteps", render.timesteps,
-                           "a:b[:step]: a movie in one session, one PNG per timestep from a to b (both included) to --out, "
-                           "whose %d or %0Nd becomes the timestep; the next step is read while one renders");
-    render_cmd->add_flag("--no-prefetch", render.no_prefetch, "--timesteps: read each timestep only when it is shown");
-    render_cmd->add_option("--orbit", render.orbit,
-                           "N frames in one session, the camera turning 360/N degrees about the look-at point (around its "
-                           "up vector) between frames; --stats gets one entry per frame, --out (if given) needs a %d");
-    render_cmd->add_option("--size", render.size, "image size WxH")->capture_default_str();
-    render_cmd->add_option("--camera", render.camera,
-                           "ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy (eye, look-at, up, vertical field of view in degrees); "
-                           "default frames the bounds");
-    render_cmd->add_option("--tf", render.tf, "ParaView colour-map JSON (RGBPoints, Points in data units); "
-                                              "default cool to warm with a linear opacity ramp over the field's range");
-    render_cmd->add_option("--tf-range", render.tf_range, "lo,hi: rescale the transfer function onto this range");
-    render_cmd->add_option("--dt", render.dt, "sample spacing in world units (default: bounds diagonal / 500)");
-    render_cmd->add_option("--unit-distance", render.unit_distance,
-                           "opacity unit distance in world units (default: the average cell size)");
-    render_cmd->add_option("--background", render.background, "r,g,b for --out, 0 to 1")->capture_default_str();
-    render_cmd->add_option("--fragments", render.fragments, "two-pass, or fixed:K:drop|merge")->capture_default_str();
-    render_cmd->add_option("--shading", render.shading,
-                           "none (emission and absorption), or phong: each sample lit with the field's gradient as its normal, "
-                           "by central differences marched through the mesh (thesis 3.4.1); one rank only")
-        ->capture_default_str();
-    render_cmd->add_option("--phong", render.phong, "ambient,diffuse,specular,shininess for --shading phong; weights 0 to 1")
-        ->capture_default_str();
-    render_cmd->add_option("--light", render.light,
-                           "headlight, x,y,z: the world direction toward a directional light, or point:x,y,z: a point "
-                           "light's position, world units; for --shading phong and --shadows")
-        ->capture_default_str();
-    render_cmd->add_flag("--shadows", render.shadows,
+    rt.command = render_cmd;
+    sm::FrameChoices& frame = render.frame;
+    sm::Shading& shading = render.frame.shading;
+    render_cmd->add_option("FILE", render.session.path, "mesh file")->required();
+    render_cmd->add_option("--field", render.session.load.values_field, "field to render (default: the first)");
+    render_cmd->add_option("--timestep", render.session.load.values_timestep, "timestep, from 0")->check(whole_from(0));
+    rt.add("--timesteps", [&](const std::string& t) { render.timesteps = sm::parse_timesteps(t, "--timesteps"); },
+           "a:b[:step]: a movie in one session, one PNG per timestep from a to b (both included) to --out, "
+           "whose %d or %0Nd becomes the timestep; the next step is read while one renders");
+    render_cmd->add_flag_callback("--no-prefetch", [&] { render.session.prefetch = false; },
+                                  "--timesteps: read each timestep only when it is shown");
+    rt.add<int>("--orbit", [&](int n) {
+        if (n < 1 || n > 100000) throw sm::InputError("--orbit: expected 1 to 100000 frames");
+        render.orbit = n;
+    }, "N frames in one session, the camera turning 360/N degrees about the look-at point (around its "
+       "up vector) between frames; --stats gets one entry per frame, --out (if given) needs a %d");
+    rt.add("--size", [&](const std::string& t) { sm::parse_size(t, frame.width, frame.height, "--size"); }, "image size WxH")
+        ->default_str("512x512");
+    rt.add("--camera", [&](const std::string& t) { frame.camera = sm::parse_camera(t, "--camera"); },
+           "ex,ey,ez:lx,ly,lz:ux,uy,uz:fovy (eye, look-at, up, vertical field of view in degrees); "
+           "default frames the bounds");
+    rt.add("--tf", [&](const std::string& t) { frame.tf = sm::read_transfer_function(t); },
+           "ParaView colour-map JSON (RGBPoints, Points in data units); "
+           "default cool to warm with a linear opacity ramp over the field's range");
+    rt.add("--tf-range", [&](const std::string& t) { frame.tf_range = sm::parse_tf_range(t, "--tf-range"); },
+           "lo,hi: rescale the transfer function onto this range");
+    rt.add<double>("--dt", [&](double x) { frame.dt = sm::checked_length(x, "--dt"); },
+                   "sample spacing in world units (default: bounds diagonal / 500)");
+    rt.add<double>("--unit-distance", [&](double x) { frame.unit_distance = sm::checked_length(x, "--unit-distance"); },
+                   "opacity unit distance in world units (default: the average cell size)");
+    rt.add("--background", [&](const std::string& t) { frame.background = sm::parse_background(t, "--background"); },
+           "r,g,b for --out, 0 to 1")
+        ->default_str("0,0,0");
+    rt.add("--fragments", [&](const std::string& t) { frame.fragments = sm::parse_fragments(t, "--fragments"); },
+           "two-pass, or fixed:K:drop|merge")
+        ->default_str("fixed:8:merge");
+    rt.add("--shading", [&](const std::string& t) { shading.model = sm::parse_shading_model(t, "--shading"); },
+           "none (emission and absorption), or phong: each sample lit with the field's gradient as its normal, "
+           "by central differences marched through the mesh (thesis 3.4.1); one rank only")
+        ->default_str("none");
+    rt.add("--phong", [&](const std::string& t) { sm::parse_phong(t, shading, "--phong"); },
+           "ambient,diffuse,specular,shininess for --shading phong; weights 0 to 1")
+        ->default_str("0.3,0.7,0.2,10");
+    rt.add("--light", [&](const std::string& t) { sm::parse_light(t, shading, "--light"); },
+           "headlight, x,y,z: the world direction toward a directional light, or point:x,y,z: a point "
+           "light's position, world units; for --shading phong and --shadows")
+        ->default_str("headlight");
+    render_cmd->add_flag("--shadows", shading.shadows,
                          "volumetric shadows: each sample gets only the light that the volume lets through to it, "
                          "marched from it toward the light through the mesh (thesis 3.4.2); one rank only");
-    render_cmd->add_option("--ao", render.ao,
-                           "ambient occlusion with N rays per sample, 1 to 64, over the hemisphere toward the eye "
-                           "(thesis 3.4.3); one rank only");
-    render_cmd->add_option("--ao-radius", render.ao_radius,
-                           "the occlusion rays' length in world units (default: a 20th of the bounds' diagonal)");
-    render_cmd->add_option("--shadow-step", render.shadow_step,
-                           "shadow and occlusion rays sample every F dt, 1 to 64 (default 1), each sample with the opacity "
-                           "of that spacing: F times fewer samples, coarser shadows");
+    rt.add<int>("--ao", [&](int n) { shading.ao_rays = sm::checked_ao_rays(n, "--ao"); },
+                "ambient occlusion with N rays per sample, 1 to 64, over the hemisphere toward the eye "
+                "(thesis 3.4.3); one rank only");
+    rt.add<double>("--ao-radius", [&](double x) { shading.ao_radius = sm::checked_length(x, "--ao-radius"); },
+                   "the occlusion rays' length in world units (default: a 20th of the bounds' diagonal)");
+    rt.add<double>("--shadow-step", [&](double f) { shading.shadow_step = sm::checked_shadow_step(f, "--shadow-step"); },
+                   "shadow and occlusion rays sample every F dt, 1 to 64 (default 1), each sample with the opacity "
+                   "of that spacing: F times fewer samples, coarser shadows");
     render_cmd->add_option("--out", render.out, "PNG, RGB over the background");
     render_cmd->add_option("--out-raw", render.out_raw, "float32 RGBA premultiplied, row-major from the top row, no background");
     render_cmd->add_option("--stats", render.stats,
                            "JSON with frame timings (integrate, compact, exchange, composite, gather), fragments and bytes "
                            "exchanged per rank, memory report and device");
-    render_cmd->add_option("--compositor", render.compositor,
-                           "deep (every fragment in depth order), or single (one fragment per rank and pixel, as "
-                           "IceT: wrong where clusters interlock)")
-        ->capture_default_str();
+    rt.add("--compositor", [&](const std::string& t) { frame.compositor = sm::parse_compositor(t, "--compositor"); },
+           "deep (every fragment in depth order), or single (one fragment per rank and pixel, as "
+           "IceT: wrong where clusters interlock)")
+        ->default_str("deep");
     render_cmd->add_option("--error-heatmap", render.error_heatmap,
                            "PNG of the per-pixel L2 difference between the deep and single-fragment images");
     render_cmd->add_option("--heatmap", render.heatmap,
                            "folder for fragment-count images: fragments_rankR.png per rank and fragments_all.png");
-    render_cmd->add_option("--cluster-array", render.load.cluster_array, "cell array of partition ids: one cluster per value");
-    render_cmd->add_option("--partition", render.load.partition, "split each piece into N clusters with METIS")
+    render_cmd->add_option("--cluster-array", render.session.load.cluster_array, "cell array of partition ids: one cluster per value");
+    render_cmd->add_option("--partition", render.session.load.partition, "split each piece into N clusters with METIS")
         ->check(whole_from(1));
     CLI::Option* session = render_cmd->add_option(
-        "--session", render.session,
+        "--session", render.session_file,
         "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
     for (const char* o : {"--field", "--timestep", "--size", "--camera", "--tf", "--tf-range", "--dt", "--unit-distance",
                           "--background", "--fragments", "--compositor", "--shading", "--phong", "--light", "--shadows", "--ao", "--ao-radius",
                           "--shadow-step"})
         session->excludes(render_cmd->get_option(o));
-    add_traversal(render_cmd, render.traversal);
-    add_device(render_cmd, render.device);
-    add_sampler(render_cmd, render.sampler);
-    render_cmd->add_flag("--reference", render.reference, "use the CPU reference marcher (slow; for testing)");
-    render_cmd->add_flag("-q,--quiet", render.quiet, "no progress on stderr");
+    add_traversal(render_cmd, render.session.traversal);
+    add_device(render_cmd, render.session.device);
+    add_sampler(render_cmd, render.session.sampler);
+    render_cmd->add_flag("--reference", render.session.reference, "use the CPU reference marcher (slow; for testing)");
+    render_cmd->add_flag("-q,--quiet", render.session.quiet, "no progress on stderr");
 
     sm::ViewOptions view;
     CLI::App* view_cmd = app.add_subcommand(
         "view", "Open the interactive viewer on rank 0 (a GLFW window with Dear ImGui); under mpirun -np N the other\n"
                 "ranks render their clusters for it. Mouse: left drag orbits, right or middle drag (or shift+left) pans,\n"
                 "the wheel zooms. Keys: left/right arrow step the timestep, space plays, R resets the view, Escape quits.");
-    view_cmd->add_option("FILE", view.path, "mesh file")->required();
-    view_cmd->add_option("--field", view.field, "field to show first (default: the first)");
-    view_cmd->add_option("--timestep", view.timestep, "timestep to show first, from 0")->check(whole_from(0));
-    view_cmd->add_option("--size", view.size, "window size WxH in screen pixels")->capture_default_str();
-    view_cmd->add_option("--session", view.session, "start from a session file saved by the viewer");
+    Typed vt{view_cmd, mistake};
+    view_cmd->add_option("FILE", view.session.path, "mesh file")->required();
+    view_cmd->add_option("--field", view.session.load.values_field, "field to show first (default: the first)");
+    view_cmd->add_option("--timestep", view.session.load.values_timestep, "timestep to show first, from 0")->check(whole_from(0));
+    vt.add("--size", [&](const std::string& t) { sm::parse_window_size(t, view.width, view.height, "--size"); },
+           "window size WxH in screen pixels")
+        ->default_str("1024x640");
+    view_cmd->add_option("--session", view.session_file, "start from a session file saved by the viewer");
     view_cmd->add_option("--script", view.script,
                          "UI actions, one per line, run while the window is live (see docs/cli.md: wait-frame, orbit, "
                          "preset, timestep, screenshot, save-session, quit, ...)");
     view_cmd->add_option("--stats", view.stats,
                          "JSON written at exit: one entry per frame shown (frame_ms, level, integrate/exchange/composite ms, "
                          "fragments) and every timestep change's wait");
-    view_cmd->add_option("--cluster-array", view.load.cluster_array, "cell array of partition ids: one cluster per value");
-    view_cmd->add_option("--partition", view.load.partition, "split each piece into N clusters with METIS")
+    view_cmd->add_option("--cluster-array", view.session.load.cluster_array, "cell array of partition ids: one cluster per value");
+    view_cmd->add_option("--partition", view.session.load.partition, "split each piece into N clusters with METIS")
         ->check(whole_from(1));
-    view_cmd->add_flag("--no-prefetch", view.no_prefetch, "read each timestep only when it is shown");
-    add_traversal(view_cmd, view.traversal);
-    add_device(view_cmd, view.device);
-    add_sampler(view_cmd, view.sampler);
-    view_cmd->add_flag("--reference", view.reference, "use the CPU reference marcher (slow; for testing)");
-    view_cmd->add_flag("-q,--quiet", view.quiet, "no progress on stderr");
+    view_cmd->add_flag_callback("--no-prefetch", [&] { view.session.prefetch = false; }, "read each timestep only when it is shown");
+    add_traversal(view_cmd, view.session.traversal);
+    add_device(view_cmd, view.session.device);
+    add_sampler(view_cmd, view.session.sampler);
+    view_cmd->add_flag("--reference", view.session.reference, "use the CPU reference marcher (slow; for testing)");
+    view_cmd->add_flag("-q,--quiet", view.session.quiet, "no progress on stderr");
 
     try {
         app.parse(argc, argv);
@@ -238,8 +281,14 @@ int main(int argc, char** argv) {
         app.exit(e);
         return e.get_exit_code() == int(CLI::ExitCodes::Success) ? 0 : 1;
     }
-    if (*render_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_render(render, job); }, argc, argv);
-    if (*view_cmd) return run_job([&](const sm::MpiJob& job) { return sm::run_view(view, job); }, argc, argv);
+    auto checked = [&](auto run) {
+        return [&, run](const sm::MpiJob& job) {
+            if (!mistake.empty()) throw sm::OptionError(mistake);
+            return run(job);
+        };
+    };
+    if (*render_cmd) return run_job(checked([&](const sm::MpiJob& job) { return sm::run_render(render, job); }), argc, argv);
+    if (*view_cmd) return run_job(checked([&](const sm::MpiJob& job) { return sm::run_view(view, job); }), argc, argv);
     if (info.devices != info.path.empty()) {
         std::fprintf(stderr, "shellmarch: error: info takes a FILE or --devices%s\n", info.devices ? ", not both" : "");
         return 1;

@@ -245,17 +245,12 @@ std::vector<ValuesReport> serve_values(Session& s, const FrameRequest& r) {
     return gather(mine);
 }
 
-void note_times(RankStats& stats, const RankFrameTimes& times) {
-    stats.integrate_ms = times.integrate_ms;
-    stats.segment_search_ms = times.segment_search_ms;
-    stats.compact_ms = times.compact_ms;
-}
-
 FrameResult frame_result(const FrameRequest& r) {
     FrameResult out;
     out.width = r.settings.width;
     out.height = r.settings.height;
     out.level = r.level;
+    out.list_mode = r.settings.list_mode;
     return out;
 }
 
@@ -264,10 +259,8 @@ FrameResult frame_result(const FrameRequest& r) {
 FrameResult serve_render_alone(Session& s, const FrameRequest& r) {
     RankStats mine = s.base;
     auto t0 = std::chrono::steady_clock::now();
-    RankFrameTimes times;
-    GpuImage image = render_rank_image(s.renderer, s.scene, r.settings, times);
-    note_times(mine, times);
-    mine.exchange.composite_ms = times.composite_ms;
+    GpuImage image = render_rank_image(s.renderer, s.scene, r.settings, mine.times);
+    mine.exchange.composite_ms = mine.times.composite_ms;
     mine.fragments = std::accumulate(image.counts.begin(), image.counts.end(), uint64_t(0));
     mine.lost_segments = image.lost_segments;
     FrameResult out = frame_result(r);
@@ -289,9 +282,7 @@ FrameResult serve_render(Session& s, const FrameRequest& r) {
     auto t0 = std::chrono::steady_clock::now();
     FragmentLists lists;
     if (!s.scene.clusters.empty()) {
-        RankFrameTimes times;
-        lists = render_rank(s.renderer, s.scene, fs, times);
-        note_times(mine, times);
+        lists = render_rank(s.renderer, s.scene, fs, mine.times);
     } else {
         lists.width = fs.width;
         lists.height = fs.height;
@@ -423,13 +414,32 @@ FrameSettings default_settings(const DatasetSummary& data, const std::string& fi
     return default_settings(data.lo, data.hi, data.cells, f.range[0], f.range[1]);
 }
 
+FrameSettings frame_settings(const FrameChoices& c, const DatasetSummary& data, const std::string& field) {
+    FrameSettings s = default_settings(data, field);
+    if (c.camera) s.view = *c.camera;
+    s.width = c.width;
+    s.height = c.height;
+    if (c.dt) s.dt = *c.dt;
+    if (c.unit_distance) s.unit_distance = *c.unit_distance;
+    s.list_mode = c.fragments.list_mode;
+    s.capacity = c.fragments.capacity;
+    s.shading = c.shading;
+    if (c.tf || c.tf_range) {
+        const FieldRange& f = field_range(data, field);
+        TransferFunction tf = c.tf ? *c.tf : default_transfer_function(f.range[0], f.range[1]);
+        if (c.tf_range) tf = rescale(tf, c.tf_range->x, c.tf_range->y);
+        s.tf = tabulate(tf);
+    }
+    return s;
+}
+
 FrameTotals frame_totals(const std::vector<RankStats>& ranks) {
     FrameTotals t;
     RankStats& most = t.slowest;
     for (const RankStats& x : ranks) {
-        most.integrate_ms = std::max(most.integrate_ms, x.integrate_ms);
-        most.segment_search_ms = std::max(most.segment_search_ms, x.segment_search_ms);
-        most.compact_ms = std::max(most.compact_ms, x.compact_ms);
+        most.times.integrate_ms = std::max(most.times.integrate_ms, x.times.integrate_ms);
+        most.times.segment_search_ms = std::max(most.times.segment_search_ms, x.times.segment_search_ms);
+        most.times.compact_ms = std::max(most.times.compact_ms, x.times.compact_ms);
         most.exchange.exchange_ms = std::max(most.exchange.exchange_ms, x.exchange.exchange_ms);
         most.exchange.composite_ms = std::max(most.exchange.composite_ms, x.exchange.composite_ms);
         most.exchange.gather_ms = std::max(most.exchange.gather_ms, x.exchange.gather_ms);

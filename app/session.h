@@ -3,8 +3,8 @@
 // `view` (the window) are clients of the same loop; workers only ever act on a FrameRequest.
 #pragma once
 
+#include "app/options.h"
 #include "mpi/exchange.h"
-#include "renderer/mesh/dataset.h"
 #include "renderer/rank_renderer.h"
 
 #include <array>
@@ -22,8 +22,6 @@ enum class Command : uint32_t {
     SetValues,  // set_timestep and set_field alike: show `field` at `timestep`
     Quit,
 };
-
-enum class Compositor : uint32_t { Deep, Single };
 
 // Render extras, as bits.
 constexpr uint32_t SM_EXTRA_TIMED = 1;       // barriers around the phases, so their times are each rank's own
@@ -51,9 +49,8 @@ struct RankStats {
     uint64_t clusters = 0, cells = 0, fragments = 0;
     uint64_t received_clusters = 0;  // cut from a shared piece and sent by rank 0
     uint64_t lost_segments = 0;      // marches cut short where they lost their way: a broken mesh
-    double integrate_ms = 0.0, segment_search_ms = 0.0;
-    double compact_ms = 0.0;         // prefix sum and compaction on the device
-    ExchangeStats exchange;
+    FrameTimes times;                // the renderer's phases on this rank
+    ExchangeStats exchange;          // the deep compositor's, and a job of one rank's compositing on the device
     MemoryReport memory;
     char device[256] = {};    // what renders this rank's clusters, NUL-terminated; "" on a rank with none
     char traversal[16] = {};  // how it finds shell entries and exits, as --traversal names it
@@ -71,16 +68,6 @@ struct DatasetSummary {
     uint64_t cells = 0;
     std::vector<FieldRange> fields;
     size_t timesteps = 1;
-};
-
-struct SessionOptions {
-    std::string path;
-    LoadOptions load;    // values_field / values_timestep: what the first frame shows
-    bool reference = false;  // the CPU reference marcher instead of the GPU
-    Traversal traversal = Traversal::Auto;
-    Sampler sampler = Sampler::March;  // point-query: the baseline; GPU only
-    std::string device;                // --device or SHELLMARCH_DEVICE: an index or part of a name; "" chooses
-    bool quiet = false;
 };
 
 // Values read ahead on a thread of its own while frames render.
@@ -120,11 +107,15 @@ bool start_session(Session& s, const SessionOptions& options, const MpiJob& job,
 
 // renderer/frame.h's defaults for the whole dataset and the field's range over every rank.
 FrameSettings default_settings(const DatasetSummary& data, const std::string& field);
+// A frame's settings, from the options, a session file or the viewer: the choices made, over
+// default_settings where they leave one out.
+FrameSettings frame_settings(const FrameChoices& c, const DatasetSummary& data, const std::string& field);
 const FieldRange& field_range(const DatasetSummary& data, const std::string& field);
 
 // Rank 0's results.
 struct FrameResult {
     uint32_t width = 0, height = 0, level = 0;
+    uint32_t list_mode = 0;                     // the frame's FrameSettings::list_mode
     std::vector<glm::vec4> image;               // premultiplied RGBA, rows from the top
     std::vector<glm::vec4> other;               // SM_EXTRA_OTHER: the other compositor's
     std::vector<std::vector<uint>> counts;      // SM_EXTRA_COUNTS: per rank, per pixel

@@ -102,70 +102,6 @@ Shading read_shading(const nlohmann::json& j, const Where& at) {
 
 }  // namespace
 
-float checked_phong(double x, double most, const std::string& name) {
-    if (!(x >= 0.0 && x <= most)) throw InputError(name + ": must be between 0 and " + shortest(most) + ", got " + shortest(x));
-    return float(x);
-}
-
-void check_view(const CameraPose& v, const std::string& name) {
-    if (!(v.fovy_deg > 0.0f && v.fovy_deg < 180.0f)) throw InputError(name + ": fovy must be between 0 and 180 degrees");
-    glm::dvec3 f = v.look - v.eye;
-    if (glm::length(f) == 0.0) throw InputError(name + ": the eye and the look-at point are the same");
-    if (glm::length(glm::cross(f, v.up)) == 0.0) throw InputError(name + ": the up vector is parallel to the view direction");
-}
-
-void check_background(glm::vec3 c, const std::string& name) {
-    for (float x : {c.x, c.y, c.z})
-        if (!(x >= 0.0f && x <= 1.0f)) throw InputError(name + ": each of r, g, b must be between 0 and 1");
-}
-
-uint checked_ao_rays(double n, const std::string& name) {
-    if (!(n >= 0.0 && n <= SM_MAX_AO_RAYS && n == std::floor(n)))
-        throw InputError(name + ": expected 0 to " + std::to_string(SM_MAX_AO_RAYS) + " rays, got " + shortest(n));
-    return uint(n);
-}
-
-float checked_length(double x, const std::string& name) {
-    if (!(x > 0.0 && std::isnormal(float(x))))
-        throw InputError(name + ": must be a positive number of world units that a float holds, got " + shortest(x));
-    return float(x);
-}
-
-std::string shortest(double x) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.6g", x);
-    return text;
-}
-
-float checked_shadow_step(double f, const std::string& name) {
-    if (!(f >= 1.0 && f <= SM_MAX_SHADOW_STEP))
-        throw InputError(name + ": expected 1 to " + std::to_string(int(SM_MAX_SHADOW_STEP)) + " sample spacings, got " + shortest(f));
-    return float(f);
-}
-
-void parse_fragments(const std::string& text, FrameSettings& s, const std::string& name) {
-    if (text == "two-pass") {
-        s.list_mode = SM_LISTS_STORE;
-        return;
-    }
-    std::stringstream in(text);
-    std::string kind, k, policy;
-    std::getline(in, kind, ':');
-    std::getline(in, k, ':');
-    std::getline(in, policy);
-    int capacity = 0;
-    try {
-        size_t used = 0;
-        capacity = std::stoi(k, &used);
-        if (used != k.size()) capacity = 0;
-    } catch (const std::exception&) {
-    }
-    if (kind != "fixed" || capacity < 1 || capacity > 1024 || (policy != "drop" && policy != "merge"))
-        throw InputError(name + ": expected two-pass or fixed:K:drop|merge with 1 <= K <= 1024, got '" + text + "'");
-    s.capacity = uint(capacity);
-    s.list_mode = policy == "drop" ? SM_LISTS_FIXED_DROP : SM_LISTS_FIXED_MERGE;
-}
-
 SessionFile read_session_file(const std::string& path) {
     nlohmann::json j = parse_json(read_text_file(path, "a session file"), path);
     if (!j.is_object() || !j.contains("shellmarch_session")) throw InputError(path + ": not a shellmarch session file");
@@ -187,11 +123,10 @@ SessionFile read_session_file(const std::string& path) {
     if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384) throw InputError(at["size"].name() + ": must be 1 to 16384 each way");
     s.dt = checked_length(number<double>(j, "dt", at), at["dt"].name());
     s.unit_distance = checked_length(number<double>(j, "unit_distance", at), at["unit_distance"].name());
-    s.fragments = text(j, "fragments", at);
-    FrameSettings check;
-    parse_fragments(s.fragments, check, at["fragments"].name());
-    s.compositor = text(j, "compositor", at);
-    if (s.compositor != "deep" && s.compositor != "single") throw InputError(at["compositor"].name() + ": must be deep or single");
+    s.fragments = parse_fragments(text(j, "fragments", at), at["fragments"].name());
+    const std::string compositor = text(j, "compositor", at);
+    if (compositor != "deep" && compositor != "single") throw InputError(at["compositor"].name() + ": must be deep or single");
+    s.compositor = parse_compositor(compositor, at["compositor"].name());
     s.background = vec<float>(j, "background", at);
     check_background(s.background, at["background"].name());
     s.opacity_scale = number<float>(j, "opacity_scale", at);
@@ -213,8 +148,8 @@ void write_session_file(const SessionFile& s, const std::string& path) {
                         {"size", {s.width, s.height}},
                         {"dt", s.dt},
                         {"unit_distance", s.unit_distance},
-                        {"fragments", s.fragments},
-                        {"compositor", s.compositor},
+                        {"fragments", fragments_name(s.fragments)},
+                        {"compositor", compositor_name(s.compositor)},
                         {"background", vec(s.background)},
                         {"opacity_scale", s.opacity_scale},
                         {"shading",
@@ -237,6 +172,21 @@ TransferFunction shown_transfer_function(const SessionFile& s) {
     TransferFunction tf = s.tfs.at(s.field);
     for (OpacityPoint& p : tf.opacity) p.y = std::min(1.0f, p.y * s.opacity_scale);
     return tf;
+}
+
+FrameChoices frame_choices(const SessionFile& s) {
+    FrameChoices c;
+    c.camera = s.view;
+    c.width = s.width;
+    c.height = s.height;
+    c.dt = s.dt;
+    c.unit_distance = s.unit_distance;
+    c.fragments = s.fragments;
+    c.compositor = s.compositor;
+    c.background = s.background;
+    c.shading = s.shading;
+    c.tf = shown_transfer_function(s);
+    return c;
 }
 
 }  // namespace sm

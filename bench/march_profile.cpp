@@ -28,7 +28,7 @@ double median_integrate_ms(GpuMarcher& m, const Scene& scene, const FrameSetting
     render_gpu(m, scene, s);
     std::vector<double> t;
     for (int i = 0; i < runs; ++i) {
-        GpuFrameTimes times;
+        FrameTimes times;
         render_gpu(m, scene, s, &times);
         t.push_back(times.integrate_ms);
     }

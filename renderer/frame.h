@@ -109,6 +109,14 @@ constexpr float SAMPLE_BUDGET = float(SM_RAY_SAMPLES);
 // float still counts it exactly. Below it a frame would take hours, or never end.
 float smallest_dt(glm::dvec3 lo, glm::dvec3 hi, glm::dvec3 eye);
 
+// A frame's phases on one rank, in milliseconds, as the renderer measures them.
+struct FrameTimes {
+    double integrate_ms = 0.0;       // marching; both passes in two-pass mode
+    double segment_search_ms = 0.0;  // two-pass mode: the first pass, the shell traversal alone
+    double compact_ms = 0.0;         // prefix sum and compaction on the device, and reading the lists back
+    double composite_ms = 0.0;       // a job of one rank: compositing on the device, and reading the image back
+};
+
 // Pixel p's fragments are fragments[offsets[p] .. offsets[p] + counts[p]), p = row * width + column,
 // row 0 at the top.
 struct FragmentLists {

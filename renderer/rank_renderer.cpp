@@ -30,39 +30,21 @@ void destroy_rank_renderer(RankRenderer& r) {
     if (errors) throw VulkanError(std::to_string(errors) + " Vulkan validation errors (printed above)");
 }
 
-namespace {
-
-RankFrameTimes rank_times(const GpuFrameTimes& gpu, const FrameSettings& s) {
-    RankFrameTimes times;
-    times.integrate_ms = gpu.integrate_ms;
-    if (s.list_mode == SM_LISTS_STORE) times.segment_search_ms = gpu.count_ms;
-    times.compact_ms = gpu.compact_ms;
-    times.composite_ms = gpu.composite_ms;
-    return times;
-}
-
-}  // namespace
-
-FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times) {
-    times = RankFrameTimes{};
+FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, FrameTimes& times) {
+    times = FrameTimes{};
     if (!r.ctx) {
         auto t0 = std::chrono::steady_clock::now();
         FragmentLists lists = render_cpu(scene, s, r.reference_bvh);
         times.integrate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         return lists;
     }
-    GpuFrameTimes gpu;
-    FragmentLists lists = render_gpu(r.marcher, scene, s, &gpu);
-    times = rank_times(gpu, s);
-    return lists;
+    return render_gpu(r.marcher, scene, s, &times);
 }
 
-GpuImage render_rank_image(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times) {
+GpuImage render_rank_image(RankRenderer& r, const Scene& scene, const FrameSettings& s, FrameTimes& times) {
     if (!r.ctx) throw std::logic_error("render_rank_image: the CPU reference composites its lists");
-    GpuFrameTimes gpu;
-    GpuImage image = render_gpu_image(r.marcher, scene, s, &gpu);
-    times = rank_times(gpu, s);
-    return image;
+    times = FrameTimes{};
+    return render_gpu_image(r.marcher, scene, s, &times);
 }
 
 void stage_values(RankRenderer& r, std::vector<std::vector<float>> values) { r.staged = std::move(values); }

@@ -30,16 +30,9 @@ void destroy_rank_renderer(RankRenderer& r);
 const char* traversal_in_use(const RankRenderer& r);
 uint64_t traversal_bytes(const RankRenderer& r);
 
-struct RankFrameTimes {
-    double integrate_ms = 0.0;
-    double segment_search_ms = 0.0;  // two-pass mode on the GPU: the shell traversal alone
-    double compact_ms = 0.0;         // prefix sum and compaction on the device
-    double composite_ms = 0.0;       // render_rank_image: compositing on the device
-};
-
-FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times);
+FragmentLists render_rank(RankRenderer& r, const Scene& scene, const FrameSettings& s, FrameTimes& times);
 // The frame composited on r's device (render_gpu_image), for a job of one rank; r has a device.
-GpuImage render_rank_image(RankRenderer& r, const Scene& scene, const FrameSettings& s, RankFrameTimes& times);
+GpuImage render_rank_image(RankRenderer& r, const Scene& scene, const FrameSettings& s, FrameTimes& times);
 
 // Values for every cluster of the scene, for the frames after swap_values. May run on another
 // thread while a frame renders; not beside another stage_values or swap_values.

@@ -3,10 +3,13 @@ include(GoogleTest)
 
 set(SHELLMARCH_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "the shared real datasets")
 
-# Unit tests run in both builds; app and mpi tests drive the shellmarch binary.
+# Unit tests run in both builds; app and mpi tests drive the shellmarch binary. Each links what it
+# names after LINK, and GoogleTest and nlohmann-json: a test of the command line needs no VTK.
 function(shellmarch_test name label)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE shellmarch_renderer shellmarch_mpi GTest::gtest_main nlohmann_json::nlohmann_json)
+  cmake_parse_arguments(PARSE_ARGV 2 T "" "" "LINK")
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${T_LINK} GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(${name} PRIVATE
     SHELLMARCH_SHARED_DATA="${SHELLMARCH_SHARED_DATA}"
     SHELLMARCH_DATA="${CMAKE_SOURCE_DIR}/data"
@@ -15,18 +18,18 @@ function(shellmarch_test name label)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} TIMEOUT 900 DISCOVERY_TIMEOUT 60)
 endfunction()
 
-shellmarch_test(test_elements unit unit/test_elements.cpp)
-shellmarch_test(test_topology unit unit/test_topology.cpp unit/mesh_builder.cpp)
-shellmarch_test(test_hull unit unit/test_hull.cpp unit/mesh_builder.cpp)
-shellmarch_test(test_xor_real_meshes unit unit/test_xor_real_meshes.cpp)
-shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cpp)
-shellmarch_test(test_assignment unit unit/test_assignment.cpp)
-shellmarch_test(test_device_choice unit unit/test_device_choice.cpp)
-shellmarch_test(test_readers unit unit/test_readers.cpp)
-shellmarch_test(test_transfer_function unit unit/test_transfer_function.cpp)
-shellmarch_test(test_output_files unit unit/test_output_files.cpp ../app/output_files.cpp)
-shellmarch_test(test_view_logic unit unit/test_view_logic.cpp ../app/camera.cpp ../app/view/script.cpp ../app/session_file.cpp)
-shellmarch_test(test_info_cli app app/test_info_cli.cpp)
+shellmarch_test(test_elements unit unit/test_elements.cpp LINK shellmarch_renderer)
+shellmarch_test(test_topology unit unit/test_topology.cpp unit/mesh_builder.cpp LINK shellmarch_renderer)
+shellmarch_test(test_hull unit unit/test_hull.cpp unit/mesh_builder.cpp LINK shellmarch_renderer)
+shellmarch_test(test_xor_real_meshes unit unit/test_xor_real_meshes.cpp LINK shellmarch_renderer)
+shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cpp LINK shellmarch_renderer)
+shellmarch_test(test_assignment unit unit/test_assignment.cpp LINK shellmarch_mpi)
+shellmarch_test(test_device_choice unit unit/test_device_choice.cpp LINK shellmarch_renderer)
+shellmarch_test(test_readers unit unit/test_readers.cpp LINK shellmarch_renderer)
+shellmarch_test(test_transfer_function unit unit/test_transfer_function.cpp LINK shellmarch_renderer)
+shellmarch_test(test_output_files unit unit/test_output_files.cpp LINK shellmarch_app)
+shellmarch_test(test_view_logic unit unit/test_view_logic.cpp LINK shellmarch_app)
+shellmarch_test(test_info_cli app app/test_info_cli.cpp LINK ${VTK_LIBRARIES})
 add_dependencies(test_info_cli shellmarch)
 
 # The shared headers must stay valid GLSL: compile a shader that uses them.
@@ -40,24 +43,19 @@ set_tests_properties(shared_headers_compile_as_glsl PROPERTIES LABELS unit)
 add_library(shellmarch_vtk_oracle STATIC oracle/vtk_oracle.cpp)
 target_include_directories(shellmarch_vtk_oracle PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(shellmarch_vtk_oracle PUBLIC ${VTK_LIBRARIES})
-shellmarch_test(test_vtk_oracle unit oracle/test_vtk_oracle.cpp)
-target_link_libraries(test_vtk_oracle PRIVATE shellmarch_vtk_oracle)
-shellmarch_test(test_reference_marcher unit unit/test_reference_marcher.cpp unit/mesh_builder.cpp)
-shellmarch_test(test_compositor unit unit/test_compositor.cpp)
-target_link_libraries(test_compositor PRIVATE shellmarch_vtk_oracle)
-target_link_libraries(test_reference_marcher PRIVATE shellmarch_vtk_oracle)
+shellmarch_test(test_vtk_oracle unit oracle/test_vtk_oracle.cpp LINK shellmarch_vtk_oracle)
+shellmarch_test(test_reference_marcher unit unit/test_reference_marcher.cpp unit/mesh_builder.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
+shellmarch_test(test_compositor unit unit/test_compositor.cpp LINK shellmarch_mpi shellmarch_vtk_oracle)
 
 # The marcher on lavapipe with validation on, against the CPU reference and the VTK oracle.
-shellmarch_test(test_marcher gpu gpu/test_marcher.cpp)
-target_link_libraries(test_marcher PRIVATE shellmarch_vtk_oracle)
+shellmarch_test(test_marcher gpu gpu/test_marcher.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
 
-shellmarch_test(test_render_cli app app/test_render_cli.cpp)
+shellmarch_test(test_render_cli app app/test_render_cli.cpp LINK shellmarch_renderer)
 add_dependencies(test_render_cli shellmarch)
 target_compile_definitions(test_render_cli PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 
 # mpirun at 1 to 4 ranks against the one-process image, the VTK oracle, and failing ranks.
-shellmarch_test(test_mpi_render mpi mpi/test_mpi_render.cpp)
-target_link_libraries(test_mpi_render PRIVATE shellmarch_vtk_oracle)
+shellmarch_test(test_mpi_render mpi mpi/test_mpi_render.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
 target_compile_definitions(test_mpi_render PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(test_mpi_render shellmarch)
 
@@ -67,15 +65,12 @@ target_compile_definitions(test_viewer PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXE
 add_dependencies(test_viewer shellmarch)
 
 # The compute traversal against ray queries, and its BVH search against every triangle in turn.
-shellmarch_test(test_traversal gpu gpu/test_traversal.cpp)
-target_link_libraries(test_traversal PRIVATE shellmarch_vtk_oracle)
+shellmarch_test(test_traversal gpu gpu/test_traversal.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
 
-shellmarch_test(test_lists gpu gpu/test_lists.cpp)
-target_link_libraries(test_lists PRIVATE shellmarch_vtk_oracle)
+shellmarch_test(test_lists gpu gpu/test_lists.cpp LINK shellmarch_mpi shellmarch_vtk_oracle)
 
 # Cells wound either way, broken neighbour tables, quads shared by two pieces (issue 8).
-shellmarch_test(test_winding gpu gpu/test_winding.cpp)
-target_link_libraries(test_winding PRIVATE shellmarch_vtk_oracle)
+shellmarch_test(test_winding gpu gpu/test_winding.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
 
 # vtkColorTransferFunction, the colour oracle of test_transfer_function, is in RenderingCore.
 target_link_libraries(test_transfer_function PRIVATE VTK::RenderingCore)
@@ -97,6 +92,6 @@ set_tests_properties(bundle_portable PROPERTIES LABELS bundle TIMEOUT 1800)
 
 # The image `shellmarch render` writes, for every sampler, fragment mode and traversal: one rank's
 # image path against its lists path and against three ranks.
-shellmarch_test(test_image_paths mpi mpi/test_image_paths.cpp)
+shellmarch_test(test_image_paths mpi mpi/test_image_paths.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
 target_compile_definitions(test_image_paths PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(test_image_paths shellmarch)

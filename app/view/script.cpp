@@ -1,5 +1,6 @@
 #include "app/view/script.h"
 
+#include "app/options.h"
 #include "core/errors.h"
 #include "core/text_file.h"
 
@@ -91,8 +92,7 @@ std::vector<ScriptAction> read_script(const std::string& path) {
         }
         std::string extra;
         if (words >> extra) throw InputError(where + a.verb + ": unexpected '" + extra + "'");
-        if (a.verb == "compositor" && a.words[0] != "deep" && a.words[0] != "single")
-            throw InputError(where + "compositor: expected deep or single, got '" + a.words[0] + "'");
+        if (a.verb == "compositor") parse_compositor(a.words[0], where + "compositor");
         actions.push_back(a);
     }
     return actions;

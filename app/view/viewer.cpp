@@ -1,13 +1,14 @@
 #include "app/view/viewer.h"
 
 #include "app/image_io.h"
-#include "app/render.h"
+#include "app/options.h"
 #include "app/session.h"
 #include "app/camera.h"
 #include "app/view/script.h"
 #include "app/view/tf_editor.h"
 #include "app/view/window.h"
 #include "app/session_file.h"
+#include "app/stats.h"
 #include "mpi/exchange.h"
 #include "renderer/mesh/progress.h"
 #include "core/text_file.h"
@@ -36,14 +37,14 @@ struct RenderThread {
         std::string field;
         int timestep, prefetch;
     };
-    struct Frame {
+    struct PostedFrame {
         FrameRequest request;
         uint64_t version;  // of the viewer's state it shows
     };
     std::mutex mutex;
     std::condition_variable wake;
     std::optional<Values> values;
-    std::optional<Frame> frame;
+    std::optional<PostedFrame> frame;
     bool quit = false, busy = false;
     // Results, taken by the UI.
     std::optional<FrameResult> frame_done;
@@ -68,7 +69,7 @@ void render_loop(RenderThread& t, Session& session) {
                 lock.lock();
                 t.values_done = r;
             } else {
-                RenderThread::Frame f = *t.frame;
+                RenderThread::PostedFrame f = *t.frame;
                 t.frame.reset();
                 lock.unlock();
                 FrameResult r = request_frame(session, f.request);
@@ -84,11 +85,6 @@ void render_loop(RenderThread& t, Session& session) {
         t.error = std::current_exception();
     }
 }
-
-struct ShownFrame {
-    double t_s, frame_ms;
-    FrameResult stats;  // without the image
-};
 
 // Everything the window shows and edits; what a session file saves.
 struct Viewer {
@@ -212,25 +208,21 @@ void edit_shading(Viewer& v) {
 
 FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t level) {
     FrameRequest r;
+    r.settings = frame_settings(frame_choices(v.state), v.session->data, v.state.field);
     FrameSettings& s = r.settings;
-    s.view = v.state.view;
     s.width = std::max(1, framebuffer.x >> level);
     s.height = std::max(1, framebuffer.y >> level);
     // Zoomed far out, a dt the sample index cannot count in a float is raised to the least it can.
-    s.dt = std::max(v.state.dt * float(1u << level), smallest_dt(v.session->data.lo, v.session->data.hi, s.view.eye));
-    s.unit_distance = v.state.unit_distance;
-    parse_fragments(v.state.fragments, s, "fragments");
+    s.dt = std::max(s.dt * float(1u << level), smallest_dt(v.session->data.lo, v.session->data.hi, s.view.eye));
     // Lighting multiplies a frame's work: it is left out of the coarse frames shown while moving,
     // and out altogether where the mesh is spread over ranks (thesis 3.4).
-    s.shading = v.state.shading;
     if (level > 0 || v.session->job->size > 1) {
         s.shading.model = SM_SHADING_NONE;
         s.shading.shadows = false;
         s.shading.ao_rays = 0;
     }
-    s.tf = tabulate(shown_transfer_function(v.state));
     r.level = level;
-    r.compositor = v.state.compositor == "single" ? Compositor::Single : Compositor::Deep;
+    r.compositor = v.state.compositor;
     r.extras = v.heatmap ? SM_EXTRA_COUNTS : 0;
     return r;
 }
@@ -238,7 +230,7 @@ FrameRequest frame_request(const Viewer& v, glm::ivec2 framebuffer, uint32_t lev
 void post_frame(Viewer& v, RenderThread& t, glm::ivec2 framebuffer, uint32_t level) {
     {
         std::lock_guard<std::mutex> lock(t.mutex);
-        t.frame = RenderThread::Frame{frame_request(v, framebuffer, level), v.version};
+        t.frame = RenderThread::PostedFrame{frame_request(v, framebuffer, level), v.version};
     }
     t.wake.notify_one();
     v.posted_version = v.version;
@@ -254,11 +246,9 @@ std::vector<uint8_t> display_bytes(const Viewer& v, const FrameResult& r) {
 }
 
 nlohmann::json frame_entry(const Viewer& v, const FrameResult& r) {
-    FrameTotals t = frame_totals(r.ranks);
-    return {{"frame_ms", r.frame_ms}, {"level", r.level}, {"width", r.width}, {"height", r.height},
-            {"integrate_ms", t.slowest.integrate_ms}, {"exchange_ms", t.slowest.exchange.exchange_ms},
-            {"composite_ms", t.slowest.exchange.composite_ms}, {"gather_ms", t.slowest.exchange.gather_ms},
-            {"fragments", t.fragments}, {"t_s", seconds_since(v.start)}};
+    nlohmann::json e = frame_stats(r);
+    e["t_s"] = seconds_since(v.start);
+    return e;
 }
 
 // Adds e to one of the lists --stats writes. Without --stats only the last entry stays, for the
@@ -429,12 +419,12 @@ void run_script(ScriptRun& s, Viewer& v, RenderThread& t, ViewerWindow& w, bool 
         shown_tf(v) = rescale(shown_tf(v), a.number(0), a.number(1));
         touch(v);
     } else if (verb == "compositor") {
-        v.state.compositor = a.words[0];
+        v.state.compositor = parse_compositor(a.words[0], at);
         touch(v);
     } else if (verb == "shading") {
-        if (a.words[0] != "none" && a.words[0] != "phong") throw InputError(at + ": expected none or phong");
-        if (a.words[0] == "phong" && v.session->job->size > 1) throw InputError(at + ": phong lighting needs one rank");
-        v.state.shading.model = a.words[0] == "phong" ? SM_SHADING_PHONG : SM_SHADING_NONE;
+        const uint model = parse_shading_model(a.words[0], at);
+        if (model == SM_SHADING_PHONG && v.session->job->size > 1) throw InputError(at + ": phong lighting needs one rank");
+        v.state.shading.model = model;
         touch(v);
     } else if (verb == "light") {
         parse_light(a.words[0], v.state.shading, at);
@@ -576,17 +566,18 @@ void draw_panel(Viewer& v, RenderThread& t, ViewerWindow& w, bool prefetch) {
                              "%.4g", ImGuiSliderFlags_Logarithmic))
             touch(v);
         const char* modes[] = {"fixed:8:merge", "fixed:16:merge", "fixed:8:drop", "two-pass"};
-        if (ImGui::BeginCombo("fragments", v.state.fragments.c_str())) {
+        const std::string shown = fragments_name(v.state.fragments);
+        if (ImGui::BeginCombo("fragments", shown.c_str())) {
             for (const char* m : modes)
-                if (ImGui::Selectable(m, v.state.fragments == m)) {
-                    v.state.fragments = m;
+                if (ImGui::Selectable(m, shown == m)) {
+                    v.state.fragments = parse_fragments(m, "fragments");
                     touch(v);
                 }
             ImGui::EndCombo();
         }
-        bool single = v.state.compositor == "single";
+        bool single = v.state.compositor == Compositor::Single;
         if (ImGui::Checkbox("single-fragment compositor (as IceT)", &single)) {
-            v.state.compositor = single ? "single" : "deep";
+            v.state.compositor = single ? Compositor::Single : Compositor::Deep;
             touch(v);
         }
         if (ImGui::Checkbox("fragment heatmap", &v.heatmap)) touch(v);
@@ -637,15 +628,6 @@ void request_frames(Viewer& v, RenderThread& t, glm::ivec2 framebuffer, bool dra
     else if (!moving && v.posted_level > 0) post_frame(v, t, framebuffer, 0);
 }
 
-glm::ivec2 parse_size(const std::string& text) {
-    unsigned w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(text.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || x != 'x' || w < 400 || h < 200 || w > 16384 || h > 16384)
-        throw InputError("--size: expected WxH, at least 400x200 (the panel takes up to 330 on the left) and at most 16384 "
-                         "each way, got '" + text + "'");
-    return {int(w), int(h)};
-}
-
 void write_stats(const Viewer& v, const std::string& path) {
     nlohmann::json j = {{"frames", v.frames}, {"timestep_changes", v.value_changes}, {"ranks", v.session->job->size}};
     write_file(path, j.dump(2) + "\n", "the statistics");
@@ -690,14 +672,12 @@ void ui_loop(Viewer& v, RenderThread& t, ViewerWindow& w, ScriptRun& script, boo
 }  // namespace
 
 int run_view(const ViewOptions& o, const MpiJob& job) {
-    glm::ivec2 size{0};
     ScriptRun script;
     std::optional<SessionFile> start;
     try {
-        size = parse_size(o.size);
         script.path = o.script;
         if (!o.script.empty()) script.actions = read_script(o.script);
-        if (!o.session.empty()) start = read_session_file(o.session);
+        if (!o.session_file.empty()) start = read_session_file(o.session_file);
         if (!job.threads) throw InputError("this MPI has no MPI_THREAD_SERIALIZED support, which view needs");
     } catch (const InputError& e) {
         throw OptionError(e.what());
@@ -707,17 +687,12 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     std::string display = job.rank == 0 ? display_problem() : "";
     broadcast_text(display);
     if (!display.empty()) throw OptionError(display);
-    Progress progress(!o.quiet && job.rank == 0);
-    SessionOptions so;
-    so.path = o.path;
-    so.load = o.load;
-    so.load.values_field = start ? start->field : o.field;
-    so.load.values_timestep = start ? start->timestep : o.timestep;
-    so.reference = o.reference;
-    so.traversal = o.traversal;
-    so.sampler = o.sampler;
-    so.device = o.device;
-    so.quiet = o.quiet;
+    Progress progress(!o.session.quiet && job.rank == 0);
+    SessionOptions so = o.session;
+    if (start) {
+        so.load.values_field = start->field;
+        so.load.values_timestep = start->timestep;
+    }
     Session session;
     if (!start_session(session, so, job, progress)) return 0;
 
@@ -735,7 +710,7 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     if (start) v.state = *start;
     shown_tf(v);
 
-    std::string name = o.path.substr(o.path.find_last_of('/') + 1);
+    std::string name = o.session.path.substr(o.session.path.find_last_of('/') + 1);
     std::unique_ptr<ViewerWindow> window;
     RenderThread t;
     t.thread = std::thread(render_loop, std::ref(t), std::ref(session));
@@ -750,8 +725,8 @@ int run_view(const ViewOptions& o, const MpiJob& job) {
     uint32_t window_errors = 0;
     try {
         const RankRenderer& r = session.renderer;
-        window = open_window("shellmarch - " + name, size.x, size.y, validation_requested(), r.ctx ? &r.ctx->description : nullptr);
-        ui_loop(v, t, *window, script, !o.no_prefetch);
+        window = open_window("shellmarch - " + name, int(o.width), int(o.height), validation_requested(), r.ctx ? &r.ctx->description : nullptr);
+        ui_loop(v, t, *window, script, o.session.prefetch);
     } catch (...) {
         // The workers serve every request the render thread makes, so it finishes its last and
         // closes the session, letting them go, unless it failed itself (t.error).

@@ -216,12 +216,12 @@ uint64_t prefix_sum(GpuMarcher& m, const Buffer& into, uint64_t pixels, double& 
 // image, fixed lists are also composited into it by the marcher (FrameParams::composite).
 struct MarchedFrame {
     CompactParams lists{};  // what compact.comp and composite.comp read: unset fields zero
-    GpuFrameTimes times;
+    FrameTimes times;
 };
 
 MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, VkDeviceAddress image = 0) {
     MarchedFrame marched;
-    GpuFrameTimes& times = marched.times;
+    FrameTimes& times = marched.times;
     CompactParams& lists = marched.lists;
     const VulkanContext& ctx = *m.ctx;
     FrameBuffers& t = m.targets;
@@ -253,7 +253,7 @@ MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings&
         submit_and_wait(ctx, [&](VkCommandBuffer cmd) { dispatch_pixels(ctx, cmd, pipeline, fp.width, fp.height, SM_LOCAL_SIZE); });
         double ms = ms_since(t0);
         times.integrate_ms += ms;
-        if (mode == SM_LISTS_COUNT) times.count_ms = ms;
+        if (mode == SM_LISTS_COUNT) times.segment_search_ms = ms;
     };
     lists.counts = t.counts.address;
     lists.pixels = uint(pixels);
@@ -276,12 +276,12 @@ MarchedFrame march_frame(GpuMarcher& m, const Scene& scene, const FrameSettings&
 
 }  // namespace
 
-FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
+FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, FrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
     FrameBuffers& t = m.targets;
     MarchedFrame marched = march_frame(m, scene, settings);
     CompactParams& c = marched.lists;
-    GpuFrameTimes& tm = marched.times;
+    FrameTimes& tm = marched.times;
     const size_t pixels = c.pixels;
     reserve(ctx, t.packed_offsets, pixels * sizeof(uint), storage);
     uint64_t total = prefix_sum(m, t.packed_offsets, pixels, tm.compact_ms);
@@ -306,7 +306,7 @@ FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings&
     return lists;
 }
 
-GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times) {
+GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, FrameTimes* times) {
     const VulkanContext& ctx = *m.ctx;
     FrameBuffers& t = m.targets;
     const size_t pixels = size_t(settings.width) * settings.height;

@@ -49,13 +49,6 @@ GpuMarcher create_gpu_marcher(const VulkanContext& ctx, const Scene& scene, Trav
                               Sampler sampler = Sampler::March);
 void destroy_gpu_marcher(GpuMarcher& m);
 
-struct GpuFrameTimes {
-    double integrate_ms = 0.0;  // both passes in two-pass mode
-    double count_ms = 0.0;      // two-pass mode: the first pass, shell traversal without marching
-    double compact_ms = 0.0;    // prefix sum and compaction on the device, and reading the lists back
-    double composite_ms = 0.0;  // render_gpu_image: compositing two-pass lists on the device, and reading the image back
-};
-
 // Writes one value per point of each cluster into its points' w, where the marcher reads them:
 // between frames only. A strided write of 4 bytes per point (a read-ahead keeps the next
 // timestep's values on the host until then, rather than a second copy of the points here).
@@ -64,7 +57,7 @@ void set_values(GpuMarcher& m, const std::vector<std::vector<float>>& values);
 // The frame's fragment lists, compacted on the device: pixel by pixel in one buffer, offsets the
 // prefix sum of the counts, as the deep compositor sends them.
 
-FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
+FragmentLists render_gpu(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, FrameTimes* times = nullptr);
 
 // A frame for a job of one rank, whose lists hold the whole image: fixed lists composited by the
 // marcher as it leaves them, two-pass lists where it left them, as composite_on_device composites
@@ -75,6 +68,6 @@ struct GpuImage {
     std::vector<uint> counts;     // fragments per pixel
     uint lost_segments = 0;       // as FragmentLists::lost_segments
 };
-GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, GpuFrameTimes* times = nullptr);
+GpuImage render_gpu_image(GpuMarcher& m, const Scene& scene, const FrameSettings& settings, FrameTimes* times = nullptr);
 
 }  // namespace sm

@@ -2,7 +2,7 @@
 // (app/view/random_script.h, as bench/soak.sh runs it); read_script must accept every one, and its
 // actions, applied through the pure functions viewer.cpp's run_script calls, must keep the camera
 // finite and the transfer function valid, and sessions and colour maps must read back as written.
-#include "app/render.h"
+#include "app/options.h"
 #include "app/camera.h"
 #include "app/view/random_script.h"
 #include "app/view/script.h"
@@ -76,7 +76,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             require(a.number(1) > a.number(0), "range: LO is not below HI", a.line);
             tf = sm::rescale(tf, a.number(0), a.number(1));
         }
-        if (verb == "compositor") state.compositor = a.words[0];
+        if (verb == "compositor") state.compositor = sm::parse_compositor(a.words[0], "compositor");
         if (verb == "shading") state.shading.model = a.words[0] == "phong" ? sm::SM_SHADING_PHONG : sm::SM_SHADING_NONE;
         if (verb == "shadows") state.shading.shadows = a.words[0] == "on";
         if (verb == "light") sm::parse_light(a.words[0], state.shading, "light");

@@ -390,7 +390,7 @@ TEST(Marcher, StagedValuesShowOnlyAfterTheSwap) {
     RankRenderer r;
     DeviceDescription device = pick_device(0, "");
     create_rank_renderer(r, last.scene, &device, Traversal::Auto, Sampler::March);
-    RankFrameTimes times;
+    FrameTimes times;
     std::vector<glm::vec4> before = composite(render_rank(r, last.scene, s, times));
     stage_values(r, first.scene.scalars);
     EXPECT_EQ(compare(before, composite(render_rank(r, last.scene, s, times))).max, 0.0) << "staged values must not show yet";

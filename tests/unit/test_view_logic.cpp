@@ -127,8 +127,8 @@ TEST(SessionFile, RoundTripsThroughASessionFile) {
     s.height = 360;
     s.dt = 0.0123f;
     s.unit_distance = 0.5f;
-    s.fragments = "two-pass";
-    s.compositor = "single";
+    s.fragments = {SM_LISTS_STORE, 8};
+    s.compositor = Compositor::Single;
     s.background = {0.1f, 0.2f, 0.3f};
     s.opacity_scale = 2.5f;
     s.shading = {SM_SHADING_PHONG, 0.25f, 0.5f, 0.125f, 32.0f, {0.0f, 1.0f, 2.0f}, true, true, 12u, 0.375f, 2.5f};
@@ -145,8 +145,8 @@ TEST(SessionFile, RoundTripsThroughASessionFile) {
     EXPECT_EQ(r.width, 640u);
     EXPECT_EQ(r.height, 360u);
     EXPECT_EQ(r.dt, s.dt);
-    EXPECT_EQ(r.fragments, "two-pass");
-    EXPECT_EQ(r.compositor, "single");
+    EXPECT_EQ(fragments_name(r.fragments), "two-pass");
+    EXPECT_EQ(r.compositor, Compositor::Single);
     EXPECT_EQ(r.background, s.background);
     EXPECT_EQ(r.shading.model, SM_SHADING_PHONG);
     EXPECT_EQ(r.shading.ambient, 0.25f);
@@ -187,10 +187,10 @@ TEST(SessionFile, BadSessionFilesNameTheFileAndTheProblem) {
     s.field = "T";
     s.dt = 0.1f;
     s.tfs["T"] = default_transfer_function(0, 1);
-    s.fragments = "fixed:0:merge";
+    s.fragments = {SM_LISTS_FIXED_MERGE, 0};  // written as fixed:0:merge
     write_session_file(s, path);
     EXPECT_THROW(read_session_file(path), InputError);
-    s.fragments = "fixed:8:merge";
+    s.fragments = {SM_LISTS_FIXED_MERGE, 8};
     s.tfs.clear();
     s.tfs["p"] = default_transfer_function(0, 1);
     write_session_file(s, path);
