@@ -1,8 +1,8 @@
 // Which shell triangles lie on the convex hull of a rank's shells: a ray that leaves through one
 // has every shell triangle of the rank behind the plane it just crossed, so it meets none again,
-// and the marcher skips the search for a next segment that would find nothing (march.h,
-// sm_next_segment). Exact up to float rounding: a vertex within 1e-7 of the scene's size (its
-// diagonal plus its largest coordinate) of the plane counts as on it.
+// and the marcher skips the search for a next segment that would find nothing
+// (shaders/shared/segment_search.h, sm_next_segment). Exact up to float rounding: a vertex within
+// 1e-7 of the scene's size (its diagonal plus its largest coordinate) of the plane counts as on it.
 #pragma once
 
 #include "renderer/mesh/topology.h"

@@ -1,6 +1,7 @@
 #version 460
 // Step 1 of the deep compositor: lists with gaps into one contiguous buffer in pixel order, which
 // is destination order, at the offsets scan.comp computed from the counts.
+// Composes shared/abi.h only.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require

@@ -2,6 +2,7 @@
 // Step 4 of the deep compositor: each pixel's fragments from every list, blended front to back
 // in (depth, storage position) order. Selecting the next fragment each time needs no per-pixel
 // storage, so any number of fragments fits; lists are short, so the quadratic cost is small.
+// Composes shared/abi.h only.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require

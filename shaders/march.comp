@@ -2,6 +2,9 @@
 // The marcher: one invocation per pixel. Shell-to-shell traversal with ray queries against the
 // rank's TLAS (one instance per cluster), or with SM_TRAVERSAL_COMPUTE through the rank's shell
 // BVH, then element marching (shared/march.h).
+// Composes march_device.h (bindings, accessors) + shell_queries_ray_query.h, or
+// shell_queries_compute.h with SM_TRAVERSAL_COMPUTE + shared/march.h (exit faces, element steps,
+// sampling, segment search, lighting when SM_LIGHTING, segment march, fragment lists, pixel).
 #extension GL_GOOGLE_include_directive : require
 #ifndef SM_TRAVERSAL_COMPUTE
 #extension GL_EXT_ray_query : require

@@ -1,9 +1,10 @@
 // What the marcher needs on the device, for every shader that runs it or its shell queries: the
 // bindings, the buffer accessors and the two shell queries, then the marcher itself
 // (shared/march.h). The queries are ray queries against the rank's TLAS (one instance per
-// cluster); with SM_TRAVERSAL_PIPELINE, traceRayEXT against it from a ray-generation shader;
-// with SM_TRAVERSAL_COMPUTE, a search of the rank's shell BVH (shared/bvh_search.h), which
-// needs no ray-tracing extension. Included after the #extension lines.
+// cluster, shell_queries_ray_query.h); with SM_TRAVERSAL_PIPELINE, traceRayEXT against it from a
+// ray-generation shader (shell_queries_pipeline.h); with SM_TRAVERSAL_COMPUTE, a search of the
+// rank's shell BVH (shared/bvh_search.h, through shell_queries_compute.h), which needs no
+// ray-tracing extension. Included after the #extension lines.
 #ifndef SM_MARCH_DEVICE_H
 #define SM_MARCH_DEVICE_H
 
@@ -102,102 +103,11 @@ void sm_note_lanes(uint lanes, uint simd) {
 #endif
 
 #ifdef SM_TRAVERSAL_COMPUTE
-BvhNode sm_bvh_node(uint scene, uint i) {
-    Word64Ref r = Word64Ref(frame.bvh_nodes);
-    uvec4 a = sm_words(r, 4u * i), b = sm_words(r, 4u * i + 2u);
-    BvhNode n;
-    n.lo = uintBitsToFloat(a.xyz);
-    n.first = a.w;
-    n.hi = uintBitsToFloat(b.xyz);
-    n.count = b.w;
-    return n;
-}
-BvhTriangle sm_bvh_triangle(uint scene, uint i) {
-    Word64Ref r = Word64Ref(frame.bvh_triangles);
-    uvec4 a = sm_words(r, 6u * i), b = sm_words(r, 6u * i + 2u), c = sm_words(r, 6u * i + 4u);
-    BvhTriangle t;
-    t.a = uintBitsToFloat(a.xyz);
-    t.cluster = a.w;
-    t.b = uintBitsToFloat(b.xyz);
-    t.prim = b.w;
-    t.c = uintBitsToFloat(c.xyz);
-    t.pad = c.w;
-    return t;
-}
-uint sm_bvh_size(uint scene) { return frame.bvh_node_count; }
-uint sm_bvh_root(uint scene, uint c) { return frame.clusters.c[c].bvh_root; }
-
-#include "shared/bvh_search.h"
-
-bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim, out uint entry) {
-    return sm_bvh_find_exit(scene, o, d, tmin, t, cluster, prim, entry);
-}
-
-bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
-    return sm_bvh_find_entry(scene, o, d, tmin, cluster, prim);
-}
+#include "shell_queries_compute.h"
 #elif defined(SM_TRAVERSAL_PIPELINE)
-#include "shell_hit.h"
-
-layout(location = 0) rayPayloadEXT ShellHit hit;
-
-// The queries of the ray-query path below, as traces: the same flags, and the cluster filter in
-// the any-hit shader (shell_hit.rahit), which opaque rays skip.
-bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim, out uint entry) {
-    entry = SM_NO_ELEMENT;
-    hit.found = 0u;
-    traceRayEXT(tlas, gl_RayFlagsOpaqueEXT | gl_RayFlagsCullFrontFacingTrianglesEXT, 0xFFu, 0u, 0u, 0u, o, tmin, d, 1e30, 0);
-    t = hit.found != 0u ? hit.t : 0.0;
-    cluster = hit.found != 0u ? hit.cluster : 0u;
-    prim = hit.found != 0u ? hit.prim : 0u;
-    return hit.found != 0u;
-}
-
-bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
-    const bool alone = frame.cluster_count == 1u;
-    hit.found = 0u;
-    hit.only = cluster;
-    uint flags = (alone ? gl_RayFlagsOpaqueEXT : gl_RayFlagsNoOpaqueEXT) | gl_RayFlagsCullFrontFacingTrianglesEXT;
-    traceRayEXT(tlas, flags, 0xFFu, 0u, 0u, 0u, o, tmin, d, 1e30, 0);
-    prim = hit.found != 0u ? hit.prim : 0u;
-    return hit.found != 0u;
-}
+#include "shell_queries_pipeline.h"
 #else
-// The nearest shell triangle the ray leaves through: outward triangles the ray enters by face
-// it, and front faces are culled, so the entry is left to the backward query.
-bool sm_find_exit(uint scene, vec3 o, vec3 d, float tmin, out float t, out uint cluster, out uint prim, out uint entry) {
-    entry = SM_NO_ELEMENT;
-    rayQueryEXT q;
-    rayQueryInitializeEXT(q, tlas, gl_RayFlagsOpaqueEXT | gl_RayFlagsCullFrontFacingTrianglesEXT, 0xFFu, o, tmin, d, 1e30);
-    while (rayQueryProceedEXT(q)) {}
-    t = 0.0;
-    cluster = 0u;
-    prim = 0u;
-    if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT) return false;
-    t = rayQueryGetIntersectionTEXT(q, true);
-    cluster = rayQueryGetIntersectionInstanceCustomIndexEXT(q, true);
-    prim = rayQueryGetIntersectionPrimitiveIndexEXT(q, true);
-    return true;
-}
-
-// The same for the backward ray, keeping only triangles of the exit's own cluster (thesis 3.2:
-// another shell's face, or one closer than Δ, is no entry): each accepted candidate shortens the
-// ray, so the last one accepted is the nearest. With one cluster every triangle is its own, and
-// the opaque query finds the nearest without stopping at each candidate: on RT hardware that is
-// a traversal without shader round trips, on lavapipe one without a loop back per candidate.
-bool sm_find_entry(uint scene, vec3 o, vec3 d, float tmin, uint cluster, out uint prim) {
-    rayQueryEXT q;
-    const bool alone = frame.cluster_count == 1u;
-    uint flags = (alone ? gl_RayFlagsOpaqueEXT : gl_RayFlagsNoOpaqueEXT) | gl_RayFlagsCullFrontFacingTrianglesEXT;
-    rayQueryInitializeEXT(q, tlas, flags, 0xFFu, o, tmin, d, 1e30);
-    while (rayQueryProceedEXT(q)) {
-        if (rayQueryGetIntersectionInstanceCustomIndexEXT(q, false) == cluster) rayQueryConfirmIntersectionEXT(q);
-    }
-    prim = 0u;
-    if (rayQueryGetIntersectionTypeEXT(q, true) == gl_RayQueryCommittedIntersectionNoneEXT) return false;
-    prim = rayQueryGetIntersectionPrimitiveIndexEXT(q, true);
-    return true;
-}
+#include "shell_queries_ray_query.h"
 #endif
 
 #include "shared/march.h"

@@ -1,6 +1,8 @@
 #version 460
 // The point-query sampler (shared/point_query.h): one invocation per pixel, each sample located
 // on its own in the BVH of element boxes. No ray-tracing extension.
+// Composes march_device.h (bindings, accessors) + shell_queries_compute.h (the BVH accessors, and
+// bvh_search.h for its box test) + shared/march.h + shared/point_query.h.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_control_flow_attributes : require

@@ -3,6 +3,9 @@
 // or with SM_TRAVERSAL_COMPUTE the same shell BVH, rays, flags, Δ, cluster filter and hull) and no
 // marching. Stores no fragments; adds each pixel's
 // segments to march_stats[SM_STAT_ELEMENT_STEPS].
+// Composes march_device.h (bindings, accessors) + shell_queries_ray_query.h, or
+// shell_queries_compute.h with SM_TRAVERSAL_COMPUTE + shared/march.h, of which it runs the
+// primary ray and the segment search (shared/segment_search.h) only.
 #extension GL_GOOGLE_include_directive : require
 #ifndef SM_TRAVERSAL_COMPUTE
 #extension GL_EXT_ray_query : require

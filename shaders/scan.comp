@@ -3,6 +3,7 @@
 // each invocation sums its own run of counts, one invocation scans the runs' totals, and each
 // run is written out with its offset. The host scans the block totals the same way and adds
 // them back (SM_SCAN_ADD). Few barriers per count: on a CPU device barriers are what costs.
+// Composes shared/abi.h only.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_buffer_reference : require
 #extension GL_EXT_scalar_block_layout : require

@@ -1,6 +1,7 @@
 #version 460
 // The pipeline traversal's closest hit: where the ray leaves (front faces are culled), which
 // cluster and triangle.
+// Composes shell_hit.h (the payload of shell_queries_pipeline.h).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_ray_tracing : require
 
