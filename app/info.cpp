@@ -108,6 +108,7 @@ int run_info(const InfoOptions& options) {
                         {"timesteps", ds.times.size()},
                         {"times", ds.times},
                         {"skipped_cells", ds.report.skipped_cells},
+                        {"quadratic_cells", ds.report.quadratic_cells},
                         {"nonmanifold_faces", nonmanifold},
                         {"rewound_cells", cells_json(rewound)},
                         {"unorientable_cells", unorientable},
@@ -127,6 +128,8 @@ int run_info(const InfoOptions& options) {
     std::printf("\n  cells %llu:", (unsigned long long)cell_total);
     for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
         if (total_cells[t]) std::printf(" %llu %s", (unsigned long long)total_cells[t], type_names[t]);
+    if (ds.report.quadratic_cells)
+        std::printf(" (from %llu quadratic cells, cut into 8 each)", (unsigned long long)ds.report.quadratic_cells);
     std::printf("\n  points %llu (summed over clusters), shell triangles %llu\n", (unsigned long long)total_points,
                 (unsigned long long)total_shell);
     std::printf("  skipped 0-3D cells %llu, non-manifold faces %llu, inverted (folded) cells %llu, degenerate cells %llu, duplicate points %llu\n",

@@ -3,6 +3,7 @@
 #include "renderer/mesh/cells.h"
 #include "renderer/mesh/partition.h"
 #include "renderer/mesh/progress.h"
+#include "renderer/mesh/quadratic.h"
 #include "renderer/mesh/vtk_io.h"
 
 #include <vtkCellData.h>
@@ -106,6 +107,7 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
     vtkIdType ncells = grid->GetNumberOfCells();
     for (vtkIdType i = 0; i < ncells; ++i) {
         int vtk_type = grid->GetCellType(i);
+        const QuadraticCut* cut = quadratic_cut(vtk_type);
         uint type;
         switch (vtk_type) {
             case VTK_TETRA: type = SM_TET; break;
@@ -114,22 +116,27 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
             case VTK_VOXEL:
             case VTK_HEXAHEDRON: type = SM_HEX; break;
             default: {
+                if (cut) {
+                    type = cut->type;
+                    break;
+                }
                 int dimension = cell_dimension(vtk_type);
                 if (dimension >= 0 && dimension < 3) {
                     ++skipped;
                     continue;
                 }
                 throw InputError(piece.name + ": cell " + std::to_string(i) + " is a " + cell_type_name(vtk_type) +
-                                 "; shellmarch renders tetrahedra, pyramids, wedges, hexahedra and voxels");
+                                 "; shellmarch renders tetrahedra, pyramids, wedges, hexahedra, voxels, and quadratic "
+                                 "tetrahedra (10 nodes), triquadratic hexahedra (27) and biquadratic wedges (18)");
             }
         }
         vtkIdType n;
         const vtkIdType* ids;
         grid->GetCellPoints(i, n, ids);
-        if (n != vtkIdType(SM_VERTEX_COUNT[type]))
+        if (n != vtkIdType(cut ? cut->nodes : SM_VERTEX_COUNT[type]))
             throw InputError(piece.name + ": cell " + std::to_string(i) + " is a " + cell_type_name(vtk_type) + " with " +
                              std::to_string(n) + " points");
-        uint v[8];
+        uint v[27];
         for (vtkIdType k = 0; k < n; ++k) {
             if (ids[k] < 0 || ids[k] >= npoints)
                 throw InputError(piece.name + ": cell " + std::to_string(i) + " refers to point " + std::to_string(ids[k]) +
@@ -138,6 +145,12 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
         }
         if (!std::all_of(v, v + n, [&](uint id) { return usable[id]; })) {
             ++unusable;
+            continue;
+        }
+        if (cut) {
+            for (const auto& child : cut->children)
+                for (uint k = 0; k < SM_VERTEX_COUNT[type]; ++k) c.cells[type].push_back(v[child[k]]);
+            ++report.quadratic_cells;
             continue;
         }
         if (vtk_type == VTK_VOXEL) {
@@ -218,6 +231,7 @@ std::vector<uint> labels_from_array(const Piece& piece, const std::string& name,
         else if (t == VTK_PYRAMID) by_type[SM_PYR].push_back(value);
         else if (t == VTK_WEDGE) by_type[SM_WED].push_back(value);
         else if (t == VTK_HEXAHEDRON || t == VTK_VOXEL) by_type[SM_HEX].push_back(value);
+        else if (const QuadraticCut* cut = quadratic_cut(t)) by_type[cut->type].insert(by_type[cut->type].end(), cut->children.size(), value);
     }
     std::map<double, uint> ids;
     for (const auto& values : by_type)

@@ -46,6 +46,7 @@ struct Field {
 // What the readers met that did not stop them.
 struct InputReport {
     uint64_t skipped_cells = 0;     // 0-D, 1-D and 2-D cells
+    uint64_t quadratic_cells = 0;   // cut into eight linear cells each (renderer/mesh/quadratic.h)
     uint64_t duplicate_points = 0;  // points at the same position as an earlier point of a piece
 };
 

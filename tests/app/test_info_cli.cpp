@@ -801,19 +801,23 @@ TEST(info_cli_BadInput, NonexistentFile) {
     EXPECT_TRUE(err_has_any(r, {"no such file", "not found", "does not exist", "missing"}));
 }
 
-TEST(info_cli_BadInput, QuadraticTetraIsRejectedNamingCellAndType) {
+// Quadratic tetrahedra are cut into linear ones (render_cli_Quadratic); a 20-node hexahedron,
+// which lacks the face nodes a cut needs, is refused.
+TEST(info_cli_BadInput, QuadraticHexahedronIsRejectedNamingCellAndType) {
     TempDir dir;
     const std::string file = dir / "quadratic.vtu";
-    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {.5, 0, 0}, {.5, .5, 0},
-                               {0, .5, 0}, {0, 0, .5}, {.5, 0, .5}, {0, .5, .5}});
-    vtkIdType tet[4] = {0, 1, 2, 3}, quadratic[10] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9};
-    g->InsertNextCell(VTK_TETRA, 4, tet);                  // cell 0 is fine
-    g->InsertNextCell(VTK_QUADRATIC_TETRA, 10, quadratic);  // cell 1 is not
+    std::vector<std::array<double, 3>> points;
+    for (int k = 0; k < 20; ++k) points.push_back({double(k % 3), double((k / 3) % 3), double(k / 9)});
+    Grid g = grid_with_points(points);
+    vtkIdType tet[4] = {0, 1, 3, 9}, hex20[20];
+    for (int k = 0; k < 20; ++k) hex20[k] = k;
+    g->InsertNextCell(VTK_TETRA, 4, tet);                       // cell 0 is fine
+    g->InsertNextCell(VTK_QUADRATIC_HEXAHEDRON, 20, hex20);    // cell 1 is not
     write_vtu(g, file);
     RunResult r = info_run(file);
     EXPECT_TRUE(rejects(r, "quadratic.vtu"));
     EXPECT_TRUE(err_has_all(r, {"cell 1"}));
-    EXPECT_TRUE(err_has_any(r, {"24", "QuadraticTetra"}));
+    EXPECT_TRUE(err_has_any(r, {"25", "QuadraticHexahedron"}));
 }
 
 TEST(info_cli_BadInput, PolyhedronIsRejectedNamingCellAndType) {

@@ -6,15 +6,22 @@
 #include "tests/app/run_binary.h"
 #include "renderer/frame.h"
 
+#include <glm/common.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/stat.h>
 
+#include <vtkBiQuadraticQuadraticWedge.h>
+#include <vtkCellData.h>
+#include <vtkCellType.h>
 #include <vtkDoubleArray.h>
 #include <vtkLogger.h>
+#include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
+#include <vtkQuadraticTetra.h>
 #include <vtkSmartPointer.h>
+#include <vtkTriQuadraticHexahedron.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridReader.h>
 #include <vtkXMLUnstructuredGridWriter.h>
@@ -520,6 +527,14 @@ TEST(render_cli_Camera, NonFiniteCamerasAreRejected) {
 // 6b. Large offsets and spans: ParaView shifts and scales in double before going to float, and so
 // must we. Each image is compared with the same mesh and field without the offset.
 
+std::string write_vtu(vtkUnstructuredGrid* grid, const std::string& path) {
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    writer->SetFileName(path.c_str());
+    writer->SetInputData(grid);
+    if (writer->Write() != 1) throw std::runtime_error("could not write " + path);
+    return path;
+}
+
 // The flange's first timestep with its points moved by `shift` (in double) and, besides T, the
 // point field "q": T mapped onto [0, 0.02], times `scale`, plus `offset`, written as doubles.
 std::string flange_moved(const TempDir& dir, const std::string& name, glm::dvec3 shift, double offset, double scale) {
@@ -543,12 +558,7 @@ std::string flange_moved(const TempDir& dir, const std::string& name, glm::dvec3
     for (vtkIdType i = 0; i < t->GetNumberOfTuples(); ++i)
         q->InsertNextValue(offset + scale * 0.02 * (t->GetComponent(i, 0) - range[0]) / (range[1] - range[0]));
     grid->GetPointData()->AddArray(q);
-    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
-    const std::string path = dir / name;
-    writer->SetFileName(path.c_str());
-    writer->SetInputData(grid);
-    writer->Write();
-    return path;
+    return write_vtu(grid, dir / name);
 }
 
 // a and b the same image but for float rounding, and a shows the mesh: within 2/255 but for at
@@ -571,6 +581,184 @@ std::string flange_moved(const TempDir& dir, const std::string& name, glm::dvec3
         return ::testing::AssertionFailure() << off << " of " << covered << " covered pixels over 2/255, mean " << mean * 255.0
                                              << "/255, " << diff_text(a, b);
     return ::testing::AssertionSuccess();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Quadratic cells (issue 37): cut into linear cells along their own nodes.
+
+// A grid of (2n+1)^3 points over the unit cube, optionally bent so that the cells' edges curve,
+// and cells over it, written as a .vtu with the point field f(x, y, z).
+struct GridMesh {
+    int n = 2;          // coarse cells along each axis; the grid has 2n + 1 points along each
+    bool bent = false;
+    glm::dvec3 at(int i, int j, int k) const {
+        glm::dvec3 p = glm::dvec3(i, j, k) / double(2 * n);
+        if (bent) p += 0.06 * glm::dvec3(std::sin(3.0 * p.y), std::sin(2.5 * p.z), std::sin(2.0 * p.x));
+        return p;
+    }
+    int id(glm::ivec3 g) const { return (g.z * (2 * n + 1) + g.y) * (2 * n + 1) + g.x; }
+    // With a cell array "part": each cell's index mod 2.
+    std::string write(const TempDir& dir, const std::string& name, int type, const std::vector<std::vector<int>>& cells,
+                      double (*f)(glm::dvec3), bool parts = false) const {
+        auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+        auto points = vtkSmartPointer<vtkPoints>::New();
+        points->SetDataTypeToDouble();
+        auto values = vtkSmartPointer<vtkDoubleArray>::New();
+        values->SetName("f");
+        for (int k = 0; k <= 2 * n; ++k)
+            for (int j = 0; j <= 2 * n; ++j)
+                for (int i = 0; i <= 2 * n; ++i) {
+                    glm::dvec3 p = at(i, j, k);
+                    points->InsertNextPoint(p.x, p.y, p.z);
+                    values->InsertNextValue(f(p));
+                }
+        grid->SetPoints(points);
+        grid->GetPointData()->AddArray(values);
+        auto part = vtkSmartPointer<vtkDoubleArray>::New();
+        part->SetName("part");
+        for (const auto& c : cells) {
+            std::vector<vtkIdType> ids(c.begin(), c.end());
+            grid->InsertNextCell(type, vtkIdType(ids.size()), ids.data());
+            part->InsertNextValue(double(part->GetNumberOfTuples() % 2));
+        }
+        if (parts) grid->GetCellData()->AddArray(part);
+        return write_vtu(grid, dir / name);
+    }
+};
+
+// A cell's nodes where VTK's parametric coordinates put them, on the grid: corner + r * (a - corner)
+// + s * (b - corner) + t * (c - corner), in grid steps.
+std::vector<int> nodes_at(const GridMesh& m, vtkCell* cell, glm::ivec3 corner, glm::ivec3 a, glm::ivec3 b, glm::ivec3 c) {
+    std::vector<int> ids;
+    const double* pc = cell->GetParametricCoords();
+    for (vtkIdType k = 0; k < cell->GetNumberOfPoints(); ++k) {
+        glm::dvec3 g = glm::dvec3(corner) + pc[3 * k] * glm::dvec3(a - corner) + pc[3 * k + 1] * glm::dvec3(b - corner) +
+                       pc[3 * k + 2] * glm::dvec3(c - corner);
+        ids.push_back(m.id(glm::ivec3(glm::round(g))));
+    }
+    return ids;
+}
+
+double linear_field(glm::dvec3 p) { return p.x + 2.0 * p.y + 3.0 * p.z; }
+double curved_field(glm::dvec3 p) { return std::sin(4.0 * p.x) + p.y * p.z + 0.5 * p.z; }
+
+::testing::AssertionResult render_both(const std::string& a_file, const std::string& b_file, const TempDir& dir, Image& a, Image& b) {
+    const std::vector<std::string> view{"--field", "f", "--camera", "2.2,1.5,2.7:0.5,0.5,0.5:0,1,0:25", "--dt", "0.004",
+                                        "--unit-distance", "0.15"};
+    ::testing::AssertionResult ok = render_raw(a_file, 48, 40, view, dir, "a", a);
+    if (!ok) return ok;
+    return render_raw(b_file, 48, 40, view, dir, "b", b);
+}
+
+uint64_t info_number(const std::string& file, const std::string& key) {
+    RunResult r = run({"info", file, "--json", "-q"});
+    if (!(r.exited && r.code == 0)) return uint64_t(-1);
+    return json::parse(r.out).value(key, uint64_t(-1));
+}
+
+TEST(render_cli_Quadratic, Tet10WithALinearFieldRendersAsItsLinearTets) {
+    // Each coarse cube cut into six tetrahedra around its diagonal; the 10-node tetrahedra put
+    // their mid-edge nodes on the grid points halfway along, where the linear field is the mean.
+    TempDir dir;
+    GridMesh m;
+    vtkNew<vtkQuadraticTetra> tet10;
+    std::vector<std::vector<int>> linear, quadratic;
+    const glm::ivec3 axis[3] = {{2, 0, 0}, {0, 2, 0}, {0, 0, 2}};
+    const int order[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    for (int k = 0; k < m.n; ++k)
+        for (int j = 0; j < m.n; ++j)
+            for (int i = 0; i < m.n; ++i)
+                for (const auto& o : order) {
+                    glm::ivec3 v0(2 * i, 2 * j, 2 * k), v1 = v0 + axis[o[0]], v2 = v1 + axis[o[1]], v3 = v2 + axis[o[2]];
+                    linear.push_back({m.id(v0), m.id(v1), m.id(v2), m.id(v3)});
+                    quadratic.push_back(nodes_at(m, tet10, v0, v1, v2, v3));
+                }
+    const std::string l = m.write(dir, "linear.vtu", VTK_TETRA, linear, linear_field);
+    const std::string q = m.write(dir, "tet10.vtu", VTK_QUADRATIC_TETRA, quadratic, linear_field, true);
+    Image a, b;
+    ASSERT_TRUE(render_both(l, q, dir, a, b));
+    EXPECT_TRUE(same_image(a, b)) << "10-node tetrahedra whose mid-edge nodes carry the linear field";
+    // Cut into clusters by METIS after the cells are cut, on one rank and spread over two
+    // workers, with every fragment kept (two-pass), as the MPI tests compare: within 1/255.
+    const std::vector<std::string> same{"--size", "48x40", "--fragments", "two-pass", "--field", "f", "--camera",
+                                        "2.2,1.5,2.7:0.5,0.5,0.5:0,1,0:25", "--dt", "0.004", "--unit-distance", "0.15", "-q"};
+    std::vector<std::string> one{"render", q, "--out-raw", dir / "one.raw", "--partition", "3"}, three{"render", q, "--out-raw", dir / "three.raw", "--partition", "3"};
+    one.insert(one.end(), same.begin(), same.end());
+    three.insert(three.end(), same.begin(), same.end());
+    ASSERT_TRUE(exits_with(run(one), 0));
+    ASSERT_TRUE(exits_with(run_mpi(3, three), 0));
+    Image c, d;
+    ASSERT_TRUE(load_raw(dir / "one.raw", 48, 40, c));
+    ASSERT_TRUE(load_raw(dir / "three.raw", 48, 40, d));
+    EXPECT_LE(max_diff(c, d), one_level) << "3 ranks, 3 clusters against 1 rank: " << diff_text(c, d);
+    EXPECT_EQ(info_number(q, "quadratic_cells"), quadratic.size());
+    EXPECT_EQ(info_number(q, "cell_count"), 8 * quadratic.size());
+    // A cluster array labels every cell a quadratic cell is cut into.
+    RunResult parts = run({"info", q, "--json", "-q", "--cluster-array", "part"});
+    ASSERT_TRUE(exits_with(parts, 0));
+    json j = json::parse(parts.out);
+    ASSERT_EQ(j["clusters"].size(), 2u) << parts.out;
+    for (const json& c : j["clusters"]) EXPECT_EQ(c["cells"].value("tetra", uint64_t(0)), 4 * quadratic.size()) << parts.out;
+}
+
+TEST(render_cli_Quadratic, Hex27AndWedge18FollowTheirCurvedEdges) {
+    // On a bent grid, a 27-node hexahedron over 2x2x2 grid cells (and an 18-node wedge over the
+    // same prisms) cut along its nodes is those grid cells: the image must be the fine mesh's,
+    // whatever the field.
+    TempDir dir;
+    GridMesh m;
+    m.bent = true;
+    vtkNew<vtkTriQuadraticHexahedron> hex27;
+    vtkNew<vtkBiQuadraticQuadraticWedge> wedge18;
+    const glm::ivec3 hex_corner[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    std::vector<std::vector<int>> fine_hexes, coarse_hexes, fine_wedges, coarse_wedges;
+    // A square's two triangles, split along its (1,0)-(0,1) diagonal, wedge corners in VTK order.
+    auto triangles = [](glm::ivec3 o, int size) {
+        return std::array<std::array<glm::ivec3, 3>, 2>{{{o, o + glm::ivec3(size, 0, 0), o + glm::ivec3(0, size, 0)},
+                                                          {o + glm::ivec3(size, 0, 0), o + glm::ivec3(size, size, 0), o + glm::ivec3(0, size, 0)}}};
+    };
+    for (int k = 0; k < 2 * m.n; ++k)
+        for (int j = 0; j < 2 * m.n; ++j)
+            for (int i = 0; i < 2 * m.n; ++i) {
+                glm::ivec3 o(i, j, k);
+                std::vector<int> h;
+                for (glm::ivec3 c : hex_corner) h.push_back(m.id(o + c));
+                fine_hexes.push_back(h);
+                for (const auto& t : triangles(o, 1)) {
+                    std::vector<int> w;
+                    for (int layer = 0; layer < 2; ++layer)
+                        for (glm::ivec3 c : t) w.push_back(m.id(c + glm::ivec3(0, 0, layer)));
+                    fine_wedges.push_back(w);
+                }
+            }
+    for (int k = 0; k < m.n; ++k)
+        for (int j = 0; j < m.n; ++j)
+            for (int i = 0; i < m.n; ++i) {
+                glm::ivec3 o(2 * i, 2 * j, 2 * k);
+                coarse_hexes.push_back(nodes_at(m, hex27, o, o + glm::ivec3(2, 0, 0), o + glm::ivec3(0, 2, 0), o + glm::ivec3(0, 0, 2)));
+                for (const auto& t : triangles(o, 2))
+                    coarse_wedges.push_back(nodes_at(m, wedge18, t[0], t[1], t[2], t[0] + glm::ivec3(0, 0, 2)));
+            }
+    const std::string fh = m.write(dir, "hexes.vtu", VTK_HEXAHEDRON, fine_hexes, curved_field);
+    const std::string qh = m.write(dir, "hex27.vtu", VTK_TRIQUADRATIC_HEXAHEDRON, coarse_hexes, curved_field);
+    const std::string fw = m.write(dir, "wedges.vtu", VTK_WEDGE, fine_wedges, curved_field);
+    const std::string qw = m.write(dir, "wedge18.vtu", VTK_BIQUADRATIC_QUADRATIC_WEDGE, coarse_wedges, curved_field);
+    Image a, b;
+    ASSERT_TRUE(render_both(fh, qh, dir, a, b));
+    EXPECT_TRUE(same_image(a, b)) << "27-node hexahedra on a bent grid";
+    ASSERT_TRUE(render_both(fw, qw, dir, a, b));
+    EXPECT_TRUE(same_image(a, b)) << "18-node wedges on a bent grid";
+    EXPECT_EQ(info_number(qh, "cell_count"), fine_hexes.size());
+    EXPECT_EQ(info_number(qw, "cell_count"), fine_wedges.size());
+}
+
+TEST(render_cli_Quadratic, OtherHigherOrderCellsAreNamed) {
+    TempDir dir;
+    GridMesh m;
+    std::vector<int> ids(20);
+    for (int k = 0; k < 20; ++k) ids[size_t(k)] = k;
+    const std::string path = m.write(dir, "hex20.vtu", VTK_QUADRATIC_HEXAHEDRON, {ids}, linear_field);
+    EXPECT_TRUE(refuses(run({"render", path, "--out-raw", dir / "x.raw", "-q"}), "vtkQuadraticHexahedron"));
 }
 
 TEST(render_cli_Offsets, AMeshAtUtmCoordinatesRendersAsItDoesAtZero) {

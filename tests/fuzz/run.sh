@@ -36,6 +36,9 @@ text_seed 0 components.vtu '<VTKFile type="UnstructuredGrid" version="1.0" byte_
 # hundredths, and one spanning more than a float.
 text_seed 0 utm.vtu '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian">\n<UnstructuredGrid><Piece NumberOfPoints="4" NumberOfCells="1">\n<PointData><DataArray type="Float64" Name="p" format="ascii">100000.01 100000.02 100000.005 100000.015</DataArray><DataArray type="Float64" Name="w" format="ascii">-1.8e38 1.8e38 0 1e38</DataArray></PointData>\n<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">512345.678 4234567.891 1234.5 512345.679 4234567.891 1234.5 512345.678 4234567.892 1234.5 512345.678 4234567.891 1234.501</DataArray></Points>\n<Cells><DataArray type="Int64" Name="connectivity" format="ascii">0 1 2 3</DataArray><DataArray type="Int64" Name="offsets" format="ascii">4</DataArray><DataArray type="UInt8" Name="types" format="ascii">10</DataArray></Cells>\n</Piece></UnstructuredGrid></VTKFile>\n'
 
+# A quadratic tetrahedron (VTK type 24), cut into eight linear ones (issue 37).
+text_seed 1 tet10.vtk '# vtk DataFile Version 3.0\ntet10\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 10 float\n0 0 0 1 0 0 0 1 0 0 0 1 0.5 0 0 0.5 0.5 0 0 0.5 0 0 0 0.5 0.5 0 0.5 0 0.5 0.5\nCELLS 1 11\n10 0 1 2 3 4 5 6 7 8 9\nCELL_TYPES 1\n24\nPOINT_DATA 10\nSCALARS f float\nLOOKUP_TABLE default\n0 1 2 3 0.5 1.5 1 1.5 2 2.5\n'
+
 printf '[{"Name":"seed","ColorSpace":"Diverging","RGBPoints":[0,0.23,0.3,0.75, 0.5,0.86,0.86,0.86, 1,0.7,0.016,0.15],"Points":[0,0,0.5,0, 1,1,0.5,0],"NanColor":[1,1,0]}]\n' \
   >"$work/corpus/transfer_function/cool_to_warm.json"
 cp "$here/seed_session.json" "$work/corpus/session/"
