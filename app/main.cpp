@@ -90,7 +90,8 @@ int main(int argc, char** argv) {
     CLI::App app{"shellmarch: direct volume rendering of unstructured CFD meshes (tetrahedra, pyramids, wedges,\n"
                  "hexahedra) without resampling.\n\n"
                  "Reads .vtu, legacy .vtk unstructured grids, .pvtu (pieces become clusters), .vtm (blocks become\n"
-                 "clusters), .pvd time series (one file per timestep, one topology) and Exodus II (.e, .ex2, .exo, .g).\n\n"
+                 "clusters), .pvd time series (one file per timestep, one topology), Exodus II (.e, .ex2, .exo, .g) and\n"
+                 "EnSight Gold (.case: parts become clusters).\n\n"
                  "Under mpirun -np N, render spreads the clusters over ranks 1..N-1 and composites their fragments\n"
                  "in true depth order on screen regions (the deep compositor); rank 0 surveys the mesh, assigns the\n"
                  "clusters, and writes the frame; view does the same for a window on rank 0.",

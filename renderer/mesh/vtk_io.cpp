@@ -8,6 +8,7 @@
 #include <vtkCommand.h>
 #include <vtkCompositeDataIterator.h>
 #include <vtkExodusIIReader.h>
+#include <vtkGenericEnSightReader.h>
 #include <vtkInformation.h>
 #include <vtkLogger.h>
 #include <vtkMultiBlockDataSet.h>
@@ -133,8 +134,9 @@ Format format_of(const std::string& path) {
     if (ext == ".vtm") return Format::Vtm;
     if (ext == ".pvd") return Format::Pvd;
     if (ext == ".e" || ext == ".ex2" || ext == ".exo" || ext == ".g") return Format::Exodus;
+    if (ext == ".case") return Format::EnSight;
     throw InputError(path + ": unknown format '" + ext +
-                     "'; shellmarch reads .vtu, .vtk (legacy), .pvtu, .vtm, .pvd and Exodus II (.e, .ex2, .exo, .g)");
+                     "'; shellmarch reads .vtu, .vtk (legacy), .pvtu, .vtm, .pvd, Exodus II (.e, .ex2, .exo, .g) and EnSight (.case)");
 }
 
 void check_file(const std::string& path) {
@@ -765,10 +767,23 @@ void add_leaves(vtkMultiBlockDataSet* tree, const std::string& file, const Emit&
     }
 }
 
+// The timesteps a time-aware reader lists once its information is updated; one at 0 where it
+// lists none.
+std::vector<double> reader_times(vtkAlgorithm* reader) {
+    vtkInformation* info = reader->GetOutputInformation(0);
+    std::vector<double> times;
+    if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS())) {
+        const double* t = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+        times.assign(t, t + info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
+    }
+    if (times.empty()) times.push_back(0.0);
+    return times;
+}
+
 // Hands each piece of the file to visit as it is read, numbered from first_piece on; returns how
 // many there were. wanted: by piece number; empty: every piece. Unwanted .pvtu pieces are not
 // read at all; in other formats they go as soon as their file is read.
-size_t read_file(const std::string& path, Format format, size_t exodus_step, Progress& progress, const std::vector<bool>& wanted,
+size_t read_file(const std::string& path, Format format, size_t step, Progress& progress, const std::vector<bool>& wanted,
                  size_t first_piece, const PieceVisitor& visit) {
     auto is_wanted = [&](size_t i) { return wanted.empty() || (i < wanted.size() && wanted[i]); };
     check_file(path);
@@ -848,12 +863,29 @@ size_t read_file(const std::string& path, Format format, size_t exodus_step, Pro
             reader->GenerateObjectIdCellArrayOff();
             reader->GenerateGlobalElementIdArrayOff();
             reader->GenerateGlobalNodeIdArrayOff();
-            reader->SetTimeStep(int(exodus_step));
+            reader->SetTimeStep(int(step));
             begin_read();
             reader->Update();
             end_read(path);
             auto* tree = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
             if (!tree) throw InputError(path + ": the Exodus reader returned no blocks");
+            add_leaves(tree, file, emit);
+            break;
+        }
+        case Format::EnSight: {
+            // Every part a block, every variable read; a timestep by its time, as the case file lists them.
+            auto reader = vtkSmartPointer<vtkGenericEnSightReader>::New();
+            observe(reader, progress);
+            reader->SetCaseFileName(path.c_str());
+            reader->ReadAllVariablesOn();
+            reader->UpdateInformation();
+            end_read(path);
+            std::vector<double> times = reader_times(reader);
+            begin_read();
+            reader->UpdateTimeStep(times.at(step));
+            end_read(path);
+            auto* tree = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
+            if (!tree) throw InputError(path + ": the EnSight reader returned no parts");
             add_leaves(tree, file, emit);
             break;
         }
@@ -911,14 +943,16 @@ std::vector<double> exodus_times(const std::string& path) {
     begin_read();
     reader->UpdateInformation();
     end_read(path);
-    vtkInformation* info = reader->GetOutputInformation(0);
-    std::vector<double> times;
-    if (info->Has(vtkStreamingDemandDrivenPipeline::TIME_STEPS())) {
-        const double* t = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
-        times.assign(t, t + info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS()));
-    }
-    if (times.empty()) times.push_back(0.0);
-    return times;
+    return reader_times(reader);
+}
+
+std::vector<double> ensight_times(const std::string& path) {
+    auto reader = vtkSmartPointer<vtkGenericEnSightReader>::New();
+    reader->SetCaseFileName(path.c_str());
+    begin_read();
+    reader->UpdateInformation();
+    end_read(path);
+    return reader_times(reader);
 }
 
 }  // namespace
@@ -931,6 +965,7 @@ Series open_series(const std::string& path) {
         check_netcdf_size(path);
         return {path, format, exodus_times(path), {}};
     }
+    if (format == Format::EnSight) return {path, format, ensight_times(path), {}};
     return {path, format, {0.0}, {}};
 }
 

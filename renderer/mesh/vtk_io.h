@@ -12,7 +12,7 @@ namespace sm {
 
 class Progress;
 
-enum class Format { Vtu, LegacyVtk, Pvtu, Vtm, Pvd, Exodus };
+enum class Format { Vtu, LegacyVtk, Pvtu, Vtm, Pvd, Exodus, EnSight };
 
 struct Series {
     std::string path;

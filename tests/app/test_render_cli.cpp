@@ -41,6 +41,7 @@
 #include <filesystem>
 #include <fstream>
 #include <initializer_list>
+#include <map>
 #include <signal.h>
 #include <sstream>
 #include <string>
@@ -750,6 +751,106 @@ TEST(render_cli_Quadratic, Hex27AndWedge18FollowTheirCurvedEdges) {
     EXPECT_TRUE(same_image(a, b)) << "18-node wedges on a bent grid";
     EXPECT_EQ(info_number(qh, "cell_count"), fine_hexes.size());
     EXPECT_EQ(info_number(qw, "cell_count"), fine_wedges.size());
+}
+
+// ---------------------------------------------------------------------------------------------
+// EnSight Gold (issue 37): a case written here as the format's spec lays out ASCII files.
+
+// The tets of `cells` as EnSight parts (part k holds the cells whose index mod `parts` is k, each
+// with its own coordinates), and a node variable "f" at times 0 and 1: f(p) * (1 + t).
+std::string write_ensight(const TempDir& dir, const GridMesh& m, const std::vector<std::vector<int>>& cells, int parts) {
+    auto line = [](std::ostream& o, double x) {
+        char t[32];
+        std::snprintf(t, sizeof t, "%12.5e\n", x);
+        o << t;
+    };
+    auto count = [](std::ostream& o, size_t n) {
+        char t[32];
+        std::snprintf(t, sizeof t, "%10zu\n", n);
+        o << t;
+    };
+    std::ofstream geo(dir / "mesh.geo");
+    std::ofstream var[2] = {std::ofstream(dir / "mesh.f0000"), std::ofstream(dir / "mesh.f0001")};
+    geo << "grid\nwritten by test_render_cli\nnode id off\nelement id off\n";
+    for (auto& v : var) v << "f\n";
+    for (int part = 0; part < parts; ++part) {
+        std::map<int, size_t> local;  // grid point -> the part's node, from 1
+        std::vector<int> order;
+        for (size_t c = size_t(part); c < cells.size(); c += size_t(parts))
+            for (int id : cells[c])
+                if (local.emplace(id, order.size() + 1).second) order.push_back(id);
+        geo << "part\n";
+        count(geo, size_t(part + 1));
+        geo << "part " << part + 1 << "\ncoordinates\n";
+        count(geo, order.size());
+        for (int axis = 0; axis < 3; ++axis)
+            for (int id : order) {
+                const int n = 2 * m.n + 1;
+                glm::dvec3 p = m.at(id % n, (id / n) % n, id / (n * n));
+                line(geo, p[axis]);
+            }
+        geo << "tetra4\n";
+        count(geo, (cells.size() - size_t(part) + size_t(parts) - 1) / size_t(parts));
+        for (size_t c = size_t(part); c < cells.size(); c += size_t(parts)) {
+            for (int id : cells[c]) {
+                char t[16];
+                std::snprintf(t, sizeof t, "%10zu", local[id]);
+                geo << t;
+            }
+            geo << "\n";
+        }
+        for (int step = 0; step < 2; ++step) {
+            var[step] << "part\n";
+            count(var[step], size_t(part + 1));
+            var[step] << "coordinates\n";
+            const int n = 2 * m.n + 1;
+            for (int id : order) line(var[step], linear_field(m.at(id % n, (id / n) % n, id / (n * n))) * (1.0 + step));
+        }
+    }
+    const std::string path = dir / "mesh.case";
+    write_text(path, "FORMAT\ntype: ensight gold\n\nGEOMETRY\nmodel: mesh.geo\n\nVARIABLE\nscalar per node: 1 f mesh.f****\n\n"
+                     "TIME\ntime set: 1\nnumber of steps: 2\nfilename start number: 0\nfilename increment: 1\ntime values: 0.0 1.0\n");
+    return path;
+}
+
+double twice_linear_field(glm::dvec3 p) { return 2.0 * linear_field(p); }
+
+TEST(render_cli_EnSight, PartsAreClustersAndTimestepsRenderAsTheSameVtu) {
+    TempDir dir;
+    GridMesh m;
+    std::vector<std::vector<int>> tets;
+    const glm::ivec3 axis[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    const int order[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    for (int k = 0; k < 2 * m.n; ++k)
+        for (int j = 0; j < 2 * m.n; ++j)
+            for (int i = 0; i < 2 * m.n; ++i)
+                for (const auto& o : order) {
+                    glm::ivec3 v0(i, j, k), v1 = v0 + axis[o[0]], v2 = v1 + axis[o[1]], v3 = v2 + axis[o[2]];
+                    tets.push_back({m.id(v0), m.id(v1), m.id(v2), m.id(v3)});
+                }
+    const std::string ensight = write_ensight(dir, m, tets, 2);
+    // The same cells as one .vtu, cut into the same two clusters by its cell array.
+    const std::string vtu = m.write(dir, "same.vtu", VTK_TETRA, tets, twice_linear_field, true);
+    RunResult r = run({"info", ensight, "--json", "-q"});
+    ASSERT_TRUE(exits_with(r, 0));
+    json j = json::parse(r.out);
+    EXPECT_EQ(j["clusters"].size(), 2u) << "a cluster per part\n" << r.out;
+    EXPECT_EQ(j.value("timesteps", 0), 2) << r.out;
+    EXPECT_EQ(j.value("cell_count", uint64_t(0)), tets.size()) << r.out;
+    const std::vector<std::string> view{"--camera", "2.2,1.5,2.7:0.5,0.5,0.5:0,1,0:25", "--dt", "0.004", "--unit-distance", "0.15",
+                                        "--tf-range", "0,12", "--field", "f"};
+    std::vector<std::string> a_args = view, b_args = view;
+    a_args.insert(a_args.end(), {"--timestep", "1"});
+    b_args.insert(b_args.end(), {"--cluster-array", "part"});
+    Image a, b;
+    ASSERT_TRUE(render_raw(ensight, 48, 40, a_args, dir, "ensight", a));
+    ASSERT_TRUE(render_raw(vtu, 48, 40, b_args, dir, "vtu", b));
+    EXPECT_TRUE(same_image(b, a)) << "EnSight timestep 1 against the .vtu with its values";
+    // A part that names a missing file, and a case that names a missing geometry.
+    fs::remove(dir / "mesh.f0001");
+    EXPECT_TRUE(refuses(run({"render", ensight, "--timestep", "1", "--out-raw", dir / "x.raw", "-q"}), "mesh.case"));
+    fs::remove(dir / "mesh.geo");
+    EXPECT_TRUE(refuses(run({"info", ensight, "-q"}), "mesh.case"));
 }
 
 TEST(render_cli_Quadratic, OtherHigherOrderCellsAreNamed) {
