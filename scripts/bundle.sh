@@ -90,8 +90,10 @@ for b in shellmarch gpu_check_tool; do strip --strip-debug -o "$root/libexec/$b"
 # fabrics' components (UCX, libfabric, PSM, InfiniBand verbs) and OpenSHMEM's are left out: they
 # need the fabric's own libraries from the host, and shellmarch's ranks talk over shared memory
 # or TCP.
-# A library's path from ldconfig's cache (/sbin may not be on PATH).
-cached_library() { "$(command -v ldconfig || echo /sbin/ldconfig)" -p | awk -v n="$1" '$1 == n && /x86-64/ {print $NF; exit}'; }
+# A library's path from ldconfig's cache (/sbin may not be on PATH). awk reads the whole listing
+# (about 100 KB): leaving at the first match would end ldconfig with SIGPIPE, which pipefail
+# turned into a silent exit of this script in some runs.
+cached_library() { "$(command -v ldconfig || echo /sbin/ldconfig)" -p | awk -v n="$1" '$1 == n && /x86-64/ && !found {print $NF; found = 1}'; }
 ompi_path() { ompi_info --parsable --path "$1" | sed -n "s/^path:$1://p"; }
 command -v ompi_info >/dev/null || die "no ompi_info (Debian: openmpi-bin)"
 pkglibdir=$(ompi_path pkglibdir)

@@ -36,7 +36,8 @@ bash "$repo/scripts/gpu-check.sh" >/dev/null 2>&1 || rc=$?
 [ $rc -eq 2 ] || fail "gpu-check.sh without OUTDIR: exit $rc, not 2"
 
 step "bundling $build"
-tarball=$(bash "$repo/scripts/bundle.sh" --build-dir "$build" --no-build --shared-data "$shared" "$work/out" | tail -n 1)
+tarball=$(bash "$repo/scripts/bundle.sh" --build-dir "$build" --no-build --shared-data "$shared" "$work/out" | tail -n 1) ||
+  fail "bundle.sh exited with status $? (its messages are above)"
 [ -f "$tarball" ] || fail "bundle.sh wrote no tarball"
 [[ ${tarball##*/} =~ ^shellmarch-.+-linux-x86_64\.tar\.xz$ ]] || fail "tarball name ${tarball##*/}"
 bytes=$(stat -c %s "$tarball")
