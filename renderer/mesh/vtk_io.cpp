@@ -654,6 +654,36 @@ size_t check_attribute_at(const std::string& path, std::string_view file, size_t
     return count_at;
 }
 
+// An ASCII legacy .vtk's points: each of the 3n values after POINTS n TYPE must start with a
+// number. VTK's reader, stopped by a word with none among them, reads on and dereferences null
+// (found by tests/fuzz/fuzz_mesh: a value "-field..." in spx.vtk's points, SEGV in ReadMeshSimple).
+// A number with a word glued on ("0.field") VTK reads as the number, then the word: the other
+// checks walk that.
+void check_legacy_points(const std::string& path, std::string_view file) {
+    if (legacy_binary(file)) return;
+    const size_t from = legacy_after_title(file);
+    if (from == std::string_view::npos) return;
+    for (size_t at = file.find("POINTS", from); at != std::string_view::npos; at = file.find("POINTS", at + 6)) {
+        if (at > 0 && !is_space(file[at - 1])) continue;
+        size_t pos = at + 6;
+        uint64_t n = 0;
+        if (!read_legacy_int(file, pos, n)) continue;
+        next_word(file, pos);  // the type
+        for (uint64_t k = 0; k < 3 * n; ++k) {
+            std::string_view word = next_word(file, pos);
+            if (word.empty()) return;  // the file ends first: VTK says so itself
+            std::string text(word);
+            char* end = nullptr;
+            std::strtod(text.c_str(), &end);
+            if (end == text.c_str())
+                throw InputError(path + ": POINTS " + std::to_string(n) + ": value " + std::to_string(k) + " is '" +
+                                 text.substr(0, 40) + "', not a number: a broken or edited file");
+            if (end != text.c_str() + text.size()) return;  // VTK takes the number and reads the rest as its next word
+        }
+        return;
+    }
+}
+
 // A legacy .vtk walked before VTK reads it, as far as its sizes go. A word VTK could take for a
 // keyword is one at the start of a word, or right after a number's digits ("0.field" is 0., then
 // the keyword). In the geometry (before POINT_DATA or CELL_DATA), a FIELD block VTK cannot read
@@ -735,6 +765,7 @@ void check_claimed_sizes(const std::string& path, Format format) {
             if (keyword == "CELLS") check("CELLS size", size, 1.0);
             if (keyword == "CELLS" || keyword == "POINT_DATA" || keyword == "CELL_DATA") break;
         }
+        check_legacy_points(path, file);
         check_legacy_cells(path, file);
         check_legacy_sections(path, file);
     }

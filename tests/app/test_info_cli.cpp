@@ -793,6 +793,24 @@ TEST(info_cli_BadInput, FilesMissingTheirLastBytes) {
     }
 }
 
+// A word among an ASCII file's point coordinates: VTK's legacy reader read on and crashed
+// (SEGV in ReadMeshSimple; tests/fuzz/fuzz_mesh found it in spx.vtk's points).
+TEST(info_cli_BadInput, AWordAmongLegacyPointsIsRefusedNotACrash) {
+    TempDir dir;
+    std::ifstream in(std::string(SHELLMARCH_SHARED_DATA) + "/spx.vtk");
+    ASSERT_TRUE(in) << "the shared spx.vtk";
+    std::string text, line;
+    for (int n = 1; std::getline(in, line); ++n) {
+        if (n == 660) line = "     1.31533003     -field918001      2.80019999";  // point 653's y
+        text += line + "\n";
+    }
+    const std::string file = dir / "word.vtk";
+    write_text(file, text);
+    RunResult r = info_run(file);
+    EXPECT_TRUE(rejects(r, "word.vtk"));
+    EXPECT_TRUE(err_has_all(r, {"POINTS 2896", "'-field918001'", "not a number"}));
+}
+
 TEST(info_cli_BadInput, NonexistentFile) {
     TempDir dir;
     const std::string file = dir / "not_there.vtu";
