@@ -415,7 +415,8 @@ FrameSettings default_settings(const DatasetSummary& data, const std::string& fi
 }
 
 FrameSettings frame_settings(const FrameChoices& c, const DatasetSummary& data, const std::string& field) {
-    FrameSettings s = default_settings(data, field);
+    // One table a frame: the viewer's frames bring their function, so the default is not tabulated for them.
+    FrameSettings s = default_frame(data.lo, data.hi, data.cells);
     if (c.camera) s.view = *c.camera;
     s.width = c.width;
     s.height = c.height;
@@ -424,12 +425,10 @@ FrameSettings frame_settings(const FrameChoices& c, const DatasetSummary& data, 
     s.list_mode = c.fragments.list_mode;
     s.capacity = c.fragments.capacity;
     s.shading = c.shading;
-    if (c.tf || c.tf_range) {
-        const FieldRange& f = field_range(data, field);
-        TransferFunction tf = c.tf ? *c.tf : default_transfer_function(f.range[0], f.range[1]);
-        if (c.tf_range) tf = rescale(tf, c.tf_range->x, c.tf_range->y);
-        s.tf = tabulate(tf);
-    }
+    const FieldRange& f = field_range(data, field);
+    TransferFunction tf = c.tf ? *c.tf : default_transfer_function(f.range[0], f.range[1]);
+    if (c.tf_range) tf = rescale(tf, c.tf_range->x, c.tf_range->y);
+    s.tf = tabulate(tf);
     return s;
 }
 

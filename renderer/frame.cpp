@@ -82,12 +82,17 @@ CameraPose default_pose(glm::dvec3 lo, glm::dvec3 hi) {
 }
 
 FrameSettings default_settings(glm::dvec3 lo, glm::dvec3 hi, uint64_t cells, double value_lo, double value_hi) {
+    FrameSettings s = default_frame(lo, hi, cells);
+    s.tf = tabulate(default_transfer_function(value_lo, value_hi));
+    return s;
+}
+
+FrameSettings default_frame(glm::dvec3 lo, glm::dvec3 hi, uint64_t cells) {
     FrameSettings s;
     s.view = default_pose(lo, hi);
     float diagonal = float(glm::length(hi - lo));
     s.dt = diagonal / 500.0f;
     s.unit_distance = diagonal / float(std::cbrt(double(std::max<uint64_t>(cells, 1))));
-    s.tf = tabulate(default_transfer_function(value_lo, value_hi));
     return s;
 }
 

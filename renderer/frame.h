@@ -100,6 +100,8 @@ struct FrameSettings {
 // diagonal, ParaView's default unit distance (the size of an average cell), cool to warm with an
 // opacity ramp over the field's range [value_lo, value_hi].
 FrameSettings default_settings(glm::dvec3 lo, glm::dvec3 hi, uint64_t cells, double value_lo, double value_hi);
+// The same without its transfer function (FrameSettings::tf left empty), for a frame that brings its own.
+FrameSettings default_frame(glm::dvec3 lo, glm::dvec3 hi, uint64_t cells);
 
 // Samples a ray may take through the bounds: 200 times the default's.
 constexpr float SAMPLE_BUDGET = float(SM_RAY_SAMPLES);
