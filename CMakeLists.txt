@@ -23,7 +23,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonExecutionModel FiltersCore IOCore IOLegacy IOXML IOXMLParser IOExodus IOEnSight)
+  CommonCore CommonDataModel CommonExecutionModel FiltersCore IOCore IOLegacy IOXML IOXMLParser IOExodus IOEnSight IOGeometry)
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -90,6 +90,7 @@ add_library(shellmarch_renderer STATIC
   renderer/vk/lists.cpp
   renderer/mesh/cells.cpp
   renderer/mesh/dataset.cpp
+  renderer/mesh/file_checks.cpp
   renderer/mesh/netcdf_size.cpp
   renderer/mesh/partition.cpp
   renderer/mesh/progress.cpp
@@ -142,6 +143,7 @@ target_link_libraries(bench_soak_script PRIVATE shellmarch_app)
 if(SHELLMARCH_FUZZ)
   add_executable(fuzz_mesh tests/fuzz/fuzz_mesh.cpp)
   target_link_libraries(fuzz_mesh PRIVATE shellmarch_renderer)
+  target_compile_definitions(fuzz_mesh PRIVATE SHELLMARCH_FUZZ_CASES="${CMAKE_SOURCE_DIR}/tests/fuzz")
   add_executable(fuzz_transfer_function tests/fuzz/fuzz_transfer_function.cpp)
   target_link_libraries(fuzz_transfer_function PRIVATE shellmarch_renderer nlohmann_json::nlohmann_json)
   add_executable(fuzz_session tests/fuzz/fuzz_session.cpp)

@@ -3,6 +3,7 @@
 #include "app/view/viewer.h"
 #include "core/errors.h"
 #include "mpi/exchange.h"
+#include "renderer/mesh/vtk_io.h"
 #include "renderer/vk/context.h"
 
 #include <CLI/CLI.hpp>
@@ -90,8 +91,9 @@ int main(int argc, char** argv) {
     CLI::App app{"shellmarch: direct volume rendering of unstructured CFD meshes (tetrahedra, pyramids, wedges,\n"
                  "hexahedra) without resampling.\n\n"
                  "Reads .vtu, legacy .vtk unstructured grids, .pvtu (pieces become clusters), .vtm (blocks become\n"
-                 "clusters), .pvd time series (one file per timestep, one topology), Exodus II (.e, .ex2, .exo, .g) and\n"
-                 "EnSight Gold (.case: parts become clusters).\n\n"
+                 "clusters), .pvd time series (one file per timestep, one topology), Exodus II (.e, .ex2, .exo, .g),\n"
+                 "EnSight Gold (.case: parts become clusters) and OpenFOAM cases (a .foam file or the case directory:\n"
+                 "processor directories become clusters).\n\n"
                  "Under mpirun -np N, render spreads the clusters over ranks 1..N-1 and composites their fragments\n"
                  "in true depth order on screen regions (the deep compositor); rank 0 surveys the mesh, assigns the\n"
                  "clusters, and writes the frame; view does the same for a window on rank 0.",
@@ -149,6 +151,18 @@ int main(int argc, char** argv) {
                 "ray queries, compute on one with pipelines only (A100, H100); default auto")
             ->check(CLI::IsMember({"auto", "ray-query", "pipeline", "compute"}));
     };
+    auto add_foam_case = [](CLI::App* command, sm::LoadOptions& into) {
+        command
+            ->add_option_function<std::string>(
+                "--case",
+                [&into](const std::string& name) {
+                    into.foam_case = name == "reconstructed" ? sm::FoamCase::Reconstructed : sm::FoamCase::Decomposed;
+                },
+                "an OpenFOAM case: decomposed (the default: each processor directory a cluster, each rank reading only "
+                "its own) or reconstructed (the case directory's own mesh and times)")
+            ->check(CLI::IsMember({"decomposed", "reconstructed"}));
+    };
+    add_foam_case(info_cmd, info.load);
     sm::RenderOptions render;
     std::string mistake;  // the first option that did not parse, thrown once MPI is up
     Typed rt{nullptr, mistake};
@@ -228,6 +242,7 @@ int main(int argc, char** argv) {
     render_cmd->add_option("--cluster-array", render.session.load.cluster_array, "cell array of partition ids: one cluster per value");
     render_cmd->add_option("--partition", render.session.load.partition, "split each piece into N clusters with METIS")
         ->check(whole_from(1));
+    add_foam_case(render_cmd, render.session.load);
     CLI::Option* session = render_cmd->add_option(
         "--session", render.session_file,
         "a session file saved by view: its camera, field, timestep, transfer function and settings, at any rank count");
@@ -263,6 +278,7 @@ int main(int argc, char** argv) {
     view_cmd->add_option("--cluster-array", view.session.load.cluster_array, "cell array of partition ids: one cluster per value");
     view_cmd->add_option("--partition", view.session.load.partition, "split each piece into N clusters with METIS")
         ->check(whole_from(1));
+    add_foam_case(view_cmd, view.session.load);
     view_cmd->add_flag_callback("--no-prefetch", [&] { view.session.prefetch = false; }, "read each timestep only when it is shown");
     add_traversal(view_cmd, view.session.traversal);
     add_device(view_cmd, view.session.device);

@@ -95,3 +95,8 @@ set_tests_properties(bundle_portable PROPERTIES LABELS bundle TIMEOUT 1800)
 shellmarch_test(test_image_paths mpi mpi/test_image_paths.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
 target_compile_definitions(test_image_paths PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(test_image_paths shellmarch)
+
+# OpenFOAM cases (issue 37): the decomposed flange against the VTK oracle, at 1 and 3 ranks.
+shellmarch_test(test_openfoam mpi mpi/test_openfoam.cpp LINK shellmarch_renderer shellmarch_vtk_oracle VTK::IOParallel VTK::ParallelCore)
+target_compile_definitions(test_openfoam PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+add_dependencies(test_openfoam shellmarch)

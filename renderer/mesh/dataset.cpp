@@ -480,7 +480,7 @@ void deserialize_cluster(const std::vector<uint8_t>& bytes, Cluster& c, std::vec
 
 ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& options, Progress& progress) {
     check_cluster_options(options);
-    Series series = open_series(path);
+    Series series = open_series(path, options.foam_case);
     ClusterSurvey survey;
     survey.lo = glm::vec3(INFINITY);
     survey.hi = glm::vec3(-INFINITY);
@@ -513,7 +513,7 @@ ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& option
 
 Dataset load_dataset(const std::string& path, const LoadOptions& options, Progress& progress) {
     check_cluster_options(options);
-    Series series = open_series(path);
+    Series series = open_series(path, options.foam_case);
     // With a survey's keep list, only the pieces that hold a kept cluster are read.
     std::vector<bool> wanted;
     if (!options.keep.empty()) {
@@ -626,10 +626,11 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     return ds;
 }
 
-TimestepSource timestep_source(const std::string& path, const std::vector<Field>& fields, std::vector<Cluster>& clusters) {
+TimestepSource timestep_source(const std::string& path, const LoadOptions& options, const std::vector<Field>& fields,
+                               std::vector<Cluster>& clusters) {
     TimestepSource source;
     source.path = path;
-    source.series = std::make_shared<const Series>(open_series(path));
+    source.series = std::make_shared<const Series>(open_series(path, options.foam_case));
     source.fields = fields;
     for (Cluster& c : clusters) {
         if (source.wanted.size() <= c.piece) source.wanted.resize(c.piece + 1, false);

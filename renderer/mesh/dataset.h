@@ -19,6 +19,7 @@ namespace sm {
 
 class Progress;
 struct Series;
+enum class FoamCase;
 
 // The cells one BLAS will cover. Clusters need not be convex or connected.
 struct Cluster {
@@ -76,6 +77,7 @@ struct LoadOptions {
     std::vector<bool> keep;
     std::vector<uint> cluster_pieces;
     std::optional<glm::dvec3> origin;  // the survey's, for a part; default: Dataset::origin's rule
+    FoamCase foam_case{};              // an OpenFOAM case: decomposed (the default) or reconstructed
 };
 
 // Reads the file's first timestep for topology, scans every timestep for field ranges and
@@ -119,8 +121,10 @@ struct TimestepSource {
     std::vector<std::vector<uint>> piece_points;  // per cluster, per point: its index in the piece
 };
 
-// Takes each cluster's piece_points (the clusters no longer need them once loaded).
-TimestepSource timestep_source(const std::string& path, const std::vector<Field>& fields, std::vector<Cluster>& clusters);
+// Takes each cluster's piece_points (the clusters no longer need them once loaded). The series is
+// opened as load_dataset opened it, with options.foam_case.
+TimestepSource timestep_source(const std::string& path, const LoadOptions& options, const std::vector<Field>& fields,
+                               std::vector<Cluster>& clusters);
 // Per cluster, per point, as the file has them (in double: the renderer maps them onto floats
 // with the field's range, ValueMap). Throws InputError naming the file on a missing field or timestep.
 std::vector<std::vector<double>> read_values(const TimestepSource& source, const std::string& field, size_t step);

@@ -12,17 +12,24 @@ namespace sm {
 
 class Progress;
 
-enum class Format { Vtu, LegacyVtk, Pvtu, Vtm, Pvd, Exodus, EnSight };
+enum class Format { Vtu, LegacyVtk, Pvtu, Vtm, Pvd, Exodus, EnSight, OpenFoam };
+
+// How an OpenFOAM case is read: each processor directory a piece where decomposePar left them
+// (the root's mesh where it left none), or the root's reconstructed mesh and times.
+enum class FoamCase { Decomposed, Reconstructed };
 
 struct Series {
     std::string path;
     Format format;
     std::vector<double> times;                     // one per timestep
     std::vector<std::vector<std::string>> files;   // .pvd: the files of each timestep
+    std::vector<std::string> case_dirs;            // OpenFOAM: the directories read as pieces, in order
 };
 
-// Checks that the file exists, is not empty and has a format we read; lists its timesteps.
-Series open_series(const std::string& path);
+// Checks that the file exists, is not empty and has a format we read; lists its timesteps. An
+// OpenFOAM case is checked whole here: its processors numbered from 0 with none missing, and
+// the same times in each.
+Series open_series(const std::string& path, FoamCase foam_case = FoamCase::Decomposed);
 
 struct Piece {
     std::string name;  // file, piece or block, for messages

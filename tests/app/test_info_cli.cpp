@@ -811,6 +811,27 @@ TEST(info_cli_BadInput, AWordAmongLegacyPointsIsRefusedNotACrash) {
     EXPECT_TRUE(err_has_all(r, {"POINTS 2896", "'-field918001'", "not a number"}));
 }
 
+// An EnSight case file as tests/fuzz/fuzz_mesh broke it: VTK's reader loops for ever on a line no
+// section expects, and dereferences null on a variable line it half parses; a second VARIABLE
+// section leaks its first. Each is refused naming the line, within the run's time limit.
+TEST(info_cli_BadInput, EnSightCaseLinesVtkCannotReadAreNamedNotLoopedOn) {
+    const std::string geo = std::string(SHELLMARCH_DATA) + "/../tests/fuzz/ensight_case/mesh.geo";
+    const std::string head = "FORMAT\ntype: ensight gold\nGEOMETRY\nmodel: mesh.geo\n";
+    const std::vector<std::pair<std::string, std::string>> broken = {
+        {head + "Vgold\nVARIABLE\nscalar per node: f mesh.f\n", "line 5, 'Vgold'"},
+        {head + "VARIABLE\nscalar per no: f mesh.f\n", "line 6, 'scalar per no: f mesh.f'"},
+        {head + "VARIABLE\nscalar per node: f mesh.f\nVARIABLE\nscalar per node: g mesh.f\n", "second VARIABLE section"},
+        {head + "TIME\ntime set: 1\nnumber of steps: 999999999\ntime values: 0\n", "999999999 time steps"}};
+    for (const auto& [text, said] : broken) {
+        TempDir dir;
+        fs::copy(geo, dir / "mesh.geo");
+        write_text(dir / "mesh.case", text);
+        RunResult r = run({"info", dir / "mesh.case"}, 30);
+        EXPECT_TRUE(rejects(r, "mesh.case")) << text;
+        EXPECT_NE(r.err.find(said), std::string::npos) << r.describe();
+    }
+}
+
 TEST(info_cli_BadInput, NonexistentFile) {
     TempDir dir;
     const std::string file = dir / "not_there.vtu";

@@ -1,24 +1,67 @@
 // libFuzzer target: shellmarch's own mesh entry point (load_dataset) on arbitrary .vtu, legacy
-// .vtk and .pvd bytes. The first byte picks the format; the rest is the file. Bad input must end
-// in InputError: any other exception, a crash or a sanitizer report is a finding.
+// .vtk and .pvd bytes, and on OpenFOAM and EnSight cases with one file's bytes replaced. The first
+// byte picks the format; for an OpenFOAM case the second picks the file (of a small valid case in
+// tests/fuzz/foam_case/; EnSight's, in ensight_case/, is its .case); the rest is the file. Bad input must end in
+// InputError: any other exception, a crash or a sanitizer report is a finding.
 #include "renderer/mesh/dataset.h"
 #include "renderer/mesh/progress.h"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// The case's files, in name order, so that a seed's second byte always picks the same one.
+std::vector<fs::path> case_files(const fs::path& dir) {
+    std::vector<fs::path> files;
+    for (const auto& entry : fs::recursive_directory_iterator(dir))
+        if (entry.is_regular_file()) files.push_back(fs::relative(entry.path(), dir));
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+// A fresh copy of the case with one file's bytes replaced; returns what load_dataset opens.
+std::string write_case(const fs::path& from, const fs::path& to, const std::string& open, const uint8_t* data, size_t size) {
+    static const std::vector<fs::path> foam = case_files(SHELLMARCH_FUZZ_CASES "/foam_case");
+    static const std::vector<fs::path> ensight_case_only = {"mesh.case"};
+    // EnSight: the .case file alone. VTK 9.1's readers of its geometry and variable files trust
+    // every count and part number they read (a broken part number in a variable file is a SEGV in
+    // vtkEnSightGoldReader::ReadScalarsPerNode), and walking those files first is not done yet.
+    const std::vector<fs::path>& files = from.filename() == "foam_case" ? foam : ensight_case_only;
+    fs::remove_all(to);
+    fs::copy(from, to, fs::copy_options::recursive);
+    std::ofstream out(to / files[data[0] % files.size()], std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
+    return (to / open).string();
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < 1) return 0;
     static const char* extensions[] = {".vtu", ".vtk", ".pvd"};
     static const std::string stem = "/tmp/shellmarch_fuzz_mesh_" + std::to_string(getpid());
-    const std::string path = stem + extensions[data[0] % 3];
-    {
+    const int format = data[0] % 5;
+    std::string path;
+    if (format < 3) {
+        path = stem + extensions[format];
         std::ofstream out(path, std::ios::binary | std::ios::trunc);
         out.write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
+    } else if (size >= 2) {
+        const bool foam = format == 3;
+        path = write_case(std::string(SHELLMARCH_FUZZ_CASES) + (foam ? "/foam_case" : "/ensight_case"), stem + "_case",
+                          foam ? "case.foam" : "mesh.case", data + 1, size - 1);
+    } else {
+        return 0;
     }
     sm::Progress progress(false);
     try {
@@ -27,6 +70,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         sm::load_dataset(path, options, progress);
     } catch (const sm::InputError&) {
     }
-    std::remove(path.c_str());
+    if (format < 3) std::remove(path.c_str());
     return 0;
 }

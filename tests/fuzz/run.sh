@@ -39,6 +39,18 @@ text_seed 0 utm.vtu '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="
 # A quadratic tetrahedron (VTK type 24), cut into eight linear ones (issue 37).
 text_seed 1 tet10.vtk '# vtk DataFile Version 3.0\ntet10\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 10 float\n0 0 0 1 0 0 0 1 0 0 0 1 0.5 0 0 0.5 0.5 0 0 0.5 0 0 0 0.5 0.5 0 0.5 0 0.5 0.5\nCELLS 1 11\n10 0 1 2 3 4 5 6 7 8 9\nCELL_TYPES 1\n24\nPOINT_DATA 10\nSCALARS f float\nLOOKUP_TABLE default\n0 1 2 3 0.5 1.5 1 1.5 2 2.5\n'
 
+# OpenFOAM (3) and EnSight (4) cases: a second byte picks the file replaced (in name order; for
+# EnSight only its .case), a seed per file with its own bytes (issue 37).
+case_seeds() {
+  local format=$1 dir=$2 i=0
+  while IFS= read -r file; do
+    { printf "\\$(printf '%03o' "$format")\\$(printf '%03o' "$i")"; cat "$dir/$file"; } >"$work/corpus/mesh/$(basename "$dir").$i"
+    i=$((i + 1))
+  done < <(cd "$dir" && find . -type f | sed 's|^\./||' | LC_ALL=C sort)
+}
+case_seeds 3 "$here/foam_case"
+{ printf '\004\000'; cat "$here/ensight_case/mesh.case"; } >"$work/corpus/mesh/ensight_case.0"
+
 printf '[{"Name":"seed","ColorSpace":"Diverging","RGBPoints":[0,0.23,0.3,0.75, 0.5,0.86,0.86,0.86, 1,0.7,0.016,0.15],"Points":[0,0,0.5,0, 1,1,0.5,0],"NanColor":[1,1,0]}]\n' \
   >"$work/corpus/transfer_function/cool_to_warm.json"
 cp "$here/seed_session.json" "$work/corpus/session/"

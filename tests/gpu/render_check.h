@@ -77,9 +77,7 @@ inline oracle::TransferFunction oracle_tf(const TransferFunction& tf) {
     return o;
 }
 
-// VTK's image of frame s of the file's point array under tf.
-inline std::vector<glm::vec4> oracle_image(const std::string& path, const std::string& array, const FrameSettings& s,
-                                           const TransferFunction& tf) {
+inline oracle::Params oracle_params(const FrameSettings& s, const std::string& array) {
     oracle::Params p;
     p.width = int(s.width);
     p.height = int(s.height);
@@ -87,10 +85,25 @@ inline std::vector<glm::vec4> oracle_image(const std::string& path, const std::s
     p.unit_distance = s.unit_distance;
     p.termination = s.termination;
     p.field = array;
-    std::vector<float> raw = oracle::render(path, p, oracle_camera(s.view), oracle_tf(tf));
+    return p;
+}
+
+inline std::vector<glm::vec4> rgba_image(const std::vector<float>& raw) {
     std::vector<glm::vec4> image(raw.size() / 4);
     for (size_t i = 0; i < image.size(); ++i) image[i] = {raw[4 * i], raw[4 * i + 1], raw[4 * i + 2], raw[4 * i + 3]};
     return image;
+}
+
+// VTK's image of frame s of the file's point array under tf.
+inline std::vector<glm::vec4> oracle_image(const std::string& path, const std::string& array, const FrameSettings& s,
+                                           const TransferFunction& tf) {
+    return rgba_image(oracle::render(path, oracle_params(s, array), oracle_camera(s.view), oracle_tf(tf)));
+}
+
+// The same of a grid in memory.
+inline std::vector<glm::vec4> oracle_image(vtkUnstructuredGrid* grid, const std::string& array, const FrameSettings& s,
+                                           const TransferFunction& tf) {
+    return rgba_image(oracle::render(grid, oracle_params(s, array), oracle_camera(s.view), oracle_tf(tf)));
 }
 
 // The same under the field's default transfer function.
