@@ -358,18 +358,11 @@ Series open_pvd(const std::string& path) {
     return series;
 }
 
-std::vector<double> exodus_times(const std::string& path) {
-    auto reader = vtkSmartPointer<vtkExodusIIReader>::New();
-    reader->SetFileName(path.c_str());
-    begin_read();
-    reader->UpdateInformation();
-    end_read(path);
-    return reader_times(reader);
-}
-
-std::vector<double> ensight_times(const std::string& path) {
-    auto reader = vtkSmartPointer<vtkGenericEnSightReader>::New();
-    reader->SetCaseFileName(path.c_str());
+// The timesteps a time-aware reader of the file lists, reading its information only.
+template <class Reader>
+std::vector<double> listed_times(const std::string& path, void (Reader::*set_file)(const char*)) {
+    auto reader = vtkSmartPointer<Reader>::New();
+    (reader.Get()->*set_file)(path.c_str());
     begin_read();
     reader->UpdateInformation();
     end_read(path);
@@ -519,11 +512,11 @@ Series open_series(const std::string& path, FoamCase foam_case) {
     if (format == Format::Pvd) return open_pvd(path);
     if (format == Format::Exodus) {
         check_netcdf_size(path);
-        return {path, format, exodus_times(path), {}};
+        return {path, format, listed_times<vtkExodusIIReader>(path, &vtkExodusIIReader::SetFileName), {}};
     }
     if (format == Format::EnSight) {
         check_claimed_sizes(path, format);
-        return {path, format, ensight_times(path), {}};
+        return {path, format, listed_times<vtkGenericEnSightReader>(path, &vtkGenericEnSightReader::SetCaseFileName), {}};
     }
     return {path, format, {0.0}, {}};
 }
