@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
         "info", "Print clusters, cell counts per type, points, fields and their ranges, timesteps, shell faces,\n"
                 "non-manifold and degenerate counts, and the memory report; or, with --devices instead of a FILE,\n"
                 "the Vulkan devices and the one each rank takes.");
-    info_cmd->add_option("FILE", info.path, "mesh file (not with --devices)");
+    info_cmd->add_option("FILE", info.path, "mesh file, or an OpenFOAM case directory (not with --devices)");
     info_cmd->add_flag("--json", info.json, "print one JSON object instead of text");
     info_cmd->add_flag("--devices", info.devices,
                        "list the Vulkan devices (type, traversals, memory) and the one each rank of this job takes "
@@ -171,7 +171,7 @@ int main(int argc, char** argv) {
     rt.command = render_cmd;
     sm::FrameChoices& frame = render.frame;
     sm::Shading& shading = render.frame.shading;
-    render_cmd->add_option("FILE", render.session.path, "mesh file")->required();
+    render_cmd->add_option("FILE", render.session.path, "mesh file, or an OpenFOAM case directory")->required();
     render_cmd->add_option("--field", render.session.load.values_field, "field to render (default: the first)");
     render_cmd->add_option("--timestep", render.session.load.values_timestep, "timestep, from 0")->check(whole_from(0));
     rt.add("--timesteps", [&](const std::string& t) { render.timesteps = sm::parse_timesteps(t, "--timesteps"); },
@@ -262,7 +262,7 @@ int main(int argc, char** argv) {
                 "ranks render their clusters for it. Mouse: left drag orbits, right or middle drag (or shift+left) pans,\n"
                 "the wheel zooms. Keys: left/right arrow step the timestep, space plays, R resets the view, Escape quits.");
     Typed vt{view_cmd, mistake};
-    view_cmd->add_option("FILE", view.session.path, "mesh file")->required();
+    view_cmd->add_option("FILE", view.session.path, "mesh file, or an OpenFOAM case directory")->required();
     view_cmd->add_option("--field", view.session.load.values_field, "field to show first (default: the first)");
     view_cmd->add_option("--timestep", view.session.load.values_timestep, "timestep to show first, from 0")->check(whole_from(0));
     vt.add("--size", [&](const std::string& t) { sm::parse_window_size(t, view.width, view.height, "--size"); },
