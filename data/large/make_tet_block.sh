@@ -3,11 +3,12 @@
 # crossing cylindrical holes, meshed by gmsh (Debian package gmsh). Not committed: it is large.
 #
 # Usage: data/large/make_tet_block.sh OUT.vtk|OUT.vtu [MESH_SIZE]
-#   MESH_SIZE 0.012 gives about 4 million tetrahedra (about a minute on one core).
+#   MESH_SIZE 0.0066 (the default) gives 2.9 million tetrahedra (about 3.5 minutes on one core);
+#   0.012 gives half a million.
 #   OUT.vtu gets a point field f = sin(6x) cos(5y) + z, to render (VTK's Python, python3-vtk9).
 set -euo pipefail
 out=${1:?usage: make_tet_block.sh OUT.vtk [MESH_SIZE]}
-size=${2:-0.012}
+size=${2:-0.0066}
 command -v gmsh >/dev/null || { echo "make_tet_block.sh: needs gmsh (apt-get install --no-install-recommends gmsh)" >&2; exit 1; }
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

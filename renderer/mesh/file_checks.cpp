@@ -262,8 +262,13 @@ void check_array_claims(const std::string& path, std::string_view file, double m
 // Whether `word` (any case) starts at `at` in the file.
 bool word_at(std::string_view file, size_t at, std::string_view word) {
     if (at > file.size() || word.size() > file.size() - at) return false;
-    for (size_t k = 0; k < word.size(); ++k)
-        if (std::tolower(static_cast<unsigned char>(file[at + k])) != word[k]) return false;
+    // The checks ask this at every byte of files of hundreds of megabytes: ASCII case by hand,
+    // not the locale's tolower (a tenth of info's time on a 92 MB .vtk).
+    for (size_t k = 0; k < word.size(); ++k) {
+        char c = file[at + k];
+        if (c >= 'A' && c <= 'Z') c = char(c - 'A' + 'a');
+        if (c != word[k]) return false;
+    }
     return true;
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 namespace sm {
 namespace {
@@ -44,24 +45,19 @@ bool same_direction(const Cluster& c, const FaceKey& a, const FaceKey& b) {
     return qb[(k + 1) % n] == qa[1];
 }
 
-// Every cell's faces, sorted so that a shared face's two copies are next to each other.
-std::vector<FaceKey> sorted_faces(const Cluster& cluster) {
-    std::vector<FaceKey> keys;
-    size_t nfaces = 0;
-    for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) nfaces += size_t(cluster.cell_count(t)) * SM_FACE_COUNT[t];
-    keys.reserve(nfaces);
+// Calls visit(key) for every face of every cell, its ids sorted.
+template <class Visit>
+void for_each_face(const Cluster& cluster, Visit visit) {
     for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
         for (uint e = 0; e < cluster.cell_count(t); ++e) {
             const uint* v = &cluster.cells[t][size_t(e) * SM_VERTEX_COUNT[t]];
             for (uint f = 0; f < SM_FACE_COUNT[t]; ++f) {
                 FaceKey key{{}, sm_encode_element(t, e), f};
                 sorted_face(v, t, f, key.ids);
-                keys.push_back(key);
+                visit(key);
             }
         }
     }
-    std::sort(keys.begin(), keys.end());
-    return keys;
 }
 
 // Per neighbour slot (as ClusterTopology::neighbors): how the neighbour across that face lists it.
@@ -74,7 +70,34 @@ bool collapsed(const FaceKey& key) {
     return key.ids[0] == key.ids[1] || key.ids[1] == key.ids[2] || (key.ids[3] != SM_NO_ELEMENT && key.ids[2] == key.ids[3]);
 }
 
-void match_faces(const Cluster& cluster, const std::vector<FaceKey>& keys, ClusterTopology& topo, SlotFlags& direction) {
+// Faces by their smallest vertex id, as (element, face) pairs: what match_faces walks.
+struct FaceRef {
+    uint element, face;
+};
+struct FaceBuckets {
+    std::vector<size_t> start;          // per vertex id, and one past the last
+    std::unique_ptr<FaceRef[]> faces;   // left unfilled until written: zeroing them cost as much as the rest
+};
+
+FaceBuckets face_buckets(const Cluster& cluster) {
+    FaceBuckets b;
+    b.start.assign(cluster.points.size() + 1, 0);
+    for_each_face(cluster, [&](const FaceKey& key) {
+        if (key.ids[0] + size_t(1) >= b.start.size()) b.start.resize(key.ids[0] + size_t(2), 0);  // a test's cell past its points
+        ++b.start[key.ids[0] + 1];
+    });
+    for (size_t i = 1; i < b.start.size(); ++i) b.start[i] += b.start[i - 1];
+    b.faces.reset(new FaceRef[b.start.back()]);
+    std::vector<size_t> next(b.start.begin(), b.start.end() - 1);
+    for_each_face(cluster, [&](const FaceKey& key) { b.faces[next[key.ids[0]]++] = {key.element, key.face}; });
+    return b;
+}
+
+// Links every face that two cells share. Shared faces are found bucket by bucket, among the few
+// faces whose smallest vertex is the same: sorting every cell's faces at once took a quarter of
+// info's time on millions of cells, most of it the first touch of their keys' memory
+// (docs/notes/2026-12-22-info-profile.md).
+void match_faces(const Cluster& cluster, ClusterTopology& topo, SlotFlags& direction) {
     for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
         topo.neighbors[t].assign(size_t(cluster.cell_count(t)) * SM_FACE_COUNT[t], SM_NO_ELEMENT);
         direction[t].assign(topo.neighbors[t].size(), unknown);
@@ -82,19 +105,31 @@ void match_faces(const Cluster& cluster, const std::vector<FaceKey>& keys, Clust
     auto slot = [&](const FaceKey& key) {
         return size_t(sm_element_index(key.element)) * SM_FACE_COUNT[sm_element_type(key.element)] + key.face;
     };
-    for (size_t i = 0; i < keys.size();) {
-        size_t j = i + 1;
-        while (j < keys.size() && keys[j].same_face(keys[i])) ++j;
-        if (j - i == 2 && keys[i].element != keys[i + 1].element) {
-            const FaceKey &a = keys[i], &b = keys[i + 1];
-            uint ta = sm_element_type(a.element), tb = sm_element_type(b.element);
-            topo.neighbors[ta][slot(a)] = b.element;
-            topo.neighbors[tb][slot(b)] = a.element;
-            if (!collapsed(a)) direction[ta][slot(a)] = direction[tb][slot(b)] = same_direction(cluster, a, b) ? same : opposite;
-        } else if (j - i > 2) {
-            ++topo.nonmanifold_faces;
+    const FaceBuckets buckets = face_buckets(cluster);
+    std::vector<FaceKey> keys;
+    for (size_t v = 0; v + 1 < buckets.start.size(); ++v) {
+        keys.clear();
+        for (size_t k = buckets.start[v]; k < buckets.start[v + 1]; ++k) {
+            const FaceRef f = buckets.faces[k];
+            FaceKey key{{}, f.element, f.face};
+            sorted_face(cell_ids(cluster, f.element), sm_element_type(f.element), f.face, key.ids);
+            keys.push_back(key);
         }
-        i = j;
+        std::sort(keys.begin(), keys.end());
+        for (size_t i = 0; i < keys.size();) {
+            size_t j = i + 1;
+            while (j < keys.size() && keys[j].same_face(keys[i])) ++j;
+            if (j - i == 2 && keys[i].element != keys[i + 1].element) {
+                const FaceKey &a = keys[i], &b = keys[i + 1];
+                uint ta = sm_element_type(a.element), tb = sm_element_type(b.element);
+                topo.neighbors[ta][slot(a)] = b.element;
+                topo.neighbors[tb][slot(b)] = a.element;
+                if (!collapsed(a)) direction[ta][slot(a)] = direction[tb][slot(b)] = same_direction(cluster, a, b) ? same : opposite;
+            } else if (j - i > 2) {
+                ++topo.nonmanifold_faces;
+            }
+            i = j;
+        }
     }
 }
 
@@ -231,7 +266,7 @@ ClusterTopology build_topology(Cluster& cluster) {
     ClusterTopology topo;
     {
         SlotFlags direction;
-        match_faces(cluster, sorted_faces(cluster), topo, direction);
+        match_faces(cluster, topo, direction);
         orient(cluster, topo, direction);
     }
     if (topo.unorientable_cells > 0)
@@ -253,6 +288,10 @@ ClusterTopology build_topology(Cluster& cluster) {
     topo.shell.insert(topo.shell.end(), triangles.begin(), triangles.end());
 
     const auto& c = cluster.cells;
+    topo.tets.reserve(cluster.cell_count(SM_TET));
+    topo.pyramids.reserve(cluster.cell_count(SM_PYR));
+    topo.wedges.reserve(cluster.cell_count(SM_WED));
+    topo.hexes.reserve(cluster.cell_count(SM_HEX));
     for (size_t i = 0; i < c[SM_TET].size(); i += 4) topo.tets.push_back(tet_record(&c[SM_TET][i]));
     for (size_t i = 0; i < c[SM_PYR].size(); i += 5) topo.pyramids.push_back(pyr_record(&c[SM_PYR][i]));
     for (size_t i = 0; i < c[SM_WED].size(); i += 6) topo.wedges.push_back(wed_record(&c[SM_WED][i]));
