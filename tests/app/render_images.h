@@ -21,15 +21,24 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace app_test {
 
 constexpr float one_level = 1.0f / 255.0f;
+
+inline void write_text(const std::string& path, const std::string& text) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error("could not write " + path);
+}
 
 struct Image {
     int w = 0, h = 0;
@@ -166,6 +175,13 @@ struct GridMesh {
         if (parts) grid->GetCellData()->AddArray(part);
         return write_vtu(grid, dir / name);
     }
+    using Cells = std::vector<std::vector<int>>;
+    // The grid's cubes as hexahedra (first), and the same region as the quadratic hexahedra
+    // `coarse` (a vtkQuadraticHexahedron, say; none if null) over 2x2x2 of them (second).
+    std::pair<Cells, Cells> hexes(vtkCell* coarse) const;
+    // Each grid square's two triangles across its (1,0)-(0,1) diagonal as wedges one grid step
+    // high (first), and the same region as the quadratic wedges `coarse` over 2x2x2 squares (second).
+    std::pair<Cells, Cells> wedges(vtkCell* coarse) const;
 };
 
 // A cell's nodes where VTK's parametric coordinates put them, on the grid: corner + r * (a - corner)
@@ -181,15 +197,75 @@ inline std::vector<int> nodes_at(const GridMesh& m, vtkCell* cell, glm::ivec3 co
     return ids;
 }
 
+inline std::pair<GridMesh::Cells, GridMesh::Cells> GridMesh::hexes(vtkCell* coarse) const {
+    const glm::ivec3 corner[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+    std::pair<Cells, Cells> c;
+    for (int k = 0; k < 2 * n; ++k)
+        for (int j = 0; j < 2 * n; ++j)
+            for (int i = 0; i < 2 * n; ++i) {
+                std::vector<int> h;
+                for (glm::ivec3 v : corner) h.push_back(id(glm::ivec3(i, j, k) + v));
+                c.first.push_back(h);
+                glm::ivec3 o(i, j, k);
+                if (coarse && i % 2 == 0 && j % 2 == 0 && k % 2 == 0)
+                    c.second.push_back(nodes_at(*this, coarse, o, o + glm::ivec3(2, 0, 0), o + glm::ivec3(0, 2, 0), o + glm::ivec3(0, 0, 2)));
+            }
+    return c;
+}
+
+inline std::pair<GridMesh::Cells, GridMesh::Cells> GridMesh::wedges(vtkCell* coarse) const {
+    // A square's two triangles, wedge corners in VTK order.
+    auto triangles = [](glm::ivec3 o, int size) {
+        return std::array<std::array<glm::ivec3, 3>, 2>{{{o, o + glm::ivec3(size, 0, 0), o + glm::ivec3(0, size, 0)},
+                                                          {o + glm::ivec3(size, 0, 0), o + glm::ivec3(size, size, 0), o + glm::ivec3(0, size, 0)}}};
+    };
+    std::pair<Cells, Cells> c;
+    for (int k = 0; k < 2 * n; ++k)
+        for (int j = 0; j < 2 * n; ++j)
+            for (int i = 0; i < 2 * n; ++i) {
+                glm::ivec3 o(i, j, k);
+                for (const auto& t : triangles(o, 1)) {
+                    std::vector<int> w;
+                    for (int layer = 0; layer < 2; ++layer)
+                        for (glm::ivec3 v : t) w.push_back(id(v + glm::ivec3(0, 0, layer)));
+                    c.first.push_back(w);
+                }
+                if (coarse && i % 2 == 0 && j % 2 == 0 && k % 2 == 0)
+                    for (const auto& t : triangles(o, 2)) c.second.push_back(nodes_at(*this, coarse, t[0], t[1], t[2], t[0] + glm::ivec3(0, 0, 2)));
+            }
+    return c;
+}
+
 inline double linear_field(glm::dvec3 p) { return p.x + 2.0 * p.y + 3.0 * p.z; }
 inline double curved_field(glm::dvec3 p) { return std::sin(4.0 * p.x) + p.y * p.z + 0.5 * p.z; }
 
+// The view of the unit cube that render_both and three_ranks_equal_one take, at 48x40.
+inline const std::vector<std::string> unit_cube_view{"--field", "f", "--camera", "2.2,1.5,2.7:0.5,0.5,0.5:0,1,0:25", "--dt",
+                                                    "0.004", "--unit-distance", "0.15"};
+
 inline ::testing::AssertionResult render_both(const std::string& a_file, const std::string& b_file, const TempDir& dir, Image& a, Image& b) {
-    const std::vector<std::string> view{"--field", "f", "--camera", "2.2,1.5,2.7:0.5,0.5,0.5:0,1,0:25", "--dt", "0.004",
-                                        "--unit-distance", "0.15"};
-    ::testing::AssertionResult ok = render_raw(a_file, 48, 40, view, dir, "a", a);
+    ::testing::AssertionResult ok = render_raw(a_file, 48, 40, unit_cube_view, dir, "a", a);
     if (!ok) return ok;
-    return render_raw(b_file, 48, 40, view, dir, "b", b);
+    return render_raw(b_file, 48, 40, unit_cube_view, dir, "b", b);
+}
+
+// The file cut into clusters by METIS (after its cells are cut), on one rank and spread over two
+// workers, with every fragment kept (two-pass), as the MPI tests compare: within 1/255.
+inline ::testing::AssertionResult three_ranks_equal_one(const std::string& file, const TempDir& dir) {
+    std::vector<std::string> one{"render", file, "--out-raw", dir / "one.raw", "--partition", "3", "--size", "48x40",
+                                 "--fragments", "two-pass", "-q"};
+    one.insert(one.end(), unit_cube_view.begin(), unit_cube_view.end());
+    std::vector<std::string> three = one;
+    three[3] = dir / "three.raw";
+    ::testing::AssertionResult ok = exits_with(run(one), 0);
+    if (ok) ok = exits_with(run_mpi(3, three), 0);
+    Image c, d;
+    if (ok) ok = load_raw(dir / "one.raw", 48, 40, c);
+    if (ok) ok = load_raw(dir / "three.raw", 48, 40, d);
+    if (!ok) return ok;
+    if (c.covered() < 50) return ::testing::AssertionFailure() << "the one-rank image is nearly blank";
+    if (max_diff(c, d) > one_level) return ::testing::AssertionFailure() << "3 ranks, 3 clusters against 1 rank: " << diff_text(c, d);
+    return ::testing::AssertionSuccess();
 }
 
 inline uint64_t info_number(const std::string& file, const std::string& key) {

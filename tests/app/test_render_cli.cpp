@@ -90,12 +90,6 @@ std::vector<std::string> names(const TempDir& dir) {
     return n;
 }
 
-void write_text(const std::string& path, const std::string& text) {
-    std::ofstream out(path, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("could not write " + path);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Images (Image, load_raw, same_image and the meshes written to render: tests/app/render_images.h)
 
@@ -512,19 +506,7 @@ TEST(render_cli_Quadratic, Tet10WithALinearFieldRendersAsItsLinearTets) {
     Image a, b;
     ASSERT_TRUE(render_both(l, q, dir, a, b));
     EXPECT_TRUE(same_image(a, b)) << "10-node tetrahedra whose mid-edge nodes carry the linear field";
-    // Cut into clusters by METIS after the cells are cut, on one rank and spread over two
-    // workers, with every fragment kept (two-pass), as the MPI tests compare: within 1/255.
-    const std::vector<std::string> same{"--size", "48x40", "--fragments", "two-pass", "--field", "f", "--camera",
-                                        "2.2,1.5,2.7:0.5,0.5,0.5:0,1,0:25", "--dt", "0.004", "--unit-distance", "0.15", "-q"};
-    std::vector<std::string> one{"render", q, "--out-raw", dir / "one.raw", "--partition", "3"}, three{"render", q, "--out-raw", dir / "three.raw", "--partition", "3"};
-    one.insert(one.end(), same.begin(), same.end());
-    three.insert(three.end(), same.begin(), same.end());
-    ASSERT_TRUE(exits_with(run(one), 0));
-    ASSERT_TRUE(exits_with(run_mpi(3, three), 0));
-    Image c, d;
-    ASSERT_TRUE(load_raw(dir / "one.raw", 48, 40, c));
-    ASSERT_TRUE(load_raw(dir / "three.raw", 48, 40, d));
-    EXPECT_LE(max_diff(c, d), one_level) << "3 ranks, 3 clusters against 1 rank: " << diff_text(c, d);
+    EXPECT_TRUE(three_ranks_equal_one(q, dir));
     EXPECT_EQ(info_number(q, "quadratic_cells"), quadratic.size());
     EXPECT_EQ(info_number(q, "cell_count"), 8 * quadratic.size());
     // A cluster array labels every cell a quadratic cell is cut into.
@@ -544,35 +526,8 @@ TEST(render_cli_Quadratic, Hex27AndWedge18FollowTheirCurvedEdges) {
     m.bent = true;
     vtkNew<vtkTriQuadraticHexahedron> hex27;
     vtkNew<vtkBiQuadraticQuadraticWedge> wedge18;
-    const glm::ivec3 hex_corner[8] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
-    std::vector<std::vector<int>> fine_hexes, coarse_hexes, fine_wedges, coarse_wedges;
-    // A square's two triangles, split along its (1,0)-(0,1) diagonal, wedge corners in VTK order.
-    auto triangles = [](glm::ivec3 o, int size) {
-        return std::array<std::array<glm::ivec3, 3>, 2>{{{o, o + glm::ivec3(size, 0, 0), o + glm::ivec3(0, size, 0)},
-                                                          {o + glm::ivec3(size, 0, 0), o + glm::ivec3(size, size, 0), o + glm::ivec3(0, size, 0)}}};
-    };
-    for (int k = 0; k < 2 * m.n; ++k)
-        for (int j = 0; j < 2 * m.n; ++j)
-            for (int i = 0; i < 2 * m.n; ++i) {
-                glm::ivec3 o(i, j, k);
-                std::vector<int> h;
-                for (glm::ivec3 c : hex_corner) h.push_back(m.id(o + c));
-                fine_hexes.push_back(h);
-                for (const auto& t : triangles(o, 1)) {
-                    std::vector<int> w;
-                    for (int layer = 0; layer < 2; ++layer)
-                        for (glm::ivec3 c : t) w.push_back(m.id(c + glm::ivec3(0, 0, layer)));
-                    fine_wedges.push_back(w);
-                }
-            }
-    for (int k = 0; k < m.n; ++k)
-        for (int j = 0; j < m.n; ++j)
-            for (int i = 0; i < m.n; ++i) {
-                glm::ivec3 o(2 * i, 2 * j, 2 * k);
-                coarse_hexes.push_back(nodes_at(m, hex27, o, o + glm::ivec3(2, 0, 0), o + glm::ivec3(0, 2, 0), o + glm::ivec3(0, 0, 2)));
-                for (const auto& t : triangles(o, 2))
-                    coarse_wedges.push_back(nodes_at(m, wedge18, t[0], t[1], t[2], t[0] + glm::ivec3(0, 0, 2)));
-            }
+    const auto [fine_hexes, coarse_hexes] = m.hexes(hex27);
+    const auto [fine_wedges, coarse_wedges] = m.wedges(wedge18);
     const std::string fh = m.write(dir, "hexes.vtu", VTK_HEXAHEDRON, fine_hexes, curved_field);
     const std::string qh = m.write(dir, "hex27.vtu", VTK_TRIQUADRATIC_HEXAHEDRON, coarse_hexes, curved_field);
     const std::string fw = m.write(dir, "wedges.vtu", VTK_WEDGE, fine_wedges, curved_field);
