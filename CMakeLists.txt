@@ -94,6 +94,7 @@ add_library(shellmarch_renderer STATIC
   renderer/mesh/partition.cpp
   renderer/mesh/progress.cpp
   renderer/mesh/quadratic.cpp
+  renderer/mesh/derived_points.cpp
   renderer/mesh/topology.cpp
   renderer/mesh/vtk_io.cpp)
 target_include_directories(shellmarch_renderer PUBLIC ${CMAKE_SOURCE_DIR} ${GLM_INCLUDE_DIR}

@@ -109,6 +109,9 @@ int run_info(const InfoOptions& options) {
                         {"times", ds.times},
                         {"skipped_cells", ds.report.skipped_cells},
                         {"quadratic_cells", ds.report.quadratic_cells},
+                        {"polyhedra", ds.report.polyhedra},
+                        {"polyhedron_cells", cells_json(ds.report.polyhedron_cells)},
+                        {"derived_points", ds.report.derived_points},
                         {"nonmanifold_faces", nonmanifold},
                         {"rewound_cells", cells_json(rewound)},
                         {"unorientable_cells", unorientable},
@@ -129,7 +132,20 @@ int run_info(const InfoOptions& options) {
     for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
         if (total_cells[t]) std::printf(" %llu %s", (unsigned long long)total_cells[t], type_names[t]);
     if (ds.report.quadratic_cells)
-        std::printf(" (from %llu quadratic cells, cut into 8 each)", (unsigned long long)ds.report.quadratic_cells);
+        std::printf(" (from %llu quadratic cells, cut along their nodes)", (unsigned long long)ds.report.quadratic_cells);
+    if (ds.report.polyhedra) {
+        std::printf(" (from %llu %s, cut around %s into", (unsigned long long)ds.report.polyhedra,
+                    ds.report.polyhedra == 1 ? "polyhedron" : "polyhedra", ds.report.polyhedra == 1 ? "its centre" : "their centres");
+        const char* sep = " ";
+        for (uint t = 0; t < SM_ELEMENT_TYPES; ++t)
+            if (ds.report.polyhedron_cells[t]) {
+                std::printf("%s%llu %s", sep, (unsigned long long)ds.report.polyhedron_cells[t], type_names[t]);
+                sep = " and ";
+            }
+        std::printf(")");
+    }
+    if (ds.report.derived_points)
+        std::printf("\n  derived points %llu (the centres those cells are cut around)", (unsigned long long)ds.report.derived_points);
     std::printf("\n  points %llu (summed over clusters), shell triangles %llu\n", (unsigned long long)total_points,
                 (unsigned long long)total_shell);
     std::printf("  skipped 0-3D cells %llu, non-manifold faces %llu, inverted (folded) cells %llu, degenerate cells %llu, duplicate points %llu\n",

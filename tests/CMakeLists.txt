@@ -26,6 +26,7 @@ shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cp
 shellmarch_test(test_assignment unit unit/test_assignment.cpp LINK shellmarch_mpi)
 shellmarch_test(test_device_choice unit unit/test_device_choice.cpp LINK shellmarch_renderer)
 shellmarch_test(test_readers unit unit/test_readers.cpp LINK shellmarch_renderer)
+shellmarch_test(test_derived_points unit unit/test_derived_points.cpp LINK shellmarch_renderer)
 shellmarch_test(test_transfer_function unit unit/test_transfer_function.cpp LINK shellmarch_renderer)
 shellmarch_test(test_output_files unit unit/test_output_files.cpp LINK shellmarch_app)
 shellmarch_test(test_view_logic unit unit/test_view_logic.cpp LINK shellmarch_app)

@@ -1,6 +1,7 @@
 #include "renderer/mesh/dataset.h"
 
 #include "renderer/mesh/cells.h"
+#include "renderer/mesh/derived_points.h"
 #include "renderer/mesh/partition.h"
 #include "renderer/mesh/progress.h"
 #include "renderer/mesh/quadratic.h"
@@ -9,9 +10,9 @@
 #include <vtkCellData.h>
 #include <vtkCellDataToPointData.h>
 #include <vtkCellType.h>
-#include <vtkCellTypes.h>
 #include <vtkDataArray.h>
 #include <vtkGenericCell.h>
+#include <vtkIdTypeArray.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
 
@@ -36,12 +37,6 @@ int cell_dimension(int type) {
     int dimension = (cell && (type == VTK_EMPTY_CELL || cell->GetCellType() == type)) ? cell->GetCellDimension() : -1;
     known[type] = dimension;
     return dimension;
-}
-
-std::string cell_type_name(int type) {
-    const char* name = vtkCellTypes::GetClassNameFromTypeId(type);
-    return (name && *name) ? std::string(name) + " (VTK type " + std::to_string(type) + ")"
-                           : "unknown VTK cell type " + std::to_string(type);
 }
 
 // Whether a point is one the renderer can use: finite, and within 1e18 of zero, beyond which
@@ -85,9 +80,21 @@ bool usable_cell(vtkUnstructuredGrid* grid, vtkIdType i) {
     return true;
 }
 
-// The piece as one cluster over all of its points less the origin, cells in VTK order, voxels as
-// hexahedra; cells with an unusable point are skipped.
-Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputReport& report) {
+// The children of derived.cells[s], whose ids start at child_ids[at]: how many ids they have,
+// and whether every piece point among them is usable.
+template <class Usable>
+bool children_usable(const DerivedPoints& derived, size_t s, uint64_t at, uint64_t& ids, Usable usable) {
+    ids = 0;
+    for (uint64_t j = derived.child_start[s]; j < derived.child_start[s + 1]; ++j) ids += SM_VERTEX_COUNT[derived.child_type[j]];
+    for (uint64_t k = at; k < at + ids; ++k)
+        if (derived.child_ids[k] < derived.first && !usable(derived.child_ids[k])) return false;
+    return true;
+}
+
+// The piece as one cluster over all of its points, then its derived points, less the origin;
+// cells in VTK order, voxels as hexahedra, polyhedra and serendipity cells as derived's
+// children; cells with an unusable point are skipped.
+Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, const DerivedPoints& derived, InputReport& report) {
     vtkUnstructuredGrid* grid = piece.grid;
     Cluster c;
     c.name = piece.name;
@@ -95,7 +102,7 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
     vtkIdType npoints = grid->GetNumberOfPoints();
     if (npoints > vtkIdType(std::numeric_limits<uint>::max()))
         throw InputError(piece.name + ": " + std::to_string(npoints) + " points; shellmarch takes up to 2^32 - 1 per piece");
-    c.points.resize(size_t(npoints));
+    c.points.resize(size_t(npoints) + derived.size());
     std::vector<bool> usable(static_cast<size_t>(npoints));
     for (vtkIdType i = 0; i < npoints; ++i) {
         double p[3];
@@ -103,10 +110,40 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
         usable[size_t(i)] = usable_point(p);
         c.points[size_t(i)] = glm::vec3(glm::dvec3(p[0], p[1], p[2]) - origin);
     }
+    // Summed in double from the file's coordinates, as the piece's own points are converted.
+    for (size_t k = 0; k < derived.size(); ++k) {
+        glm::dvec3 sum(0.0);
+        for (uint64_t j = derived.start[k]; j < derived.start[k + 1]; ++j) {
+            double p[3];
+            grid->GetPoint(derived.term_point[j], p);
+            sum += derived.term_weight[j] * glm::dvec3(p[0], p[1], p[2]);
+        }
+        c.points[size_t(npoints) + k] = glm::vec3(sum - origin);
+    }
+    report.derived_points += derived.size();
     uint64_t skipped = 0, unusable = 0;
     vtkIdType ncells = grid->GetNumberOfCells();
+    size_t next = 0;   // the next of derived.cells
+    uint64_t at = 0;   // where its children's ids start
     for (vtkIdType i = 0; i < ncells; ++i) {
         int vtk_type = grid->GetCellType(i);
+        if (next < derived.cells.size() && derived.cells[next] == i) {
+            uint64_t ids = 0;
+            if (children_usable(derived, next, at, ids, [&](uint id) { return usable[id]; })) {
+                for (uint64_t j = derived.child_start[next], k = at; j < derived.child_start[next + 1]; ++j) {
+                    uint t = derived.child_type[j];
+                    c.cells[t].insert(c.cells[t].end(), &derived.child_ids[k], &derived.child_ids[k] + SM_VERTEX_COUNT[t]);
+                    k += SM_VERTEX_COUNT[t];
+                    if (vtk_type == VTK_POLYHEDRON) ++report.polyhedron_cells[t];
+                }
+                ++(vtk_type == VTK_POLYHEDRON ? report.polyhedra : report.quadratic_cells);
+            } else {
+                ++unusable;
+            }
+            ++next;
+            at += ids;
+            continue;
+        }
         const QuadraticCut* cut = quadratic_cut(vtk_type);
         uint type;
         switch (vtk_type) {
@@ -117,7 +154,7 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
             case VTK_HEXAHEDRON: type = SM_HEX; break;
             default: {
                 if (cut) {
-                    type = cut->type;
+                    type = cut->types[0];
                     break;
                 }
                 int dimension = cell_dimension(vtk_type);
@@ -126,8 +163,9 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
                     continue;
                 }
                 throw InputError(piece.name + ": cell " + std::to_string(i) + " is a " + cell_type_name(vtk_type) +
-                                 "; shellmarch renders tetrahedra, pyramids, wedges, hexahedra, voxels, and quadratic "
-                                 "tetrahedra (10 nodes), triquadratic hexahedra (27) and biquadratic wedges (18)");
+                                 "; shellmarch renders tetrahedra, pyramids, wedges, hexahedra, voxels, polyhedra, and "
+                                 "quadratic tetrahedra (10 nodes), hexahedra (20, 24 and 27 nodes), wedges (15 and 18) and "
+                                 "pyramids (13)");
             }
         }
         vtkIdType n;
@@ -148,8 +186,8 @@ Cluster convert_piece(const Piece& piece, uint index, glm::dvec3 origin, InputRe
             continue;
         }
         if (cut) {
-            for (const auto& child : cut->children)
-                for (uint k = 0; k < SM_VERTEX_COUNT[type]; ++k) c.cells[type].push_back(v[child[k]]);
+            for (size_t j = 0; j < cut->children.size(); ++j)
+                for (uint k = 0; k < SM_VERTEX_COUNT[cut->types[j]]; ++k) c.cells[cut->types[j]].push_back(v[cut->children[j][k]]);
             ++report.quadratic_cells;
             continue;
         }
@@ -207,7 +245,7 @@ uint64_t count_duplicate_points(const std::vector<glm::vec3>& points) {
 }
 
 // Cluster ids from a cell array: one cluster per distinct value, in increasing order of value.
-std::vector<uint> labels_from_array(const Piece& piece, const std::string& name, uint& count) {
+std::vector<uint> labels_from_array(const Piece& piece, const DerivedPoints& derived, const std::string& name, uint& count) {
     vtkCellData* cd = piece.grid->GetCellData();
     vtkDataArray* array = cd->GetArray(name.c_str());
     if (!array) {
@@ -219,9 +257,22 @@ std::vector<uint> labels_from_array(const Piece& piece, const std::string& name,
     }
     // Labels follow the cells as convert_piece stores them: by type, then in file order.
     std::array<std::vector<double>, SM_ELEMENT_TYPES> by_type;
+    size_t special = 0;  // as convert_piece walks derived's cells
+    uint64_t at = 0;
     for (vtkIdType i = 0; i < piece.grid->GetNumberOfCells(); ++i) {
         int t = piece.grid->GetCellType(i);
-        if (!usable_cell(piece.grid, i)) continue;
+        bool derived_cell = special < derived.cells.size() && derived.cells[special] == i;
+        uint64_t ids = 0;
+        bool usable = derived_cell ? children_usable(derived, special, at, ids,
+                                                     [&](uint id) {
+                                                         double p[3];
+                                                         piece.grid->GetPoint(id, p);
+                                                         return usable_point(p);
+                                                     })
+                                   : usable_cell(piece.grid, i);
+        at += ids;
+        special += derived_cell;
+        if (!usable) continue;
         double value = array->GetComponent(i, 0);
         // A NaN would break the ordering of the ids below, and every cell would land in one cluster.
         if (!std::isfinite(value))
@@ -231,7 +282,11 @@ std::vector<uint> labels_from_array(const Piece& piece, const std::string& name,
         else if (t == VTK_PYRAMID) by_type[SM_PYR].push_back(value);
         else if (t == VTK_WEDGE) by_type[SM_WED].push_back(value);
         else if (t == VTK_HEXAHEDRON || t == VTK_VOXEL) by_type[SM_HEX].push_back(value);
-        else if (const QuadraticCut* cut = quadratic_cut(t)) by_type[cut->type].insert(by_type[cut->type].end(), cut->children.size(), value);
+        else if (const QuadraticCut* cut = quadratic_cut(t))
+            for (uint8_t type : cut->types) by_type[type].push_back(value);
+        else if (derived_cell)
+            for (uint64_t j = derived.child_start[special - 1]; j < derived.child_start[special]; ++j)
+                by_type[derived.child_type[j]].push_back(value);
     }
     std::map<double, uint> ids;
     for (const auto& values : by_type)
@@ -307,8 +362,12 @@ std::vector<Field> list_fields(const std::vector<Piece>& pieces) {
 }
 
 // A field's values at every point of a piece: vectors as magnitudes, cell data averaged to the
-// points the way ParaView's Cell Data to Point Data filter does.
-std::vector<double> piece_values(const Piece& piece, const Field& field) {
+// points the way ParaView's Cell Data to Point Data filter does; then the derived points' values,
+// each the weighted sum of those values. For a vector that sums magnitudes, not vectors: the
+// piece's own points render their magnitude, and a derived point then takes its value from them
+// as the cell's interpolation would (a polyhedron's centre the mean of its points', a hex20's
+// face centre what its shape functions make of them).
+std::vector<double> piece_values(const Piece& piece, const Field& field, const DerivedPoints& derived) {
     vtkSmartPointer<vtkDataArray> array;
     if (field.source == FieldSource::Point) {
         array = piece.grid->GetPointData()->GetArray(field.array.c_str());
@@ -332,6 +391,10 @@ std::vector<double> piece_values(const Piece& piece, const Field& field) {
         }
         values[size_t(i)] = field.components == 1 ? array->GetComponent(i, 0) : std::sqrt(sum);
     }
+    if (derived.size() > 0 && values.size() != derived.first)
+        throw InputError(piece.name + ": array '" + field.array + "' has " + std::to_string(values.size()) + " values for " +
+                         std::to_string(derived.first) + " points");
+    append_derived_values(derived, values);
     return values;
 }
 
@@ -354,6 +417,9 @@ Shape shape_of(vtkUnstructuredGrid* grid) {
         grid->GetCellPoints(i, n, ids);
         for (vtkIdType k = 0; k < n; ++k) fnv(h, uint64_t(ids[k]));
     }
+    // The polyhedra's faces, which their derived points follow: the stream whole, as it is stored.
+    if (vtkIdTypeArray* faces = grid->GetFaces())
+        for (vtkIdType k = 0; k < faces->GetNumberOfValues(); ++k) fnv(h, uint64_t(faces->GetValue(k)));
     uint64_t hp = 1469598103934665603ull;
     for (vtkIdType i = 0; i < grid->GetNumberOfPoints(); ++i) {
         double p[3];
@@ -388,13 +454,14 @@ std::vector<std::vector<double>> gather(const std::vector<Cluster>& clusters, co
 }
 
 // The clusters a piece is cut into: one, one per value of the cluster array, or METIS's parts.
-std::vector<Cluster> cut_piece(const Piece& piece, uint index, glm::dvec3 origin, const LoadOptions& options, InputReport& report) {
-    Cluster whole = convert_piece(piece, index, origin, report);
+std::vector<Cluster> cut_piece(const Piece& piece, uint index, glm::dvec3 origin, const DerivedPoints& derived,
+                               const LoadOptions& options, InputReport& report) {
+    Cluster whole = convert_piece(piece, index, origin, derived, report);
     report.duplicate_points += count_duplicate_points(whole.points);
     std::vector<uint> labels;
     uint parts = 1;
     if (!options.cluster_array.empty()) {
-        labels = labels_from_array(piece, options.cluster_array, parts);
+        labels = labels_from_array(piece, derived, options.cluster_array, parts);
     } else if (options.partition > 1) {
         parts = uint(options.partition);
         labels = metis_labels(whole, parts);
@@ -492,7 +559,8 @@ ClusterSurvey survey_clusters(const std::string& path, const LoadOptions& option
         else keep_common(fields, piece);
         progress.stage("surveying " + piece.name);
         if (!origin) origin = piece_origin(piece.grid);
-        for (const Cluster& c : cut_piece(piece, uint(i), origin.value_or(glm::dvec3(0.0)), options, report)) {
+        DerivedPoints derived = derive_points(piece.grid, piece.name);
+        for (const Cluster& c : cut_piece(piece, uint(i), origin.value_or(glm::dvec3(0.0)), derived, options, report)) {
             survey.piece.push_back(uint(i));
             survey.cells.push_back(c.cell_count());
             for (const glm::vec3& p : c.points) {
@@ -539,6 +607,7 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     }
     if (options.origin) ds.origin = *options.origin;
     std::vector<Shape> shapes(first.size());
+    std::vector<DerivedPoints> derived(first.size());  // per piece, for every timestep's values
     size_t next_cluster = 0;  // the survey's number of this piece's first cluster
     for (uint i = 0; i < first.size(); ++i) {
         size_t expected = size_t(std::count(options.cluster_pieces.begin(), options.cluster_pieces.end(), i));
@@ -548,7 +617,8 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
         }
         progress.stage("preparing " + first[i].name);
         shapes[i] = shape_of(first[i].grid);
-        std::vector<Cluster> clusters = cut_piece(first[i], i, ds.origin, options, ds.report);
+        derived[i] = derive_points(first[i].grid, first[i].name);
+        std::vector<Cluster> clusters = cut_piece(first[i], i, ds.origin, derived[i], options, ds.report);
         if (!options.keep.empty() && clusters.size() != expected)
             throw std::runtime_error(first[i].name + ": cut into " + std::to_string(clusters.size()) +
                                      " clusters, but the survey found " + std::to_string(expected));
@@ -594,15 +664,19 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
             // The scan reads every value anyway: keep the ones asked for instead of reading again.
             bool keep = long(step) == options.values_timestep && f.name == ds.values_field;
             std::vector<std::vector<double>> kept;
-            for (const Piece& p : pieces) {
-                if (!p.grid) {
+            for (size_t i = 0; i < pieces.size(); ++i) {
+                if (!pieces[i].grid) {
                     if (keep) kept.emplace_back();
                     continue;
                 }
-                std::vector<double> values = piece_values(p, f);
-                for (double v : values) {
+                std::vector<double> values = piece_values(pieces[i], f, derived[i]);
+                // The range takes in the derived points' values (a serendipity face centre's can lie
+                // beyond its nodes'); the count of values that are not finite is the file's own.
+                const size_t own = derived[i].size() > 0 ? derived[i].first : values.size();
+                for (size_t k = 0; k < values.size(); ++k) {
+                    double v = values[k];
                     if (!std::isfinite(v)) {
-                        ++f.non_finite;
+                        f.non_finite += k < own;
                         continue;
                     }
                     f.range[0] = std::min(f.range[0], v);
@@ -650,7 +724,7 @@ std::vector<std::vector<double>> read_values(const TimestepSource& source, const
     Progress quiet(false);
     std::vector<std::vector<double>> per_piece(source.wanted.size());
     visit_step(*source.series, step, quiet, source.wanted, [&](size_t i, Piece& piece) {
-        if (i < per_piece.size() && piece.grid) per_piece[i] = piece_values(piece, f);
+        if (i < per_piece.size() && piece.grid) per_piece[i] = piece_values(piece, f, derive_points(piece.grid, piece.name));
     });
     std::vector<std::vector<double>> values;
     for (size_t c = 0; c < source.piece.size(); ++c) {

@@ -46,7 +46,10 @@ struct Field {
 // What the readers met that did not stop them.
 struct InputReport {
     uint64_t skipped_cells = 0;     // 0-D, 1-D and 2-D cells
-    uint64_t quadratic_cells = 0;   // cut into eight linear cells each (renderer/mesh/quadratic.h)
+    uint64_t quadratic_cells = 0;   // cut into linear cells along their nodes (renderer/mesh/quadratic.h)
+    uint64_t polyhedra = 0;         // cut around their centres (renderer/mesh/derived_points.h)
+    std::array<uint64_t, SM_ELEMENT_TYPES> polyhedron_cells{};  // what the polyhedra became, per type
+    uint64_t derived_points = 0;    // points made for the polyhedra and the serendipity cells
     uint64_t duplicate_points = 0;  // points at the same position as an earlier point of a piece
 };
 

@@ -819,39 +819,53 @@ TEST(info_cli_BadInput, NonexistentFile) {
     EXPECT_TRUE(err_has_any(r, {"no such file", "not found", "does not exist", "missing"}));
 }
 
-// Quadratic tetrahedra are cut into linear ones (render_cli_Quadratic); a 20-node hexahedron,
-// which lacks the face nodes a cut needs, is refused.
-TEST(info_cli_BadInput, QuadraticHexahedronIsRejectedNamingCellAndType) {
+// Quadratic and serendipity cells are cut into linear ones (render_cli_Quadratic,
+// polyhedra_cli_Serendipity); a Lagrange hexahedron of order 2 (27 nodes), which shellmarch does
+// not take, is refused naming the cell and its type.
+TEST(info_cli_BadInput, LagrangeHexahedronIsRejectedNamingCellAndType) {
     TempDir dir;
-    const std::string file = dir / "quadratic.vtu";
+    const std::string file = dir / "lagrange.vtu";
     std::vector<std::array<double, 3>> points;
-    for (int k = 0; k < 20; ++k) points.push_back({double(k % 3), double((k / 3) % 3), double(k / 9)});
+    for (int k = 0; k < 27; ++k) points.push_back({double(k % 3), double((k / 3) % 3), double(k / 9)});
     Grid g = grid_with_points(points);
-    vtkIdType tet[4] = {0, 1, 3, 9}, hex20[20];
-    for (int k = 0; k < 20; ++k) hex20[k] = k;
-    g->InsertNextCell(VTK_TETRA, 4, tet);                       // cell 0 is fine
-    g->InsertNextCell(VTK_QUADRATIC_HEXAHEDRON, 20, hex20);    // cell 1 is not
+    vtkIdType tet[4] = {0, 1, 3, 9}, hex[27];
+    for (int k = 0; k < 27; ++k) hex[k] = k;
+    g->InsertNextCell(VTK_TETRA, 4, tet);                    // cell 0 is fine
+    g->InsertNextCell(VTK_LAGRANGE_HEXAHEDRON, 27, hex);    // cell 1 is not
     write_vtu(g, file);
     RunResult r = info_run(file);
-    EXPECT_TRUE(rejects(r, "quadratic.vtu"));
-    EXPECT_TRUE(err_has_all(r, {"cell 1"}));
-    EXPECT_TRUE(err_has_any(r, {"25", "QuadraticHexahedron"}));
+    EXPECT_TRUE(rejects(r, "lagrange.vtu"));
+    EXPECT_TRUE(err_has_all(r, {"cell 1", "LagrangeHexahedron", "72"}));
+    EXPECT_TRUE(err_has_all(r, {"polyhedra", "hexahedra (20, 24 and 27 nodes)"})) << "the message lists what is rendered";
 }
 
-TEST(info_cli_BadInput, PolyhedronIsRejectedNamingCellAndType) {
+// A polyhedron is cut around its centre: a cube's six quads become six pyramids on one derived
+// point; with a tetrahedron beside it, 7 cells.
+TEST(info_cli_Polyhedra, ACubeIsSixPyramidsAroundItsCentre) {
     TempDir dir;
     const std::string file = dir / "polyhedron.vtu";
-    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}});
-    vtkIdType tet[4] = {0, 1, 3, 4};
-    g->InsertNextCell(VTK_TETRA, 4, tet);  // cell 0 is fine
+    Grid g = grid_with_points({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}, {0, 0, -1}});
+    vtkIdType tet[4] = {0, 1, 3, 8};
+    g->InsertNextCell(VTK_TETRA, 4, tet);
     vtkIdType cube[8] = {0, 1, 2, 3, 4, 5, 6, 7};
     vtkIdType faces[] = {4, 0, 3, 2, 1, 4, 4, 5, 6, 7, 4, 0, 1, 5, 4, 4, 1, 2, 6, 5, 4, 2, 3, 7, 6, 4, 3, 0, 4, 7};
-    g->InsertNextCell(VTK_POLYHEDRON, 8, cube, 6, faces);  // cell 1 is a cube as a polyhedron
+    g->InsertNextCell(VTK_POLYHEDRON, 8, cube, 6, faces);
     write_vtu(g, file);
-    RunResult r = info_run(file);
-    EXPECT_TRUE(rejects(r, "polyhedron.vtu"));
-    EXPECT_TRUE(err_has_all(r, {"cell 1"}));
-    EXPECT_TRUE(err_has_any(r, {"42", "Polyhedron"}));
+    RunResult r = info_run(file, {"--json"});
+    ASSERT_TRUE(exits_with(r, 0));
+    json j = json::parse(r.out);
+    EXPECT_EQ(j["polyhedra"], 1u) << r.out;
+    EXPECT_EQ(j["polyhedron_cells"]["pyramid"], 6u) << r.out;
+    EXPECT_EQ(j["polyhedron_cells"]["tetra"], 0u) << r.out;
+    EXPECT_EQ(j["derived_points"], 1u) << r.out;
+    EXPECT_EQ(j["cell_count"], 7u) << r.out;
+    EXPECT_EQ(j["inverted_cells"], 0u) << r.out;
+    // The tet's face on the cube's bottom is half of the pyramid's base: two faces that do not
+    // match, so the shell is the cube's 12 triangles and the tet's 4.
+    EXPECT_EQ(j["shell_triangles"], 16u) << r.out;
+    RunResult text = info_run(file);
+    ASSERT_TRUE(exits_with(text, 0));
+    EXPECT_NE(text.out.find("from 1 polyhedron, cut around its centre into 6 pyramid"), std::string::npos) << text.out;
 }
 
 TEST(info_cli_BadInput, OnlySurfaceCellsMeansNoVolumeCells) {

@@ -644,10 +644,10 @@ TEST(render_cli_EnSight, PartsAreClustersAndTimestepsRenderAsTheSameVtu) {
 TEST(render_cli_Quadratic, OtherHigherOrderCellsAreNamed) {
     TempDir dir;
     GridMesh m;
-    std::vector<int> ids(20);
-    for (int k = 0; k < 20; ++k) ids[size_t(k)] = k;
-    const std::string path = m.write(dir, "hex20.vtu", VTK_QUADRATIC_HEXAHEDRON, {ids}, linear_field);
-    EXPECT_TRUE(refuses(run({"render", path, "--out-raw", dir / "x.raw", "-q"}), "vtkQuadraticHexahedron"));
+    std::vector<int> ids(19);
+    for (int k = 0; k < 19; ++k) ids[size_t(k)] = k;
+    const std::string path = m.write(dir, "pyramid19.vtu", VTK_TRIQUADRATIC_PYRAMID, {ids}, linear_field);
+    EXPECT_TRUE(refuses(run({"render", path, "--out-raw", dir / "x.raw", "-q"}), "vtkTriQuadraticPyramid"));
 }
 
 TEST(render_cli_Offsets, AMeshAtUtmCoordinatesRendersAsItDoesAtZero) {

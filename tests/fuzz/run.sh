@@ -38,6 +38,8 @@ text_seed 0 utm.vtu '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="
 
 # A quadratic tetrahedron (VTK type 24), cut into eight linear ones (issue 37).
 text_seed 1 tet10.vtk '# vtk DataFile Version 3.0\ntet10\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 10 float\n0 0 0 1 0 0 0 1 0 0 0 1 0.5 0 0 0.5 0.5 0 0 0.5 0 0 0 0.5 0.5 0 0.5 0 0.5 0.5\nCELLS 1 11\n10 0 1 2 3 4 5 6 7 8 9\nCELL_TYPES 1\n24\nPOINT_DATA 10\nSCALARS f float\nLOOKUP_TABLE default\n0 1 2 3 0.5 1.5 1 1.5 2 2.5\n'
+# A 20-node hexahedron (VTK type 25), completed with face and body centres and cut into eight.
+text_seed 1 hex20.vtk '# vtk DataFile Version 3.0\nhex20\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 20 float\n0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1 0.5 0 0 1 0.5 0 0.5 1 0 0 0.5 0 0.5 0 1 1 0.5 1 0.5 1 1 0 0.5 1 0 0 0.5 1 0 0.5 1 1 0.5 0 1 0.5\nCELLS 1 21\n20 0 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19\nCELL_TYPES 1\n25\nPOINT_DATA 20\nSCALARS f float\nLOOKUP_TABLE default\n0 1 2 1 1 2 3 2 0.5 1.5 1.5 0.5 1.5 2.5 2.5 1.5 0.5 1.5 2.5 1.5\n'
 
 printf '[{"Name":"seed","ColorSpace":"Diverging","RGBPoints":[0,0.23,0.3,0.75, 0.5,0.86,0.86,0.86, 1,0.7,0.016,0.15],"Points":[0,0,0.5,0, 1,1,0.5,0],"NanColor":[1,1,0]}]\n' \
   >"$work/corpus/transfer_function/cool_to_warm.json"
