@@ -55,6 +55,12 @@ shellmarch_test(test_render_cli app app/test_render_cli.cpp LINK shellmarch_rend
 add_dependencies(test_render_cli shellmarch)
 target_compile_definitions(test_render_cli PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 
+# Polyhedra and serendipity cells (issue 37): against the cells they are cut into, VTK's own
+# decomposition of OpenFOAM's polyhedral flange (read with VTK's OpenFOAM reader) and the oracle.
+shellmarch_test(test_polyhedra_cli app app/test_polyhedra_cli.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
+add_dependencies(test_polyhedra_cli shellmarch)
+target_compile_definitions(test_polyhedra_cli PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+
 # mpirun at 1 to 4 ranks against the one-process image, the VTK oracle, and failing ranks.
 shellmarch_test(test_mpi_render mpi mpi/test_mpi_render.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
 target_compile_definitions(test_mpi_render PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
