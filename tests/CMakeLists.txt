@@ -26,6 +26,7 @@ shellmarch_test(test_partition unit unit/test_partition.cpp unit/mesh_builder.cp
 shellmarch_test(test_assignment unit unit/test_assignment.cpp LINK shellmarch_mpi)
 shellmarch_test(test_device_choice unit unit/test_device_choice.cpp LINK shellmarch_renderer)
 shellmarch_test(test_readers unit unit/test_readers.cpp LINK shellmarch_renderer)
+shellmarch_test(test_derived_points unit unit/test_derived_points.cpp LINK shellmarch_renderer)
 shellmarch_test(test_transfer_function unit unit/test_transfer_function.cpp LINK shellmarch_renderer)
 shellmarch_test(test_output_files unit unit/test_output_files.cpp LINK shellmarch_app)
 shellmarch_test(test_view_logic unit unit/test_view_logic.cpp LINK shellmarch_app)
@@ -53,6 +54,12 @@ shellmarch_test(test_marcher gpu gpu/test_marcher.cpp LINK shellmarch_renderer s
 shellmarch_test(test_render_cli app app/test_render_cli.cpp LINK shellmarch_renderer)
 add_dependencies(test_render_cli shellmarch)
 target_compile_definitions(test_render_cli PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+
+# Polyhedra and serendipity cells (issue 37): against the cells they are cut into, VTK's own
+# decomposition of OpenFOAM's polyhedral flange (read with VTK's OpenFOAM reader) and the oracle.
+shellmarch_test(test_polyhedra_cli app app/test_polyhedra_cli.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
+add_dependencies(test_polyhedra_cli shellmarch)
+target_compile_definitions(test_polyhedra_cli PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 
 # mpirun at 1 to 4 ranks against the one-process image, the VTK oracle, and failing ranks.
 shellmarch_test(test_mpi_render mpi mpi/test_mpi_render.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
