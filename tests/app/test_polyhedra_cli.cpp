@@ -413,6 +413,14 @@ TEST(polyhedra_cli_OpenFOAM, FlangePolyRendersAsTheOracleSeesVtksOwnDecompositio
     const View v = view_of(bounds, 64, 64, "T", range[0], range[1], 0.8);
     std::vector<glm::vec4> ours;
     ASSERT_TRUE(render_view(file, v, dir, "ours", ours));
+    // The case itself, read by shellmarch's OpenFOAM reader at its last time, is the same mesh.
+    write_text(dir / "case.json", v.tf_json());
+    std::vector<std::string> args = v.args(dir / "case.json");
+    args.insert(args.end(), {"--timestep", "1"});
+    Image from_case;
+    ASSERT_TRUE(render_raw(flange_poly, v.params.width, v.params.height, args, dir, "case", from_case));
+    const std::vector<glm::vec4> case_pixels = as_pixels(from_case.rgba);
+    EXPECT_LE(render_check::compare(ours, case_pixels).max, 1.0 / 255) << "the .foam against its .vtu";
     std::vector<glm::vec4> vtk_values = as_pixels(oracle::render(decomposed, v.params, v.camera, v.tf));
     centres_take_the_mean(poly, decomposed);
     std::vector<glm::vec4> truth = as_pixels(oracle::render(decomposed, v.params, v.camera, v.tf));
