@@ -16,10 +16,14 @@
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkDoubleArray.h>
+#include <vtkExodusIIWriter.h>
+#include <vtkIdList.h>
+#include <vtkIntArray.h>
 #include <vtkLogger.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
 #include <vtkPoints.h>
+#include <vtkQuadraticHexahedron.h>
 #include <vtkQuadraticTetra.h>
 #include <vtkSmartPointer.h>
 #include <vtkTriQuadraticHexahedron.h>
@@ -539,6 +543,74 @@ TEST(render_cli_Quadratic, Hex27AndWedge18FollowTheirCurvedEdges) {
     EXPECT_TRUE(same_image(a, b)) << "18-node wedges on a bent grid";
     EXPECT_EQ(info_number(qh, "cell_count"), fine_hexes.size());
     EXPECT_EQ(info_number(qw, "cell_count"), fine_wedges.size());
+}
+
+// The .vtu as VTK's Exodus II writer writes it: one element block per cell type, the point
+// fields as nodal variables.
+std::string as_exodus(const std::string& vtu, const std::string& out) {
+    vtkNew<vtkXMLUnstructuredGridReader> reader;
+    reader->SetFileName(vtu.c_str());
+    reader->Update();
+    vtkNew<vtkUnstructuredGrid> grid;
+    grid->DeepCopy(reader->GetOutput());
+    // Exodus lists a HEX20's vertical edges before its top ones, and VTK's reader reorders them;
+    // VTK 9.1's writer does not, so the file is put in Exodus's order here, as a solver writes it.
+    for (vtkIdType c = 0; c < grid->GetNumberOfCells(); ++c) {
+        if (grid->GetCellType(c) != VTK_QUADRATIC_HEXAHEDRON) continue;
+        vtkNew<vtkIdList> ids;
+        grid->GetCellPoints(c, ids);
+        for (vtkIdType k = 12; k < 16; ++k) {
+            vtkIdType top = ids->GetId(k);
+            ids->SetId(k, ids->GetId(k + 4));
+            ids->SetId(k + 4, top);
+        }
+        grid->ReplaceCell(c, 20, ids->GetPointer(0));
+    }
+    vtkNew<vtkIntArray> block;
+    block->SetName("ObjectId");
+    for (vtkIdType c = 0; c < grid->GetNumberOfCells(); ++c) block->InsertNextValue(grid->GetCellType(c));
+    grid->GetCellData()->AddArray(block);
+    vtkNew<vtkExodusIIWriter> writer;
+    writer->SetFileName(out.c_str());
+    writer->SetInputData(grid);
+    writer->WriteAllTimeStepsOff();
+    writer->Write();
+    return out;
+}
+
+TEST(render_cli_Quadratic, ExodusTetra10AndHex20BlocksRenderAsTheirVtu) {
+    // Exodus numbers a HEX20's nodes its own way; VTK's reader maps them to VTK's order, and the
+    // cut must then follow the same nodes as for the .vtu. (VTK 9.1's writer cannot write HEX27:
+    // it names the block's type "UNKNOWN CELL TYPE".)
+    TempDir dir;
+    GridMesh m;
+    m.bent = true;
+    vtkNew<vtkQuadraticTetra> tet10;
+    vtkNew<vtkQuadraticHexahedron> hex20;
+    std::vector<std::vector<int>> tets;  // a corner tetrahedron of each coarse cube
+    for (int k = 0; k < m.n; ++k)
+        for (int j = 0; j < m.n; ++j)
+            for (int i = 0; i < m.n; ++i) {
+                const glm::ivec3 o(2 * i, 2 * j, 2 * k);
+                tets.push_back(nodes_at(m, tet10, o, o + glm::ivec3(2, 0, 0), o + glm::ivec3(0, 2, 0), o + glm::ivec3(0, 0, 2)));
+            }
+    const std::pair<std::string, std::string> cases[] = {
+        {m.write(dir, "hex20.vtu", VTK_QUADRATIC_HEXAHEDRON, m.hexes(hex20).second, curved_field), "hex20.e"},
+        {m.write(dir, "tet10.vtu", VTK_QUADRATIC_TETRA, tets, curved_field), "tet10.e"}};
+    for (const auto& [vtu, exo] : cases) {
+        SCOPED_TRACE(exo);
+        const std::string e = as_exodus(vtu, dir / exo);
+        // VTK's writer leaves out the points no cell uses, and with them a part of the field's
+        // range: both images take the .vtu's range.
+        std::vector<std::string> view = unit_cube_view;
+        view.insert(view.end(), {"--tf-range", "-1,2.6"});
+        Image a, b;
+        ASSERT_TRUE(render_raw(vtu, 48, 40, view, dir, "a", a));
+        ASSERT_TRUE(render_raw(e, 48, 40, view, dir, "b", b));
+        EXPECT_TRUE(same_image(a, b));
+        EXPECT_EQ(info_number(e, "quadratic_cells"), info_number(vtu, "quadratic_cells"));
+        EXPECT_GT(info_number(e, "quadratic_cells"), 0u);
+    }
 }
 
 // ---------------------------------------------------------------------------------------------
