@@ -45,16 +45,16 @@ bool same_direction(const Cluster& c, const FaceKey& a, const FaceKey& b) {
     return qb[(k + 1) % n] == qa[1];
 }
 
-// Calls visit(key) for every face of every cell, its ids sorted.
+// Calls visit(smallest vertex id, element, face) for every face of every cell.
 template <class Visit>
 void for_each_face(const Cluster& cluster, Visit visit) {
     for (uint t = 0; t < SM_ELEMENT_TYPES; ++t) {
         for (uint e = 0; e < cluster.cell_count(t); ++e) {
             const uint* v = &cluster.cells[t][size_t(e) * SM_VERTEX_COUNT[t]];
             for (uint f = 0; f < SM_FACE_COUNT[t]; ++f) {
-                FaceKey key{{}, sm_encode_element(t, e), f};
-                sorted_face(v, t, f, key.ids);
-                visit(key);
+                uint least = v[sm_face_vertex(t, f, 0)];
+                for (uint k = 1; k < sm_face_size(t, f); ++k) least = std::min(least, v[sm_face_vertex(t, f, k)]);
+                visit(least, sm_encode_element(t, e), f);
             }
         }
     }
@@ -82,14 +82,14 @@ struct FaceBuckets {
 FaceBuckets face_buckets(const Cluster& cluster) {
     FaceBuckets b;
     b.start.assign(cluster.points.size() + 1, 0);
-    for_each_face(cluster, [&](const FaceKey& key) {
-        if (key.ids[0] + size_t(1) >= b.start.size()) b.start.resize(key.ids[0] + size_t(2), 0);  // a test's cell past its points
-        ++b.start[key.ids[0] + 1];
+    for_each_face(cluster, [&](uint least, uint, uint) {
+        if (least + size_t(1) >= b.start.size()) b.start.resize(least + size_t(2), 0);  // a test's cell past its points
+        ++b.start[least + 1];
     });
     for (size_t i = 1; i < b.start.size(); ++i) b.start[i] += b.start[i - 1];
     b.faces.reset(new FaceRef[b.start.back()]);
     std::vector<size_t> next(b.start.begin(), b.start.end() - 1);
-    for_each_face(cluster, [&](const FaceKey& key) { b.faces[next[key.ids[0]]++] = {key.element, key.face}; });
+    for_each_face(cluster, [&](uint least, uint element, uint face) { b.faces[next[least]++] = {element, face}; });
     return b;
 }
 
