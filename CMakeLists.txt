@@ -23,7 +23,7 @@ endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
 
 find_package(VTK 9.1 REQUIRED COMPONENTS
-  CommonCore CommonDataModel CommonExecutionModel FiltersCore IOCore IOLegacy IOXML IOXMLParser IOExodus IOEnSight IOGeometry)
+  CommonCore CommonDataModel CommonExecutionModel FiltersCore IOCore IOLegacy IOXML IOXMLParser IOExodus IOEnSight IOGeometry IOCGNSReader cgns)
 find_package(MPI REQUIRED COMPONENTS CXX)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -89,6 +89,7 @@ add_library(shellmarch_renderer STATIC
   renderer/vk/gpu_marcher.cpp
   renderer/vk/lists.cpp
   renderer/mesh/cells.cpp
+  renderer/mesh/cgns_checks.cpp
   renderer/mesh/dataset.cpp
   renderer/mesh/file_checks.cpp
   renderer/mesh/netcdf_size.cpp

@@ -24,7 +24,7 @@ packages=(
   libvulkan-dev vulkan-validationlayers vulkan-tools glslang-tools glslang-dev spirv-tools
   libglfw3-dev libglm-dev libimgui-dev
   libopenmpi-dev openmpi-bin
-  libvtk9-dev libmetis-dev
+  libvtk9-dev libmetis-dev libcgns-dev
   libgtest-dev nlohmann-json3-dev libcli11-dev libstb-dev
   xvfb xauth xdotool
   clang-14 libclang-rt-14-dev

@@ -25,5 +25,5 @@ cmake --build build-asan -j "$jobs"
   ctest --output-on-failure -j "$jobs" -L unit)
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSHELLMARCH_FUZZ=ON
-cmake --build build-fuzz -j "$jobs" --target fuzz_mesh fuzz_transfer_function fuzz_session fuzz_view_actions
+cmake --build build-fuzz -j "$jobs" --target fuzz_mesh fuzz_transfer_function fuzz_session fuzz_view_actions make_cgns
 bash tests/fuzz/run.sh build-fuzz 30 mesh transfer_function session view_actions

@@ -100,3 +100,15 @@ add_dependencies(test_image_paths shellmarch)
 shellmarch_test(test_openfoam mpi mpi/test_openfoam.cpp LINK shellmarch_renderer shellmarch_vtk_oracle VTK::IOParallel VTK::ParallelCore)
 target_compile_definitions(test_openfoam PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 add_dependencies(test_openfoam shellmarch)
+
+# Solvers' formats (issue 37). The CGNS files are written at test time by make_cgns with the CGNS
+# library itself (Debian's libcgns-dev), not by VTK, which reads them.
+find_path(CGNS_INCLUDE_DIR cgnslib.h REQUIRED)
+find_library(CGNS_LIBRARY cgns REQUIRED)
+add_executable(make_cgns cgns/make_cgns.cpp)
+target_include_directories(make_cgns PRIVATE ${CGNS_INCLUDE_DIR})
+target_link_libraries(make_cgns PRIVATE ${CGNS_LIBRARY})
+shellmarch_test(test_solver_formats mpi mpi/test_solver_formats.cpp LINK shellmarch_renderer shellmarch_vtk_oracle)
+target_compile_definitions(test_solver_formats PRIVATE SHELLMARCH_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+  SHELLMARCH_MAKE_CGNS="$<TARGET_FILE:make_cgns>")
+add_dependencies(test_solver_formats shellmarch make_cgns)

@@ -1,10 +1,12 @@
 #include "renderer/mesh/vtk_io.h"
 
+#include "renderer/mesh/cgns_checks.h"
 #include "renderer/mesh/dataset.h"
 #include "renderer/mesh/file_checks.h"
 #include "renderer/mesh/netcdf_size.h"
 #include "renderer/mesh/progress.h"
 
+#include <vtkCGNSReader.h>
 #include <vtkCallbackCommand.h>
 #include <vtkCommand.h>
 #include <vtkCompositeDataIterator.h>
@@ -145,9 +147,10 @@ Format format_of(const std::string& path) {
     if (ext == ".e" || ext == ".ex2" || ext == ".exo" || ext == ".g") return Format::Exodus;
     if (ext == ".case") return Format::EnSight;
     if (ext == ".foam" || is_foam_case(path)) return Format::OpenFoam;
+    if (ext == ".cgns") return Format::Cgns;
     throw InputError(path + ": unknown format '" + ext +
-                     "'; shellmarch reads .vtu, .vtk (legacy), .pvtu, .vtm, .pvd, Exodus II (.e, .ex2, .exo, .g), EnSight (.case) "
-                     "and OpenFOAM cases (a .foam file, or the case directory)");
+                     "'; shellmarch reads .vtu, .vtk (legacy), .pvtu, .vtm, .pvd, Exodus II (.e, .ex2, .exo, .g), EnSight (.case), "
+                     "OpenFOAM cases (a .foam file, or the case directory) and CGNS (.cgns)");
 }
 
 void check_file(const std::string& path) {
@@ -197,6 +200,63 @@ std::vector<double> reader_times(vtkAlgorithm* reader) {
     }
     if (times.empty()) times.push_back(0.0);
     return times;
+}
+
+// ---------------------------------------------------------------------------------------------
+// CGNS: check_cgns walks the file first (and refuses structured zones); then VTK's reader reads
+// every base of cell dimension 3, with every vertex and cell-centred solution, at the step's time.
+// Its tree is bases, then zones.
+
+vtkSmartPointer<vtkCGNSReader> cgns_reader(const std::string& path, const CgnsLayout& layout) {
+    auto reader = vtkSmartPointer<vtkCGNSReader>::New();
+    reader->SetController(nullptr);  // not VTK's processes: our ranks choose among the zones
+    reader->DistributeBlocksOff();
+    reader->LoadBndPatchOff();
+    reader->SetFileName(path.c_str());
+    begin_read();
+    reader->UpdateInformation();
+    end_read(path);
+    reader->EnableAllBases();
+    for (const std::string& base : layout.surface_bases) reader->SetBaseArrayStatus(base.c_str(), 0);
+    reader->EnableAllPointArrays();
+    reader->EnableAllCellArrays();
+    return reader;
+}
+
+// Each zone a piece, named by its zone (and its base, where the file has several).
+void read_cgns(const std::string& path, size_t step, Progress& progress, const Emit& emit) {
+    const CgnsLayout layout = check_cgns(path);
+    vtkSmartPointer<vtkCGNSReader> reader = cgns_reader(path, layout);
+    observe(reader, progress);
+    begin_read();
+    reader->UpdateTimeStep(layout.times.at(step));
+    end_read(path);
+    auto* bases = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
+    if (!bases) throw InputError(path + ": the CGNS reader returned no bases");
+    const std::string file = fs::path(path).filename().string();
+    auto name_of = [](vtkMultiBlockDataSet* tree, unsigned i) {
+        vtkInformation* meta = tree->HasMetaData(i) ? tree->GetMetaData(i) : nullptr;
+        return meta && meta->Has(vtkCompositeDataSet::NAME()) ? std::string(meta->Get(vtkCompositeDataSet::NAME())) : std::to_string(i);
+    };
+    for (unsigned b = 0; b < bases->GetNumberOfBlocks(); ++b) {
+        auto* zones = vtkMultiBlockDataSet::SafeDownCast(bases->GetBlock(b));
+        if (!zones) continue;
+        const std::string base = bases->GetNumberOfBlocks() > 1 ? name_of(bases, b) + "/" : "";
+        for (unsigned z = 0; z < zones->GetNumberOfBlocks(); ++z) {
+            const std::string name = file + " zone '" + base + name_of(zones, z) + "'";
+            vtkDataObject* zone = zones->GetBlock(z);
+            if (auto* grid = vtkUnstructuredGrid::SafeDownCast(zone)) emit(name, grid);
+            else if (zone) throw InputError(name + " is a " + zone->GetClassName() + ", not an unstructured grid");
+        }
+    }
+}
+
+Series open_cgns(const std::string& path) {
+    const CgnsLayout layout = check_cgns(path);
+    for (const std::string& base : layout.surface_bases)
+        Progress::warn(path + ": base '" + base + "' has cells of dimension below 3 (a surface or curve mesh): skipped");
+    if (layout.zones == 0) throw InputError(path + ": its bases of cell dimension 3 hold no zone");
+    return {path, Format::Cgns, layout.times, {}};
 }
 
 // Hands each piece of the file to visit as it is read, numbered from first_piece on; returns how
@@ -308,6 +368,9 @@ size_t read_file(const std::string& path, Format format, size_t step, Progress& 
             add_leaves(tree, file, emit);
             break;
         }
+        case Format::Cgns:
+            read_cgns(path, step, progress, emit);
+            break;
         case Format::Pvd:
             throw InputError(path + ": a .pvd may not list another .pvd");
         case Format::OpenFoam:
@@ -518,6 +581,7 @@ Series open_series(const std::string& path, FoamCase foam_case) {
         check_claimed_sizes(path, format);
         return {path, format, listed_times<vtkGenericEnSightReader>(path, &vtkGenericEnSightReader::SetCaseFileName), {}};
     }
+    if (format == Format::Cgns) return open_cgns(path);
     return {path, format, {0.0}, {}};
 }
 

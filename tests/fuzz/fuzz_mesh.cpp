@@ -1,7 +1,8 @@
 // libFuzzer target: shellmarch's own mesh entry point (load_dataset) on arbitrary .vtu, legacy
-// .vtk and .pvd bytes, and on OpenFOAM and EnSight cases with one file's bytes replaced. The first
-// byte picks the format; for an OpenFOAM case the second picks the file (of a small valid case in
-// tests/fuzz/foam_case/; EnSight's, in ensight_case/, is its .case); the rest is the file. Bad input must end in
+// .vtk, .pvd and .cgns bytes, and on OpenFOAM and EnSight cases with one file's bytes replaced.
+// The first byte picks the format (0 .vtu, 1 .vtk, 2 .pvd, 3 OpenFOAM, 4 EnSight, 5 .cgns); for
+// an OpenFOAM case the second picks the file (of a small valid case in tests/fuzz/foam_case/;
+// EnSight's, in ensight_case/, is its .case); the rest is the file. Bad input must end in
 // InputError: any other exception, a crash or a sanitizer report is a finding.
 #include "renderer/mesh/dataset.h"
 #include "renderer/mesh/progress.h"
@@ -48,11 +49,12 @@ std::string write_case(const fs::path& from, const fs::path& to, const std::stri
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (size < 1) return 0;
-    static const char* extensions[] = {".vtu", ".vtk", ".pvd"};
+    static const char* extensions[] = {".vtu", ".vtk", ".pvd", "", "", ".cgns"};
     static const std::string stem = "/tmp/shellmarch_fuzz_mesh_" + std::to_string(getpid());
-    const int format = data[0] % 5;
+    const int format = data[0] % 6;
+    const bool one_file = format < 3 || format == 5;
     std::string path;
-    if (format < 3) {
+    if (one_file) {
         path = stem + extensions[format];
         std::ofstream out(path, std::ios::binary | std::ios::trunc);
         out.write(reinterpret_cast<const char*>(data + 1), std::streamsize(size - 1));
@@ -70,6 +72,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         sm::load_dataset(path, options, progress);
     } catch (const sm::InputError&) {
     }
-    if (format < 3) std::remove(path.c_str());
+    if (one_file) std::remove(path.c_str());
     return 0;
 }

@@ -13,11 +13,11 @@ targets=("${@:3}")
 [ ${#targets[@]} -gt 0 ] || targets=(mesh transfer_function session view_actions)
 shared=$root/../shared/data
 work=$build/fuzz
-rm -rf "$work/corpus"
-mkdir -p "$work/corpus/mesh" "$work/corpus/transfer_function" "$work/corpus/session" "$work/corpus/view_actions" \
+rm -rf "$work/corpus" "$work/cgns"
+mkdir -p "$work/cgns" "$work/corpus/mesh" "$work/corpus/transfer_function" "$work/corpus/session" "$work/corpus/view_actions" \
   "$work/findings"
 
-# Mesh seeds: the format byte (0 .vtu, 1 .vtk, 2 .pvd) and the file.
+# Mesh seeds: the format byte (0 .vtu, 1 .vtk, 2 .pvd, 5 .cgns) and the file.
 seed() { { printf "\\$(printf '%03o' "$1")"; cat "$2"; } >"$work/corpus/mesh/$(basename "$2").$1"; }
 seed 0 "$root/data/flange/flange_000.vtu"
 [ -f "$shared/spx.vtk" ] && seed 1 "$shared/spx.vtk"
@@ -50,6 +50,9 @@ case_seeds() {
 }
 case_seeds 3 "$here/foam_case"
 { printf '\004\000'; cat "$here/ensight_case/mesh.case"; } >"$work/corpus/mesh/ensight_case.0"
+# CGNS (5): the files make_cgns writes, built in the same build (issue 37).
+"$build/tests/make_cgns" "$work/cgns"
+for file in tiny steady structured broken/section_gap; do seed 5 "$work/cgns/$file.cgns"; done
 
 printf '[{"Name":"seed","ColorSpace":"Diverging","RGBPoints":[0,0.23,0.3,0.75, 0.5,0.86,0.86,0.86, 1,0.7,0.016,0.15],"Points":[0,0,0.5,0, 1,1,0.5,0],"NanColor":[1,1,0]}]\n' \
   >"$work/corpus/transfer_function/cool_to_warm.json"

@@ -2,23 +2,18 @@
 // decomposed by decomposePar into 4 processor directories (data/openfoam/make_cases.sh). Its
 // image matches the VTK oracle on VTK's own read of the same case, decomposed or reconstructed;
 // 3 ranks equal 1; each processor is a cluster; and a case broken as copies break them is named.
-#include "tests/app/run_binary.h"
 #include "renderer/mesh/vtk_io.h"
-#include "tests/gpu/render_check.h"
+#include "tests/mpi/reader_checks.h"
 
 #include <nlohmann/json.hpp>
 
-#include <vtkAppendFilter.h>
-#include <vtkCompositeDataIterator.h>
 #include <vtkDummyController.h>
-#include <vtkMultiBlockDataSet.h>
 #include <vtkPOpenFOAMReader.h>
 
 #include <filesystem>
 #include <fstream>
 
-using namespace app_test;
-using namespace render_check;
+using namespace reader_checks;
 namespace fs = std::filesystem;
 
 namespace {
@@ -38,52 +33,19 @@ vtkSmartPointer<vtkUnstructuredGrid> vtk_read(const std::string& dir, bool decom
     reader->CreateCellToPointOn();
     reader->UpdateInformation();
     reader->UpdateTimeStep(time);
-    auto append = vtkSmartPointer<vtkAppendFilter>::New();
-    vtkSmartPointer<vtkCompositeDataIterator> it;
-    it.TakeReference(vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput())->NewIterator());
-    for (it->InitTraversal(); !it->IsDoneWithTraversal(); it->GoToNextItem())
-        if (auto* grid = vtkUnstructuredGrid::SafeDownCast(it->GetCurrentDataObject())) append->AddInputData(grid);
-    append->Update();
-    auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
-    grid->ShallowCopy(append->GetOutput());
-    return grid;
-}
-
-std::vector<glm::vec4> oracle_of(vtkUnstructuredGrid* grid, const FrameSettings& s, const Field& field) {
-    return oracle_image(grid, field.array, s, default_transfer_function(field.range[0], field.range[1]));
-}
-
-std::string number(double x) {
-    char t[32];
-    std::snprintf(t, sizeof t, "%.9g", x);
-    return t;
-}
-
-std::string camera_arg(const CameraPose& v) {
-    auto triple = [](glm::dvec3 p) { return number(p.x) + "," + number(p.y) + "," + number(p.z); };
-    return triple(v.eye) + ":" + triple(v.look) + ":" + triple(v.up) + ":" + number(v.fovy_deg);
-}
-
-std::vector<std::string> render_args(const std::string& path, const FrameSettings& s, const std::string& raw,
-                                     std::vector<std::string> extra = {}) {
-    std::vector<std::string> a{"render", path, "--field", "T", "--timestep", std::to_string(last_step),
-                               "--size", std::to_string(s.width) + "x" + std::to_string(s.height), "--camera", camera_arg(s.view),
-                               "--dt", number(s.dt), "--unit-distance", number(s.unit_distance), "--fragments", "two-pass",
-                               "--out-raw", raw, "-q"};
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
+    return merged_leaves(reader->GetOutput());
 }
 
 // A frame of the flange from outside; the default transfer function makes the cold part clear.
 FrameSettings flange_frame(const Loaded& l) { return settings_for(l.scene, l.field, 64, {0.5, -1.0, 0.7}); }
 
+std::vector<std::string> render_args(const std::string& path, const FrameSettings& s, const std::string& raw,
+                                     std::vector<std::string> extra = {}) {
+    return reader_checks::render_args(path, "T", last_step, s, raw, extra);
+}
+
 void expect_near_oracle(const std::vector<glm::vec4>& truth, const std::vector<glm::vec4>& image, const FrameSettings& s) {
-    ASSERT_FALSE(image.empty()) << "no raw image of the frame's size";
-    Difference d = compare(truth, image);
-    EXPECT_GT(d.covered, 0.05) << "the view should see the flange";
-    EXPECT_LE(d.mean, 1.0 / 255) << "against the VTK oracle: " << describe(d, truth, image, s.width);
-    EXPECT_LE(d.p99, 4.0 / 255) << "against the VTK oracle: " << describe(d, truth, image, s.width);
-    if (std::getenv("SHELLMARCH_TEST_FIGURES")) std::printf("against the VTK oracle: %s\n", describe(d, truth, image, s.width).c_str());
+    reader_checks::expect_near_oracle(truth, image, s, "the flange");
 }
 
 TEST(OpenFoam, ADecomposedCaseRendersAsVtkReadsItsProcessors) {
@@ -114,15 +76,7 @@ TEST(OpenFoam, ReconstructedReadsTheRootsOwnMesh) {
 TEST(OpenFoam, ThreeRanksEqualOne) {
     Loaded l = load(flange + "/flange.foam", "T", {}, last_step);
     FrameSettings s = flange_frame(l);
-    TempDir dir;
-    ASSERT_TRUE(exits_with(run(render_args(flange + "/flange.foam", s, dir / "one.raw")), 0));
-    RunResult many = run_mpi(3, render_args(flange + "/flange.foam", s, dir / "three.raw"));
-    ASSERT_TRUE(exits_with(many, 0));
-    std::vector<glm::vec4> a = read_raw(dir / "one.raw", s), b = read_raw(dir / "three.raw", s);
-    ASSERT_FALSE(a.empty() || b.empty());
-    Difference d = compare(a, b);
-    EXPECT_GT(d.covered, 0.05);
-    EXPECT_LE(d.max, 1.0 / 255) << "1 rank vs 3: " << describe(d, a, b, s.width) << many.describe();
+    expect_three_ranks_equal_one([&](const std::string& raw) { return render_args(flange + "/flange.foam", s, raw); }, s);
 }
 
 TEST(OpenFoam, InfoListsTheProcessorsAsClustersAndEveryTimeDirectory) {
