@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <map>
 #include <regex>
 #include <set>
@@ -661,9 +662,50 @@ void check_ensight_case(const std::string& path, std::string_view file) {
                          std::to_string(file.size()) + " bytes can list");
 }
 
+// A Fluent case or data file is sections in parentheses, "(ID (header)(body))". One that ends
+// inside a section (a truncated file) VTK's reader reads as far as it goes without a word: cells
+// without their nodes, a field without its values. A binary section's body holds any bytes, so
+// only a text file is counted through (strings aside); a binary one must at least end a section.
+void check_fluent_file(const std::string& path, std::string_view file) {
+    const size_t first = file.find_first_not_of(" \t\r\n");
+    if (first == std::string_view::npos || file[first] != '(')
+        throw InputError(path + ": not a Fluent file: Fluent case and data files are sections in parentheses, such as (0 \"a comment\")");
+    const bool text = std::all_of(file.begin(), file.end(), [](char c) {
+        const auto u = static_cast<unsigned char>(c);
+        return (u >= 32 && u < 127) || c == '\n' || c == '\r' || c == '\t';
+    });
+    if (!text) {
+        if (file[file.find_last_not_of(" \t\r\n")] != ')') throw InputError(path + ": ends inside a section: a truncated file");
+        return;
+    }
+    long depth = 0, line = 1;
+    bool quoted = false;
+    for (char c : file) {
+        if (c == '\n') ++line;
+        if (c == '"') quoted = !quoted;
+        if (quoted) continue;
+        if (c == '(') ++depth;
+        if (c == ')' && --depth < 0) throw InputError(path + ": line " + std::to_string(line) + " closes a section that was not opened");
+    }
+    if (depth > 0 || quoted)
+        throw InputError(path + ": ends inside a section (" + std::to_string(depth) + " left open at line " + std::to_string(line) +
+                         "): a truncated file");
+}
+
 }  // namespace
 
 void check_claimed_sizes(const std::string& path, Format format) {
+    if (format == Format::Fluent) {
+        // The .dat beside the case, where there is one, as VTK's reader names it.
+        for (const std::string& file : {path, path.substr(0, path.size() - 3) + "dat"}) {
+            std::error_code ec;
+            if (file != path && !std::filesystem::is_regular_file(file, ec)) continue;
+            if (file != path && std::filesystem::file_size(file, ec) == 0) throw InputError(file + ": the file is empty");
+            MappedFile mapped(file);
+            check_fluent_file(file, mapped.text);
+        }
+        return;
+    }
     if (format == Format::EnSight) {
         MappedFile mapped(path);
         check_ensight_case(path, mapped.text);

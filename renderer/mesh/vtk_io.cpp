@@ -11,10 +11,12 @@
 #include <vtkCommand.h>
 #include <vtkCompositeDataIterator.h>
 #include <vtkExodusIIReader.h>
+#include <vtkFLUENTReader.h>
 #include <vtkGenericEnSightReader.h>
 #include <vtkInformation.h>
 #include <vtkLogger.h>
 #include <vtkMultiBlockDataSet.h>
+#include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkObjectFactory.h>
 #include <vtkOpenFOAMReader.h>
@@ -38,6 +40,7 @@
 #include <new>
 #include <regex>
 #include <set>
+#include <sstream>
 
 namespace fs = std::filesystem;
 
@@ -148,9 +151,10 @@ Format format_of(const std::string& path) {
     if (ext == ".case") return Format::EnSight;
     if (ext == ".foam" || is_foam_case(path)) return Format::OpenFoam;
     if (ext == ".cgns") return Format::Cgns;
+    if (ext == ".cas") return Format::Fluent;
     throw InputError(path + ": unknown format '" + ext +
                      "'; shellmarch reads .vtu, .vtk (legacy), .pvtu, .vtm, .pvd, Exodus II (.e, .ex2, .exo, .g), EnSight (.case), "
-                     "OpenFOAM cases (a .foam file, or the case directory) and CGNS (.cgns)");
+                     "OpenFOAM cases (a .foam file, or the case directory), CGNS (.cgns) and Fluent (.cas, with its .dat)");
 }
 
 void check_file(const std::string& path) {
@@ -257,6 +261,102 @@ Series open_cgns(const std::string& path) {
         Progress::warn(path + ": base '" + base + "' has cells of dimension below 3 (a surface or curve mesh): skipped");
     if (layout.zones == 0) throw InputError(path + ": its bases of cell dimension 3 hold no zone");
     return {path, Format::Cgns, layout.times, {}};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Fluent: VTK's reader of a .cas and the .dat beside it (the same name), every cell zone a block
+// over all of the case's points, its cell data the .dat's. One time: the .dat's.
+
+std::string fluent_data(const std::string& path) { return path.substr(0, path.size() - 3) + "dat"; }
+
+// The grid with only the points its cells use, renumbered in order; its cell data kept.
+vtkSmartPointer<vtkUnstructuredGrid> used_points_only(vtkUnstructuredGrid* grid) {
+    std::vector<vtkIdType> number(size_t(grid->GetNumberOfPoints()), -1);
+    auto points = vtkSmartPointer<vtkPoints>::New();
+    points->SetDataType(grid->GetPoints() ? grid->GetPoints()->GetDataType() : VTK_DOUBLE);
+    auto used = vtkSmartPointer<vtkUnstructuredGrid>::New();
+    used->AllocateExact(grid->GetNumberOfCells(), grid->GetCells() ? grid->GetCells()->GetNumberOfConnectivityIds() : 0);
+    std::vector<vtkIdType> ids;
+    for (vtkIdType i = 0; i < grid->GetNumberOfCells(); ++i) {
+        vtkIdType n;
+        const vtkIdType* cell;
+        grid->GetCellPoints(i, n, cell);
+        ids.assign(cell, cell + n);
+        for (vtkIdType& id : ids) {
+            if (id < 0 || id >= vtkIdType(number.size())) continue;  // convert_piece names it
+            if (number[size_t(id)] < 0) number[size_t(id)] = points->InsertNextPoint(grid->GetPoint(id));
+            id = number[size_t(id)];
+        }
+        used->InsertNextCell(grid->GetCellType(i), n, ids.data());
+    }
+    used->SetPoints(points);
+    used->GetCellData()->ShallowCopy(grid->GetCellData());
+    return used;
+}
+
+// The case's cell zones as VTK's reader orders its blocks (by their first cell), each named by its
+// id and, where a zone section (39 or 45) gives one, its name: "cell zone 3 'fluid-2'". Read from
+// the section headers, which are text in binary cases too.
+std::vector<std::string> fluent_zone_names(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::map<long, long> first_cell;  // zone id -> its first cell
+    std::map<long, std::string> names;
+    std::string line;
+    // A section starts a line; its header's words are read whatever follows them.
+    while (std::getline(in, line)) {
+        std::istringstream words(line);
+        std::string section, id, first, type, name;
+        words >> section >> id;
+        if (id.empty() || id[0] != '(') continue;
+        id = id.substr(1);
+        try {
+            if (section == "(12" || section == "(2012" || section == "(3012") {
+                words >> first;
+                const long zone = std::stol(id, nullptr, 16);
+                if (zone != 0 && !first_cell.count(zone)) first_cell[zone] = std::stol(first, nullptr, 16);
+            } else if (section == "(39" || section == "(45") {
+                words >> type >> name;
+                name = name.substr(0, name.find_first_of("()"));
+                if (!name.empty()) names[std::stol(id)] = name;
+            }
+        } catch (const std::exception&) {  // not a header of these sections after all
+        }
+    }
+    std::vector<std::pair<long, long>> order;
+    for (auto [id, first] : first_cell) order.push_back({first, id});
+    std::sort(order.begin(), order.end());
+    std::vector<std::string> zones;
+    for (auto [first, id] : order)
+        zones.push_back("cell zone " + std::to_string(id) + (names.count(id) ? " '" + names[id] + "'" : ""));
+    return zones;
+}
+
+void read_fluent(const std::string& path, Progress& progress, const Emit& emit) {
+    auto reader = vtkSmartPointer<vtkFLUENTReader>::New();
+    observe(reader, progress);
+    reader->SetFileName(path.c_str());
+    const bool data = fs::is_regular_file(fluent_data(path));
+    begin_read();
+    reader->UpdateInformation();
+    // Without its .dat the case is read as a mesh: VTK's reader says so as an error.
+    if (!data) {
+        vtk_messages().errors.clear();
+        vtk_messages().warnings.clear();
+    }
+    end_read(path);
+    reader->EnableAllCellArrays();
+    begin_read();
+    reader->Update();
+    end_read(path);
+    auto* zones = vtkMultiBlockDataSet::SafeDownCast(reader->GetOutput());
+    if (!zones) throw InputError(path + ": the Fluent reader returned no cell zones");
+    const std::string file = fs::path(path).filename().string();
+    std::vector<std::string> names = fluent_zone_names(path);
+    if (names.size() != zones->GetNumberOfBlocks()) names.clear();
+    for (unsigned z = 0; z < zones->GetNumberOfBlocks(); ++z)
+        if (auto* grid = vtkUnstructuredGrid::SafeDownCast(zones->GetBlock(z)))
+            emit(file + " " + (names.empty() ? "block " + std::to_string(z) : names[z]),
+                 zones->GetNumberOfBlocks() > 1 ? used_points_only(grid).Get() : grid);
 }
 
 // Hands each piece of the file to visit as it is read, numbered from first_piece on; returns how
@@ -370,6 +470,9 @@ size_t read_file(const std::string& path, Format format, size_t step, Progress& 
         }
         case Format::Cgns:
             read_cgns(path, step, progress, emit);
+            break;
+        case Format::Fluent:
+            read_fluent(path, progress, emit);
             break;
         case Format::Pvd:
             throw InputError(path + ": a .pvd may not list another .pvd");
@@ -582,6 +685,11 @@ Series open_series(const std::string& path, FoamCase foam_case) {
         return {path, format, listed_times<vtkGenericEnSightReader>(path, &vtkGenericEnSightReader::SetCaseFileName), {}};
     }
     if (format == Format::Cgns) return open_cgns(path);
+    if (format == Format::Fluent) {
+        check_claimed_sizes(path, format);
+        if (!fs::is_regular_file(fluent_data(path)))
+            Progress::warn(path + ": no " + fs::path(fluent_data(path)).filename().string() + " beside it: the mesh alone, with no fields");
+    }
     return {path, format, {0.0}, {}};
 }
 

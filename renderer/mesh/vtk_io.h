@@ -12,7 +12,7 @@ namespace sm {
 
 class Progress;
 
-enum class Format { Vtu, LegacyVtk, Pvtu, Vtm, Pvd, Exodus, EnSight, OpenFoam, Cgns };
+enum class Format { Vtu, LegacyVtk, Pvtu, Vtm, Pvd, Exodus, EnSight, OpenFoam, Cgns, Fluent };
 
 // How an OpenFOAM case is read: each processor directory a piece where decomposePar left them
 // (the root's mesh where it left none), or the root's reconstructed mesh and times.

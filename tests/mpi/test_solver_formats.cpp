@@ -2,12 +2,15 @@
 // at test time by make_cgns with the CGNS library itself (tests/cgns/make_cgns.cpp), read by
 // shellmarch through VTK's vtkCGNSReader after its own walk of the file (cgns_checks.cpp). Each
 // image matches the VTK oracle on VTK's own read of the same file; 3 ranks equal 1; each zone is a
-// cluster, each solution a timestep; and broken files are named, never a crash.
+// cluster, each solution a timestep; and broken files are named, never a crash. Fluent: the
+// flange as OpenFOAM's foamMeshToFluent and foamDataToFluent write it (data/fluent/make_cases.sh),
+// read by VTK's vtkFLUENTReader: against the oracle likewise, each cell zone a cluster.
 #include "tests/mpi/reader_checks.h"
 
 #include <nlohmann/json.hpp>
 
 #include <vtkCGNSReader.h>
+#include <vtkFLUENTReader.h>
 #include <vtkCellDataToPointData.h>
 
 #include <filesystem>
@@ -31,6 +34,15 @@ const std::string& cgns_dir() {
 
 std::string cgns(const std::string& name) { return cgns_dir() + "/" + name; }
 
+// Each block's cell arrays averaged to its points, as ParaView's Cell Data to Point Data does.
+vtkSmartPointer<vtkDataSet> cell_data_to_points(vtkUnstructuredGrid* block) {
+    auto average = vtkSmartPointer<vtkCellDataToPointData>::New();
+    average->SetInputData(block);
+    average->PassCellDataOff();
+    average->Update();
+    return vtkSmartPointer<vtkDataSet>(average->GetOutput());
+}
+
 // VTK's read of a CGNS file at a time, as ParaView reads it: every base, every array, each
 // zone's cell arrays averaged to its points, the zones merged into one grid.
 vtkSmartPointer<vtkUnstructuredGrid> vtk_read_cgns(const std::string& path, double time) {
@@ -41,14 +53,20 @@ vtkSmartPointer<vtkUnstructuredGrid> vtk_read_cgns(const std::string& path, doub
     reader->EnableAllPointArrays();
     reader->EnableAllCellArrays();
     reader->UpdateTimeStep(time);
-    return merged_leaves(reader->GetOutput(), [](vtkUnstructuredGrid* zone) {
-        auto average = vtkSmartPointer<vtkCellDataToPointData>::New();
-        average->SetInputData(zone);
-        average->PassCellDataOff();
-        average->Update();
-        return vtkSmartPointer<vtkDataSet>(average->GetOutput());
-    });
+    return merged_leaves(reader->GetOutput(), cell_data_to_points);
 }
+
+// VTK's read of a Fluent case and its .dat, likewise.
+vtkSmartPointer<vtkUnstructuredGrid> vtk_read_fluent(const std::string& path) {
+    auto reader = vtkSmartPointer<vtkFLUENTReader>::New();
+    reader->SetFileName(path.c_str());
+    reader->UpdateInformation();
+    reader->EnableAllCellArrays();
+    reader->Update();
+    return merged_leaves(reader->GetOutput(), cell_data_to_points);
+}
+
+const std::string fluent = std::string(SHELLMARCH_DATA) + "/fluent";
 
 FrameSettings channel_frame(const Loaded& l) { return settings_for(l.scene, l.field, 64, {0.4, -1.0, 0.8}); }
 
@@ -169,6 +187,64 @@ TEST(CgnsBadInput, ClaimsTheNodesCannotHoldAreNamedBeforeVtkReadsThem) {
     EXPECT_TRUE(exits_with(many, 1));
     EXPECT_NE(many.err.find("section_gap.cgns: /Base/Hexahedra/Cells: its cells start at 2"), std::string::npos) << many.describe();
     EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+// The flange's temperature, as foamDataToFluent writes T: one cell zone, and two.
+TEST(Fluent, ACaseAndItsDataRenderAsVtkReadsThem) {
+    for (const char* name : {"flange", "flange_zones"}) {
+        const std::string cas = fluent + "/" + name + ".cas";
+        Loaded l = load(cas, "TEMPERATURE");
+        ASSERT_EQ(l.scene.clusters.size(), std::string(name) == "flange" ? 1u : 2u) << "one cluster per cell zone";
+        EXPECT_EQ(l.field.source, FieldSource::Cell);
+        FrameSettings s = settings_for(l.scene, l.field, 64, {0.5, -1.0, 0.7});
+        TempDir dir;
+        ASSERT_TRUE(exits_with(run(render_args(cas, "TEMPERATURE", 0, s, dir / "f.raw")), 0));
+        expect_near_oracle(oracle_of(vtk_read_fluent(cas), s, l.field), read_raw(dir / "f.raw", s), s, std::string(name) + ".cas");
+    }
+}
+
+TEST(Fluent, ThreeRanksEqualOne) {
+    const std::string cas = fluent + "/flange_zones.cas";
+    Loaded l = load(cas, "TEMPERATURE");
+    FrameSettings s = settings_for(l.scene, l.field, 64, {0.5, -1.0, 0.7});
+    expect_three_ranks_equal_one([&](const std::string& raw) { return render_args(cas, "TEMPERATURE", 0, s, raw); }, s);
+}
+
+TEST(Fluent, InfoListsTheCellZonesAsClustersByTheirNames) {
+    RunResult r = run({"info", fluent + "/flange_zones.cas", "--json", "-q"});
+    ASSERT_TRUE(exits_with(r, 0));
+    nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["clusters"].size(), 2u) << r.out;
+    EXPECT_NE(j["clusters"][0]["name"].get<std::string>().find("cell zone 1 'fluid-1'"), std::string::npos) << r.out;
+    EXPECT_NE(j["clusters"][1]["name"].get<std::string>().find("cell zone 3 'fluid-2'"), std::string::npos) << r.out;
+    // Each zone's own points, not the case's 7,189: VTK's reader gives every zone all of them.
+    EXPECT_LT(j["clusters"][0]["points"].get<uint64_t>(), 7189u) << r.out;
+    EXPECT_EQ(j["cell_count"].get<uint64_t>(), 5712u) << "5,340 hexahedra and 372 prisms";
+    EXPECT_EQ(j["timesteps"].get<uint64_t>(), 1u);
+    ASSERT_EQ(j["fields"].size(), 1u) << r.out;
+    EXPECT_EQ(j["fields"][0]["name"], "TEMPERATURE");
+}
+
+TEST(FluentBadInput, TruncatedForeignAndDatalessCasesAreNamed) {
+    TempDir dir;
+    const std::string cas = slurp(fluent + "/flange.cas"), dat = slurp(fluent + "/flange.dat");
+    write_bytes(dir / "cut.cas", cas.substr(0, cas.size() / 2));
+    write_bytes(dir / "cut.dat", dat);
+    RunResult r = run({"info", dir / "cut.cas"});
+    EXPECT_TRUE(rejects(r, "cut.cas: ends inside a section"));
+    EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.describe();
+    // A .dat cut short: VTK's reader drops its field without a word.
+    write_bytes(dir / "short.cas", cas);
+    write_bytes(dir / "short.dat", dat.substr(0, dat.size() - 100));
+    EXPECT_TRUE(rejects(run({"info", dir / "short.cas"}), "short.dat: ends inside a section"));
+    write_bytes(dir / "text.cas", "a text file\n");
+    EXPECT_TRUE(rejects(run({"info", dir / "text.cas"}), "text.cas: not a Fluent file"));
+    // Without its .dat: the mesh alone, said.
+    write_bytes(dir / "mesh.cas", cas);
+    RunResult mesh = run({"info", dir / "mesh.cas", "--json"});
+    ASSERT_TRUE(exits_with(mesh, 0));
+    EXPECT_NE(mesh.err.find("no mesh.dat beside it"), std::string::npos) << mesh.describe();
+    EXPECT_EQ(nlohmann::json::parse(mesh.out)["cell_count"].get<uint64_t>(), 5712u);
 }
 
 }  // namespace
