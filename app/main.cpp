@@ -92,8 +92,9 @@ int main(int argc, char** argv) {
                  "hexahedra) without resampling.\n\n"
                  "Reads .vtu, legacy .vtk unstructured grids, .pvtu (pieces become clusters), .vtm (blocks become\n"
                  "clusters), .pvd time series (one file per timestep, one topology), Exodus II (.e, .ex2, .exo, .g),\n"
-                 "EnSight Gold (.case: parts become clusters) and OpenFOAM cases (a .foam file or the case directory:\n"
-                 "processor directories become clusters).\n\n"
+                 "EnSight Gold (.case: parts become clusters), OpenFOAM cases (a .foam file or the case directory:\n"
+                 "processor directories become clusters), CGNS (.cgns: unstructured zones become clusters) and Fluent\n"
+                 "(.cas with its .dat: cell zones become clusters).\n\n"
                  "Under mpirun -np N, render spreads the clusters over ranks 1..N-1 and composites their fragments\n"
                  "in true depth order on screen regions (the deep compositor); rank 0 surveys the mesh, assigns the\n"
                  "clusters, and writes the frame; view does the same for a window on rank 0.",
