@@ -97,7 +97,7 @@ RankPart load_rank_part(Session& s, LoadOptions load, Progress& progress) {
         part.origin = ds.origin;
         part.clusters = std::move(ds.clusters);
         part.values = std::move(ds.values);
-        s.own = timestep_source(path, load, ds.fields, part.clusters);
+        s.own = timestep_source(ds, load, part.clusters);
     }
     if (job.rank == 0 && any(shipped)) {
         LoadOptions cut = load;
@@ -110,7 +110,7 @@ RankPart load_rank_part(Session& s, LoadOptions load, Progress& progress) {
             s.shipped_owner.push_back(part.owner[c]);
             ++k;
         }
-        s.shipped = timestep_source(path, load, ds.fields, ds.clusters);
+        s.shipped = timestep_source(ds, load, ds.clusters);
         progress.done();
         return part;
     }

@@ -607,7 +607,8 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     }
     if (options.origin) ds.origin = *options.origin;
     std::vector<Shape> shapes(first.size());
-    std::vector<DerivedPoints> derived(first.size());  // per piece, for every timestep's values
+    std::vector<DerivedPoints>& derived = ds.derived;  // per piece, for every timestep's values
+    derived.resize(first.size());
     size_t next_cluster = 0;  // the survey's number of this piece's first cluster
     for (uint i = 0; i < first.size(); ++i) {
         size_t expected = size_t(std::count(options.cluster_pieces.begin(), options.cluster_pieces.end(), i));
@@ -700,12 +701,12 @@ Dataset load_dataset(const std::string& path, const LoadOptions& options, Progre
     return ds;
 }
 
-TimestepSource timestep_source(const std::string& path, const LoadOptions& options, const std::vector<Field>& fields,
-                               std::vector<Cluster>& clusters) {
+TimestepSource timestep_source(Dataset& ds, const LoadOptions& options, std::vector<Cluster>& clusters) {
     TimestepSource source;
-    source.path = path;
-    source.series = std::make_shared<const Series>(open_series(path, options.foam_case));
-    source.fields = fields;
+    source.path = ds.path;
+    source.series = std::make_shared<const Series>(open_series(ds.path, options.foam_case));
+    source.fields = ds.fields;
+    source.derived = std::move(ds.derived);
     for (Cluster& c : clusters) {
         if (source.wanted.size() <= c.piece) source.wanted.resize(c.piece + 1, false);
         source.wanted[c.piece] = true;
@@ -725,7 +726,7 @@ std::vector<std::vector<double>> read_values(const TimestepSource& source, const
     Progress quiet(false);
     std::vector<std::vector<double>> per_piece(source.wanted.size());
     visit_step(*source.series, step, quiet, source.wanted, [&](size_t i, Piece& piece) {
-        if (i < per_piece.size() && piece.grid) per_piece[i] = piece_values(piece, f, derive_points(piece.grid, piece.name));
+        if (i < per_piece.size() && piece.grid) per_piece[i] = piece_values(piece, f, source.derived.at(i));
     });
     std::vector<std::vector<double>> values;
     for (size_t c = 0; c < source.piece.size(); ++c) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "core/errors.h"
+#include "renderer/mesh/derived_points.h"
 #include "shaders/shared/elements.h"
 
 #include <glm/vec3.hpp>
@@ -67,6 +68,7 @@ struct Dataset {
     InputReport report;
     std::string values_field;           // LoadOptions::values_*: the field kept, and its values
     std::vector<std::vector<double>> values;  // per cluster, per cluster point
+    std::vector<DerivedPoints> derived;       // per piece read: the points its polyhedra and serendipity cells add
 };
 
 struct LoadOptions {
@@ -122,12 +124,12 @@ struct TimestepSource {
     std::vector<bool> wanted;                     // per piece: one of the clusters is cut from it
     std::vector<uint> piece;                      // per cluster
     std::vector<std::vector<uint>> piece_points;  // per cluster, per point: its index in the piece
+    std::vector<DerivedPoints> derived;           // per piece, as load_dataset made them: each timestep's values take them
 };
 
-// Takes each cluster's piece_points (the clusters no longer need them once loaded). The series is
-// opened as load_dataset opened it, with options.foam_case.
-TimestepSource timestep_source(const std::string& path, const LoadOptions& options, const std::vector<Field>& fields,
-                               std::vector<Cluster>& clusters);
+// Takes each cluster's piece_points (the clusters no longer need them once loaded) and the
+// dataset's derived points. The series is opened as load_dataset opened it, with options.foam_case.
+TimestepSource timestep_source(Dataset& ds, const LoadOptions& options, std::vector<Cluster>& clusters);
 // Per cluster, per point, as the file has them (in double: the renderer maps them onto floats
 // with the field's range, ValueMap). Throws InputError naming the file on a missing field or timestep.
 std::vector<std::vector<double>> read_values(const TimestepSource& source, const std::string& field, size_t step);

@@ -686,7 +686,6 @@ Series open_series(const std::string& path, FoamCase foam_case) {
     }
     if (format == Format::Cgns) return open_cgns(path);
     if (format == Format::Fluent) {
-        check_claimed_sizes(path, format);
         if (!fs::is_regular_file(fluent_data(path)))
             Progress::warn(path + ": no " + fs::path(fluent_data(path)).filename().string() + " beside it: the mesh alone, with no fields");
     }
