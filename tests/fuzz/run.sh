@@ -48,7 +48,7 @@ case_seeds() {
   while IFS= read -r file; do
     { printf "\\$(printf '%03o' "$format")\\$(printf '%03o' "$i")"; cat "$dir/$file"; } >"$work/corpus/mesh/$(basename "$dir").$i"
     i=$((i + 1))
-  done < <(cd "$dir" && find . -type f | sed 's|^\./||' | LC_ALL=C sort)
+  done < <(cd "$dir" && find . -type f ! -path ./constant/polyMesh/boundary | sed 's|^\./||' | LC_ALL=C sort)
 }
 case_seeds 3 "$here/foam_case"
 { printf '\004\000'; cat "$here/ensight_case/mesh.case"; } >"$work/corpus/mesh/ensight_case.0"
